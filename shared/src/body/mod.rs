@@ -1,0 +1,1 @@
+//! The human body: skeleton, skinning, body parts and signed distance (SMPL-compatible).

@@ -1,0 +1,1 @@
+//! Geometry: meshes, signed distance fields, closest points, surface samples.

@@ -1,0 +1,11 @@
+//! InterDreamer core.
+//!
+//! One module per pipeline stage (`plan`, `motion`, `retrieval`, `world`, `optim`) plus the shared
+//! bases (`body`, `object`, `geometry`, `sequence`, `metrics`, `export`). The core takes bytes and
+//! returns values: no files, no network, no threads, no clocks. It builds for native and wasm32.
+
+pub mod body;
+pub mod geometry;
+pub mod object;
+pub mod plan;
+pub mod rng;
