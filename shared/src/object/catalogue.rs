@@ -52,6 +52,7 @@ pub struct Category {
     pub synonyms: &'static [&'static str],
 }
 
+#[allow(clippy::too_many_arguments)]
 const fn cat(
     id: &'static str,
     display_name: &'static str,

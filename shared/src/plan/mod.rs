@@ -1,1 +1,28 @@
 //! High-level planning (the paper, Section 3.1): text to object, contact parts, rewrite and action script.
+//!
+//! - [`plan_builtin`]: the built-in planner (deterministic, no network, runs in the browser too).
+//! - [`build_llm_prompt`] / [`parse_llm_response`]: the pure halves of the LLM path; the server does
+//!   the HTTP call and falls back to the built-in planner ([`Plan::with_fallback_reason`]).
+//! - [`evaluate`] and friends: Q1/Q2 accuracy on evaluation lines.
+
+mod builtin;
+mod error;
+mod lexicon;
+pub mod llm;
+mod parse;
+pub mod score;
+mod text;
+mod types;
+
+pub use builtin::{check_text, plan_builtin};
+pub use error::PlanError;
+pub use llm::{ChatMessage, MAX_RESPONSE_BYTES, Role, build_llm_prompt, parse_llm_response};
+pub use score::{
+    EvalLine, EvalReport, EvalScores, LineResult, evaluate, evaluate_jsonl, judge,
+    parse_eval_jsonl, scores_of,
+};
+pub use types::{
+    Action, Axis, BodyPart, Direction, Hands, MAX_ACTIONS, MAX_REASONING_LINE_CHARS,
+    MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo,
+    Side,
+};

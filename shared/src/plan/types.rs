@@ -1,0 +1,651 @@
+//! The `Plan` (the planner's answer) and its action script, with validation.
+//!
+//! The JSON schema is versioned by [`PLAN_VERSION`]. Directions, turns and sides are in the person's
+//! own frame: `forward` is the way the person faces, `left`/`right` are the person's left and right,
+//! and `clockwise` is seen from above (looking down the world's −Y axis, Y up).
+
+use serde::{Deserialize, Serialize};
+
+use super::PlanError;
+use crate::object::catalogue;
+
+/// The version of the `Plan` JSON schema written by this build.
+pub const PLAN_VERSION: u32 = 1;
+
+/// The longest input text the planners accept, in characters (Unicode scalar values).
+pub const MAX_TEXT_CHARS: usize = 2000;
+
+/// Most steps an action script may have.
+pub const MAX_ACTIONS: usize = 64;
+
+/// Longest `rewritten` text, in characters.
+pub const MAX_REWRITTEN_CHARS: usize = 1000;
+
+/// Most reasoning lines, and the longest line in characters.
+pub const MAX_REASONING_LINES: usize = 16;
+/// See [`MAX_REASONING_LINES`].
+pub const MAX_REASONING_LINE_CHARS: usize = 600;
+
+/// A body part the planner can name as touching the object first. Each maps to a set of SMPL
+/// part vertices (in `body/`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyPart {
+    LeftHand,
+    RightHand,
+    LeftFoot,
+    RightFoot,
+    Pelvis,
+    Back,
+    Head,
+    LeftShoulder,
+    RightShoulder,
+}
+
+impl BodyPart {
+    /// All nine parts, in the canonical order used in plans.
+    pub const ALL: [BodyPart; 9] = [
+        BodyPart::LeftHand,
+        BodyPart::RightHand,
+        BodyPart::LeftFoot,
+        BodyPart::RightFoot,
+        BodyPart::Pelvis,
+        BodyPart::Back,
+        BodyPart::Head,
+        BodyPart::LeftShoulder,
+        BodyPart::RightShoulder,
+    ];
+
+    /// The id used in JSON, e.g. `left_hand`.
+    pub fn id(self) -> &'static str {
+        match self {
+            BodyPart::LeftHand => "left_hand",
+            BodyPart::RightHand => "right_hand",
+            BodyPart::LeftFoot => "left_foot",
+            BodyPart::RightFoot => "right_foot",
+            BodyPart::Pelvis => "pelvis",
+            BodyPart::Back => "back",
+            BodyPart::Head => "head",
+            BodyPart::LeftShoulder => "left_shoulder",
+            BodyPart::RightShoulder => "right_shoulder",
+        }
+    }
+
+    /// The part with this JSON id, if any.
+    pub fn from_id(id: &str) -> Option<BodyPart> {
+        BodyPart::ALL.into_iter().find(|p| p.id() == id)
+    }
+}
+
+/// The person's left or right side (a hand, a foot, a shoulder).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+}
+
+/// Which hands do something.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Hands {
+    Left,
+    Right,
+    Both,
+}
+
+impl Hands {
+    /// The body parts these hands are.
+    pub fn parts(self) -> Vec<BodyPart> {
+        match self {
+            Hands::Left => vec![BodyPart::LeftHand],
+            Hands::Right => vec![BodyPart::RightHand],
+            Hands::Both => vec![BodyPart::LeftHand, BodyPart::RightHand],
+        }
+    }
+
+    /// One hand.
+    pub fn from_side(side: Side) -> Hands {
+        match side {
+            Side::Left => Hands::Left,
+            Side::Right => Hands::Right,
+        }
+    }
+}
+
+/// A walking (or pushing, carrying, throwing) direction in the person's frame at the start of the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    Forward,
+    Backward,
+    Left,
+    Right,
+}
+
+/// A rotation axis for `rotate`, in the person's frame: `vertical` is world Y (spinning the object
+/// in place), `forward` is the facing direction (rolling it sideways), `sideways` is the person's
+/// left-right axis (tipping it towards or away from the person, e.g. flipping upside down).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    #[default]
+    Vertical,
+    Forward,
+    Sideways,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// One step of the action script. JSON: an object tagged by `"type"`, e.g.
+/// `{"type":"walk","direction":"left","distance_m":2.0}`.
+///
+/// Every step applies to the plan's single object. Optional `duration_s` fields leave the timing to
+/// the motion synthesiser when absent. Once picked up (or caught), the object stays held through
+/// `walk`, `turn`, `carry`, `rotate`, ... until `put_down`, `throw` or `take_off`.
+/// Lengths are metres, angles degrees, durations seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Action {
+    /// Walk up to the object and face it, ready to touch it.
+    Approach {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Grasp the object and lift it off its support.
+    PickUp {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Put the held object down on the floor (or the nearest support) and let go.
+    PutDown {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Keep holding the object in place (grasping it first if not yet held).
+    Hold {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Walk while holding the object (picked up first if not yet held).
+    Carry {
+        hands: Hands,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        steps: Option<u32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Walk (keeping hold of a held object). At most one of `distance_m` and `steps` is set.
+    Walk {
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        steps: Option<u32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Turn the body on the spot by `angle_deg` (clockwise seen from above when `clockwise`).
+    Turn {
+        angle_deg: f32,
+        clockwise: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Walk around a circle; `laps` of 1 is a full circle.
+    WalkCircle {
+        clockwise: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        radius_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        laps: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Sit down on the object (pelvis first).
+    SitOn {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Stand up from sitting or lying.
+    StandUp {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Lie down on the object.
+    LieOn {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Step up and stand on the object.
+    StandOn {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Lean the back (or the hands) against the object.
+    LeanOn {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Kick the object with one foot.
+    Kick {
+        foot: Side,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Push the object along the floor.
+    Push {
+        hands: Hands,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Pull the object along the floor towards the person (walking backward unless told otherwise).
+    Pull {
+        hands: Hands,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Drag the object behind the person while walking in `direction`.
+    Drag {
+        hands: Hands,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Roll the object along the floor with the hands or a foot (exactly one of `hands`, `foot`).
+    Roll {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        hands: Option<Hands>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        foot: Option<Side>,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Raise the held object above the head.
+    LiftOverhead {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Throw the held object; afterwards it is no longer held.
+    Throw {
+        hands: Hands,
+        direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Catch the object; afterwards it is held.
+    Catch {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Pass the held object from one hand to the other.
+    HandOver {
+        from: Side,
+        to: Side,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Rotate the held object by `angle_deg` about `axis`.
+    Rotate {
+        angle_deg: f32,
+        #[serde(default)]
+        axis: Axis,
+        #[serde(default, skip_serializing_if = "is_false")]
+        clockwise: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Shake the held object back and forth.
+    Shake {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Bounce (dribble) a ball on the floor.
+    Bounce {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Touch, press or work the object with the hands without lifting it (open, type, hit).
+    Touch {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Put the object on the back (wear a backpack).
+    Wear {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Take a worn object off the back.
+    TakeOff {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Lift the object onto a shoulder and keep it there.
+    PutOnShoulder {
+        side: Side,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Balance the object on the head.
+    BalanceOnHead {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Sweep the object back and forth over the floor (mopping, vacuuming).
+    Sweep {
+        hands: Hands,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
+    /// Stand (or sit) still for `duration_s`.
+    Idle { duration_s: f32 },
+}
+
+impl Action {
+    /// The `"type"` tag of this step, e.g. `"pick_up"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Action::Approach { .. } => "approach",
+            Action::PickUp { .. } => "pick_up",
+            Action::PutDown { .. } => "put_down",
+            Action::Hold { .. } => "hold",
+            Action::Carry { .. } => "carry",
+            Action::Walk { .. } => "walk",
+            Action::Turn { .. } => "turn",
+            Action::WalkCircle { .. } => "walk_circle",
+            Action::SitOn { .. } => "sit_on",
+            Action::StandUp { .. } => "stand_up",
+            Action::LieOn { .. } => "lie_on",
+            Action::StandOn { .. } => "stand_on",
+            Action::LeanOn { .. } => "lean_on",
+            Action::Kick { .. } => "kick",
+            Action::Push { .. } => "push",
+            Action::Pull { .. } => "pull",
+            Action::Drag { .. } => "drag",
+            Action::Roll { .. } => "roll",
+            Action::LiftOverhead { .. } => "lift_overhead",
+            Action::Throw { .. } => "throw",
+            Action::Catch { .. } => "catch",
+            Action::HandOver { .. } => "hand_over",
+            Action::Rotate { .. } => "rotate",
+            Action::Shake { .. } => "shake",
+            Action::Bounce { .. } => "bounce",
+            Action::Touch { .. } => "touch",
+            Action::Wear { .. } => "wear",
+            Action::TakeOff { .. } => "take_off",
+            Action::PutOnShoulder { .. } => "put_on_shoulder",
+            Action::BalanceOnHead { .. } => "balance_on_head",
+            Action::Sweep { .. } => "sweep",
+            Action::Idle { .. } => "idle",
+        }
+    }
+
+    /// The step's duration in seconds, when it has one.
+    pub fn duration_s(&self) -> Option<f32> {
+        match self {
+            Action::Idle { duration_s } => Some(*duration_s),
+            Action::Approach { duration_s }
+            | Action::PickUp { duration_s, .. }
+            | Action::PutDown { duration_s }
+            | Action::Hold { duration_s, .. }
+            | Action::Carry { duration_s, .. }
+            | Action::Walk { duration_s, .. }
+            | Action::Turn { duration_s, .. }
+            | Action::WalkCircle { duration_s, .. }
+            | Action::SitOn { duration_s }
+            | Action::StandUp { duration_s }
+            | Action::LieOn { duration_s }
+            | Action::StandOn { duration_s }
+            | Action::LeanOn { duration_s }
+            | Action::Kick { duration_s, .. }
+            | Action::Push { duration_s, .. }
+            | Action::Pull { duration_s, .. }
+            | Action::Drag { duration_s, .. }
+            | Action::Roll { duration_s, .. }
+            | Action::LiftOverhead { duration_s, .. }
+            | Action::Throw { duration_s, .. }
+            | Action::Catch { duration_s, .. }
+            | Action::HandOver { duration_s, .. }
+            | Action::Rotate { duration_s, .. }
+            | Action::Shake { duration_s, .. }
+            | Action::Bounce { duration_s, .. }
+            | Action::Touch { duration_s, .. }
+            | Action::Wear { duration_s }
+            | Action::TakeOff { duration_s }
+            | Action::PutOnShoulder { duration_s, .. }
+            | Action::BalanceOnHead { duration_s }
+            | Action::Sweep { duration_s, .. } => *duration_s,
+        }
+    }
+
+    /// Checks every number of the step against its allowed range.
+    pub fn validate(&self) -> Result<(), String> {
+        fn range(name: &str, v: f32, lo: f32, hi: f32) -> Result<(), String> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(format!("{name} = {v} is outside [{lo}, {hi}]"))
+            }
+        }
+        fn opt(name: &str, v: Option<f32>, lo: f32, hi: f32) -> Result<(), String> {
+            v.map_or(Ok(()), |v| range(name, v, lo, hi))
+        }
+        fn walk_len(distance_m: Option<f32>, steps: Option<u32>) -> Result<(), String> {
+            opt("distance_m", distance_m, 0.01, 100.0)?;
+            if let Some(s) = steps
+                && !(1..=200).contains(&s)
+            {
+                return Err(format!("steps = {s} is outside [1, 200]"));
+            }
+            if distance_m.is_some() && steps.is_some() {
+                return Err("set distance_m or steps, not both".to_string());
+            }
+            Ok(())
+        }
+        match self {
+            Action::Idle { duration_s } => range("duration_s", *duration_s, 0.01, 600.0)?,
+            _ => opt("duration_s", self.duration_s(), 0.01, 600.0)?,
+        }
+        match self {
+            Action::Carry {
+                distance_m, steps, ..
+            }
+            | Action::Walk {
+                distance_m, steps, ..
+            } => walk_len(*distance_m, *steps),
+            Action::Turn { angle_deg, .. } => range("angle_deg", *angle_deg, 0.0, 3600.0),
+            Action::Rotate { angle_deg, .. } => range("angle_deg", *angle_deg, 0.0, 3600.0),
+            Action::WalkCircle { radius_m, laps, .. } => {
+                opt("radius_m", *radius_m, 0.1, 50.0)?;
+                opt("laps", *laps, 0.05, 20.0)
+            }
+            Action::Push { distance_m, .. }
+            | Action::Pull { distance_m, .. }
+            | Action::Drag { distance_m, .. }
+            | Action::Throw { distance_m, .. } => opt("distance_m", *distance_m, 0.01, 100.0),
+            Action::Roll {
+                hands,
+                foot,
+                distance_m,
+                ..
+            } => {
+                if hands.is_some() == foot.is_some() {
+                    return Err("roll needs exactly one of hands and foot".to_string());
+                }
+                opt("distance_m", *distance_m, 0.01, 100.0)
+            }
+            Action::HandOver { from, to, .. } => {
+                if from == to {
+                    Err("hand_over needs two different hands".to_string())
+                } else {
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Which planner produced a plan.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlannerInfo {
+    /// The built-in, deterministic planner. `fallback_reason` is set when an LLM was asked first
+    /// and failed (timeout, HTTP error, refusal, invalid JSON), e.g. `"timeout after 10 s"`.
+    Builtin {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        fallback_reason: Option<String>,
+    },
+    /// An LLM behind an OpenAI-compatible endpoint; `model` is the model name the server asked.
+    Llm { model: String },
+}
+
+/// The planner's answer: the paper's three questions plus the action script.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Schema version; [`PLAN_VERSION`].
+    pub version: u32,
+    /// Q1: the object category id from the catalogue (e.g. `boxsmall`).
+    pub object: String,
+    /// Q2: the body parts that touch the object FIRST, in canonical order, without repeats.
+    pub body_parts: Vec<BodyPart>,
+    /// Q3: the text rewritten in plain motion language, e.g. "a person picks up an object with both
+    /// hands and walks forward".
+    pub rewritten: String,
+    /// The action script, in time order.
+    pub actions: Vec<Action>,
+    /// A short chain of reasoning, one line a step.
+    pub reasoning: Vec<String>,
+    /// Which planner answered.
+    pub planner: PlannerInfo,
+}
+
+impl Plan {
+    /// Checks the plan against the catalogue, the part list and the action ranges.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if self.version != PLAN_VERSION {
+            return Err(PlanError::InvalidPlan(format!(
+                "version {} is not {PLAN_VERSION}",
+                self.version
+            )));
+        }
+        if catalogue::by_id(&self.object).is_none() {
+            return Err(PlanError::UnknownCategory(self.object.clone()));
+        }
+        if self.body_parts.is_empty() {
+            return Err(PlanError::InvalidPlan("body_parts is empty".to_string()));
+        }
+        for (i, p) in self.body_parts.iter().enumerate() {
+            if self.body_parts[..i].contains(p) {
+                return Err(PlanError::InvalidPlan(format!(
+                    "body part {} is listed twice",
+                    p.id()
+                )));
+            }
+        }
+        let chars = self.rewritten.chars().count();
+        if self.rewritten.trim().is_empty() || chars > MAX_REWRITTEN_CHARS {
+            return Err(PlanError::InvalidPlan(format!(
+                "rewritten must have 1 to {MAX_REWRITTEN_CHARS} characters, it has {chars}"
+            )));
+        }
+        if self.actions.is_empty() || self.actions.len() > MAX_ACTIONS {
+            return Err(PlanError::InvalidPlan(format!(
+                "actions must have 1 to {MAX_ACTIONS} steps, it has {}",
+                self.actions.len()
+            )));
+        }
+        for (index, a) in self.actions.iter().enumerate() {
+            a.validate()
+                .map_err(|reason| PlanError::InvalidAction { index, reason })?;
+        }
+        if self.reasoning.len() > MAX_REASONING_LINES
+            || self
+                .reasoning
+                .iter()
+                .any(|l| l.chars().count() > MAX_REASONING_LINE_CHARS)
+        {
+            return Err(PlanError::InvalidPlan(format!(
+                "reasoning allows {MAX_REASONING_LINES} lines of {MAX_REASONING_LINE_CHARS} characters"
+            )));
+        }
+        match &self.planner {
+            PlannerInfo::Llm { model } if model.chars().count() > 200 => Err(
+                PlanError::InvalidPlan("the model name is too long".to_string()),
+            ),
+            PlannerInfo::Builtin {
+                fallback_reason: Some(r),
+            } if r.chars().count() > MAX_REASONING_LINE_CHARS => Err(PlanError::InvalidPlan(
+                "the fallback reason is too long".to_string(),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The same plan, marked as the built-in planner's answer given because the LLM failed.
+    pub fn with_fallback_reason(mut self, reason: impl Into<String>) -> Plan {
+        let mut reason: String = reason.into();
+        if let Some((cut, _)) = reason.char_indices().nth(MAX_REASONING_LINE_CHARS) {
+            reason.truncate(cut);
+        }
+        self.planner = PlannerInfo::Builtin {
+            fallback_reason: Some(reason),
+        };
+        self
+    }
+
+    /// The plan as JSON (pretty or compact).
+    pub fn to_json(&self, pretty: bool) -> String {
+        let r = if pretty {
+            serde_json::to_string_pretty(self)
+        } else {
+            serde_json::to_string(self)
+        };
+        // Serialising these plain types cannot fail (no maps with non-string keys); fall back to {}.
+        r.unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// Reads and validates a plan from JSON.
+    pub fn from_json(json: &str) -> Result<Plan, PlanError> {
+        let plan: Plan =
+            serde_json::from_str(json).map_err(|e| PlanError::InvalidPlan(e.to_string()))?;
+        plan.validate()?;
+        Ok(plan)
+    }
+}
