@@ -1,1 +1,65 @@
-fn main() {}
+//! `interdreamer`: the server and the command-line tool.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use interdreamer_server::config::{LogFormat, ServeConfig};
+use interdreamer_server::{AppState, app};
+use tracing_subscriber::EnvFilter;
+
+#[derive(Parser)]
+#[command(
+    name = "interdreamer",
+    version,
+    about = "Text to 3D human-object interaction"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Serve the web app and the API.
+    Serve(ServeConfig),
+}
+
+fn init_logging(format: LogFormat) {
+    let filter = EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| EnvFilter::new("info,tower_http=info"));
+    let builder = tracing_subscriber::fmt().with_env_filter(filter);
+    match format {
+        LogFormat::Text => builder.init(),
+        LogFormat::Json => builder.json().init(),
+    }
+}
+
+async fn serve(config: ServeConfig) -> anyhow::Result<()> {
+    init_logging(config.log_format);
+    if !config.web_root.join("index.html").is_file() {
+        tracing::warn!(
+            web_root = %config.web_root.display(),
+            "no index.html in the web root; build the web app with `cargo xtask build-web`"
+        );
+    }
+    let listener = tokio::net::TcpListener::bind(config.addr)
+        .await
+        .with_context(|| format!("cannot listen on {}", config.addr))?;
+    let local = listener.local_addr()?;
+    // The e2e harness reads this line to find the port.
+    println!("interdreamer listening on http://{local}/");
+    tracing::info!(addr = %local, web_root = %config.web_root.display(), "serving");
+    let app = app(AppState::new(config.web_root));
+    axum::serve(listener, app)
+        .with_graceful_shutdown(async {
+            let _ = tokio::signal::ctrl_c().await;
+        })
+        .await
+        .context("server failed")
+}
+
+#[tokio::main]
+async fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Serve(config) => serve(config).await,
+    }
+}

@@ -1,0 +1,24 @@
+//! Server configuration, from command-line flags and `INTERDREAMER_*` environment variables.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// Settings for `interdreamer serve`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ServeConfig {
+    /// Address to listen on. Port 0 picks a free port (the bound address is printed).
+    #[arg(long, env = "INTERDREAMER_ADDR", default_value = "127.0.0.1:8080")]
+    pub addr: SocketAddr,
+    /// Folder with the built web app (index.html, pkg/, assets/), as written by `cargo xtask build-web`.
+    #[arg(long, env = "INTERDREAMER_WEB_ROOT", default_value = "dist")]
+    pub web_root: PathBuf,
+    /// Log format: `text` for people, `json` for machines.
+    #[arg(long, env = "INTERDREAMER_LOG_FORMAT", default_value = "text")]
+    pub log_format: LogFormat,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LogFormat {
+    Text,
+    Json,
+}
