@@ -1,1 +1,10 @@
+//! The InterDreamer browser app.
+//!
+//! The platform-free parts (camera, scene geometry) compile and are tested natively; everything
+//! that touches the browser or the GPU lives in [`web`] and is built for wasm32 only.
 
+pub mod camera;
+pub mod scene;
+
+#[cfg(target_arch = "wasm32")]
+mod web;

@@ -1,0 +1,74 @@
+//! Small DOM helpers. All user-visible text goes through `set_text` (textContent), never HTML.
+
+use wasm_bindgen::JsCast;
+use web_sys::{Document, HtmlCanvasElement, HtmlElement, Window};
+
+pub fn window() -> Result<Window, String> {
+    web_sys::window().ok_or_else(|| "no window".to_string())
+}
+
+pub fn document() -> Result<Document, String> {
+    window()?
+        .document()
+        .ok_or_else(|| "no document".to_string())
+}
+
+pub fn element<T: JsCast>(id: &str) -> Result<T, String> {
+    document()?
+        .get_element_by_id(id)
+        .ok_or_else(|| format!("the page has no #{id}"))?
+        .dyn_into::<T>()
+        .map_err(|_| format!("#{id} has the wrong element type"))
+}
+
+/// Sets `data-<key>` on `<body>`; tests and styles read these.
+pub fn set_body_data(key: &str, value: &str) {
+    if let Some(body) = document().ok().and_then(|d| d.body()) {
+        let _ = body.dataset().set(key, value);
+    }
+}
+
+pub fn set_text(id: &str, text: &str) {
+    if let Ok(el) = element::<HtmlElement>(id) {
+        el.set_text_content(Some(text));
+    }
+}
+
+/// Shows a message that stops the viewer, in the status area, as text.
+pub fn show_fatal(message: &str) {
+    set_text("gpu-error", message);
+    if let Ok(el) = element::<HtmlElement>("gpu-error") {
+        el.set_hidden(false);
+    }
+    set_body_data("appError", message);
+    web_sys::console::error_1(&message.into());
+}
+
+/// Replaces the canvas with a fresh one. A canvas that handed out a WebGPU context can never
+/// give a WebGL2 one, so a failed WebGPU start needs a new element for the fallback.
+pub fn fresh_canvas(old: &HtmlCanvasElement) -> Result<HtmlCanvasElement, String> {
+    let canvas: HtmlCanvasElement = document()?
+        .create_element("canvas")
+        .map_err(|_| "cannot create a canvas".to_string())?
+        .dyn_into()
+        .map_err(|_| "not a canvas".to_string())?;
+    canvas.set_id(&old.id());
+    canvas.set_class_name(&old.class_name());
+    if let Some(label) = old.get_attribute("aria-label") {
+        let _ = canvas.set_attribute("aria-label", &label);
+    }
+    old.replace_with_with_node_1(&canvas)
+        .map_err(|_| "cannot replace the canvas".to_string())?;
+    Ok(canvas)
+}
+
+/// The value of a query parameter of the page URL.
+pub fn query_param(name: &str) -> Option<String> {
+    let search = window().ok()?.location().search().ok()?;
+    search
+        .trim_start_matches('?')
+        .split('&')
+        .filter_map(|kv| kv.split_once('='))
+        .find(|(k, _)| *k == name)
+        .map(|(_, v)| v.to_string())
+}

@@ -1,0 +1,124 @@
+//! Finding and installing the tools the build and the tests need.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, bail};
+
+/// Runs a command, failing with its name when it fails.
+pub fn run(command: &mut Command) -> anyhow::Result<()> {
+    let shown = format!("{command:?}");
+    let status = command
+        .status()
+        .with_context(|| format!("cannot start {shown}"))?;
+    if !status.success() {
+        bail!("{shown} failed with {status}");
+    }
+    Ok(())
+}
+
+fn cargo_bin() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
+
+pub fn cargo(root: &Path, args: &[&str]) -> anyhow::Result<()> {
+    run(Command::new(cargo_bin()).args(args).current_dir(root))
+}
+
+/// The cargo target directory in use (CARGO_TARGET_DIR or `<root>/target`).
+pub fn target_dir(root: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) => {
+            let dir = PathBuf::from(dir);
+            if dir.is_absolute() { dir } else { root.join(dir) }
+        }
+        None => root.join("target"),
+    }
+}
+
+fn output(command: &mut Command) -> Option<String> {
+    let out = command.output().ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// Adds the wasm32 target with rustup when it is missing.
+pub fn ensure_wasm_target() -> anyhow::Result<()> {
+    let installed = output(Command::new("rustup").args(["target", "list", "--installed"]))
+        .unwrap_or_default();
+    if installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+        return Ok(());
+    }
+    println!("adding the wasm32-unknown-unknown target with rustup");
+    run(Command::new("rustup").args(["target", "add", "wasm32-unknown-unknown"])).context(
+        "the wasm32 target is missing and rustup could not add it; run `rustup target add wasm32-unknown-unknown`",
+    )
+}
+
+/// Builds the server binary (dev profile) and returns its path.
+pub fn build_server(root: &Path) -> anyhow::Result<PathBuf> {
+    cargo(root, &["build", "-p", "interdreamer-server", "--bin", "interdreamer"])?;
+    let bin = target_dir(root).join("debug").join("interdreamer");
+    if !bin.is_file() {
+        bail!("the server binary is not at {}", bin.display());
+    }
+    Ok(bin)
+}
+
+fn is_root() -> bool {
+    output(Command::new("id").arg("-u")).is_some_and(|s| s.trim() == "0")
+}
+
+/// Finds Debian's Chromium, installing it with apt when running as root.
+pub fn ensure_chromium() -> anyhow::Result<PathBuf> {
+    let candidates = [
+        std::env::var("CHROMIUM_PATH").ok(),
+        Some("/usr/bin/chromium".into()),
+        Some("/usr/bin/chromium-browser".into()),
+    ];
+    let find = || {
+        candidates
+            .iter()
+            .flatten()
+            .map(PathBuf::from)
+            .find(|p| p.is_file())
+    };
+    if let Some(found) = find() {
+        return Ok(found);
+    }
+    if !is_root() {
+        bail!(
+            "Chromium is needed for the browser tests. Install Debian's package: \
+             `sudo apt-get install chromium` (or set CHROMIUM_PATH)"
+        );
+    }
+    println!("installing Debian's chromium with apt-get");
+    run(Command::new("apt-get").arg("update"))?;
+    run(Command::new("apt-get")
+        .args(["install", "-y", "--no-install-recommends", "chromium"])
+        .env("DEBIAN_FRONTEND", "noninteractive"))?;
+    find().context("apt-get installed chromium but /usr/bin/chromium is missing")
+}
+
+/// Installs the e2e harness's node packages (playwright-core, pngjs) from its lock file.
+pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
+    if output(Command::new("node").arg("--version")).is_none() {
+        bail!("Node.js 20 or newer is needed for the browser tests: `sudo apt-get install nodejs npm`");
+    }
+    let marker = dir.join("node_modules/.package-lock.json");
+    let lock = dir.join("package-lock.json");
+    let fresh = match (marker.metadata(), lock.metadata()) {
+        (Ok(m), Ok(l)) => m.modified().ok() >= l.modified().ok(),
+        _ => false,
+    };
+    if fresh {
+        return Ok(());
+    }
+    println!("installing the e2e node packages with npm ci");
+    run(Command::new("npm")
+        .args(["ci", "--no-audit", "--no-fund"])
+        .env("PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD", "1")
+        .current_dir(dir))
+    .context("npm ci failed in tests/e2e")
+}
