@@ -4,6 +4,7 @@
 //! that touches the browser or the GPU lives in [`web`] and is built for wasm32 only.
 
 pub mod camera;
+pub mod plan_view;
 pub mod scene;
 
 #[cfg(target_arch = "wasm32")]

@@ -15,6 +15,8 @@ pub struct ServeConfig {
     /// Log format: `text` for people, `json` for machines.
     #[arg(long, env = "INTERDREAMER_LOG_FORMAT", default_value = "text")]
     pub log_format: LogFormat,
+    #[command(flatten)]
+    pub llm: crate::planning::LlmConfig,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -5,18 +5,25 @@
 
 pub mod config;
 pub mod error;
+pub mod planning;
 pub mod web;
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use axum::extract::State;
-use axum::routing::get;
+use axum::extract::rejection::JsonRejection;
+use axum::routing::{get, post};
 use axum::{Json, Router, middleware};
-use serde::Serialize;
+use interdreamer_core::plan::{Plan, PlanError};
+use serde::{Deserialize, Serialize};
 use tower_http::trace::TraceLayer;
 
 pub use error::AppError;
+use planning::{Planner, PlannerChoice};
+
+/// The largest request body `/api/plan` accepts.
+pub const MAX_PLAN_REQUEST_BYTES: usize = 16 * 1024;
 
 /// Everything the handlers share.
 #[derive(Clone)]
@@ -26,16 +33,27 @@ pub struct AppState {
 
 struct StateInner {
     web_root: PathBuf,
+    planner: Planner,
 }
 
 impl AppState {
-    /// State serving the web app from `web_root`.
+    /// State serving the web app from `web_root`, with the built-in planner only.
     pub fn new(web_root: impl Into<PathBuf>) -> Self {
+        Self::with_planner(web_root, Planner::builtin_only())
+    }
+
+    /// State with a configured planner (built-in, or an LLM with fallback).
+    pub fn with_planner(web_root: impl Into<PathBuf>, planner: Planner) -> Self {
         Self {
             inner: Arc::new(StateInner {
                 web_root: web_root.into(),
+                planner,
             }),
         }
+    }
+
+    pub fn planner(&self) -> &Planner {
+        &self.inner.planner
     }
 
     pub fn web_root(&self) -> &std::path::Path {
@@ -60,9 +78,63 @@ async fn api_not_found() -> AppError {
     AppError::NotFound("no such API route".into())
 }
 
+/// What the browser may know about the server: whether LLM planning is available. Never the
+/// LLM's URL, model or key.
+#[derive(Serialize)]
+struct PublicConfig {
+    version: &'static str,
+    llm_planner: bool,
+}
+
+async fn public_config(State(state): State<AppState>) -> Json<PublicConfig> {
+    Json(PublicConfig {
+        version: env!("CARGO_PKG_VERSION"),
+        llm_planner: state.planner().llm_configured(),
+    })
+}
+
+/// `POST /api/plan` body.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlanRequest {
+    text: String,
+    #[serde(default)]
+    planner: PlannerChoice,
+}
+
+impl From<PlanError> for AppError {
+    fn from(e: PlanError) -> Self {
+        AppError::BadRequest(e.to_string())
+    }
+}
+
+fn json_rejection(rejection: JsonRejection) -> AppError {
+    if rejection.status() == axum::http::StatusCode::PAYLOAD_TOO_LARGE {
+        AppError::PayloadTooLarge {
+            limit_bytes: MAX_PLAN_REQUEST_BYTES,
+        }
+    } else {
+        AppError::BadRequest(format!("invalid JSON body: {}", rejection.body_text()))
+    }
+}
+
+async fn plan_text(
+    State(state): State<AppState>,
+    body: Result<Json<PlanRequest>, JsonRejection>,
+) -> Result<Json<Plan>, AppError> {
+    let Json(request) = body.map_err(json_rejection)?;
+    Ok(Json(state.planner().plan(&request.text, request.planner).await?))
+}
+
 /// The API under `/api`. Unknown API routes answer 404 in JSON, never the HTML app.
 fn api_routes() -> Router<AppState> {
-    Router::new().fallback(api_not_found)
+    Router::new()
+        .route("/config", get(public_config))
+        .route(
+            "/plan",
+            post(plan_text).layer(axum::extract::DefaultBodyLimit::max(MAX_PLAN_REQUEST_BYTES)),
+        )
+        .fallback(api_not_found)
 }
 
 /// The whole application router.

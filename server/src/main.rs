@@ -1,17 +1,16 @@
 //! `interdreamer`: the server and the command-line tool.
 
+mod cli;
+
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use interdreamer_server::config::{LogFormat, ServeConfig};
+use interdreamer_server::planning::Planner;
 use interdreamer_server::{AppState, app};
 use tracing_subscriber::EnvFilter;
 
 #[derive(Parser)]
-#[command(
-    name = "interdreamer",
-    version,
-    about = "Text to 3D human-object interaction"
-)]
+#[command(name = "interdreamer", version, about = "Text to 3D human-object interaction")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -21,12 +20,25 @@ struct Cli {
 enum Command {
     /// Serve the web app and the API.
     Serve(ServeConfig),
+    /// Plan one description (or one per stdin line) and print the JSON plan.
+    Plan(cli::PlanArgs),
+    /// Evaluations.
+    #[command(subcommand)]
+    Eval(EvalCommand),
+}
+
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Score a planner on a JSONL file (Q1/Q2 accuracy, the paper's Table 2).
+    Planner(cli::EvalPlannerArgs),
 }
 
 fn init_logging(format: LogFormat) {
     let filter = EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| EnvFilter::new("info,tower_http=info"));
-    let builder = tracing_subscriber::fmt().with_env_filter(filter);
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
     match format {
         LogFormat::Text => builder.init(),
         LogFormat::Json => builder.json().init(),
@@ -41,14 +53,20 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
             "no index.html in the web root; build the web app with `cargo xtask build-web`"
         );
     }
+    let planner = Planner::new(&config.llm)?;
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .with_context(|| format!("cannot listen on {}", config.addr))?;
     let local = listener.local_addr()?;
     // The e2e harness reads this line to find the port.
     println!("interdreamer listening on http://{local}/");
-    tracing::info!(addr = %local, web_root = %config.web_root.display(), "serving");
-    let app = app(AppState::new(config.web_root));
+    tracing::info!(
+        addr = %local,
+        web_root = %config.web_root.display(),
+        llm_planner = planner.llm_configured(),
+        "serving"
+    );
+    let app = app(AppState::with_planner(config.web_root, planner));
     axum::serve(listener, app)
         .with_graceful_shutdown(async {
             let _ = tokio::signal::ctrl_c().await;
@@ -61,5 +79,7 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
 async fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Serve(config) => serve(config).await,
+        Command::Plan(args) => cli::plan(args).await,
+        Command::Eval(EvalCommand::Planner(args)) => cli::eval_planner(args).await,
     }
 }

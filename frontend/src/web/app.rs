@@ -9,6 +9,7 @@ use web_sys::{HtmlCanvasElement, PointerEvent, WheelEvent};
 
 use super::dom;
 use super::gpu::{self, Tier};
+use super::plan_card;
 use super::renderer::Renderer;
 use crate::camera::OrbitCamera;
 use crate::scene;
@@ -59,8 +60,38 @@ pub async fn run() -> Result<(), String> {
         drag_from: None,
     }));
     install_input(&viewer)?;
+    install_prompt()?;
     start_render_loop(viewer)?;
     Ok(())
+}
+
+/// Plans the prompt with the built-in planner (in the page) and shows the plan card.
+fn generate_from_prompt() {
+    let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") else {
+        return;
+    };
+    let text = text_box.value();
+    let shown = match interdreamer_core::plan::plan_builtin(&text) {
+        Ok(plan) => {
+            dom::set_body_data("planObject", &plan.object);
+            plan_card::show(&crate::plan_view::PlanView::new(&plan))
+        }
+        Err(error) => {
+            dom::set_body_data("planObject", "");
+            plan_card::show_error(&error.to_string())
+        }
+    };
+    if let Err(message) = shown {
+        dom::show_fatal(&message);
+    }
+}
+
+fn install_prompt() -> Result<(), String> {
+    let form: web_sys::EventTarget = dom::element::<web_sys::HtmlElement>("prompt-form")?.into();
+    listen(&form, "submit", false, move |e: web_sys::Event| {
+        e.prevent_default();
+        generate_from_prompt();
+    })
 }
 
 fn canvas_pixel_size(canvas: &HtmlCanvasElement) -> Result<(u32, u32), String> {

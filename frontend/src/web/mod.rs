@@ -3,6 +3,7 @@
 mod app;
 mod dom;
 mod gpu;
+mod plan_card;
 mod renderer;
 
 use wasm_bindgen::prelude::*;

@@ -1,0 +1,116 @@
+//! What the plan card shows: a plan turned into plain display strings (never HTML).
+
+use interdreamer_core::object;
+use interdreamer_core::plan::{Action, Plan, PlannerInfo};
+
+/// The plan card's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanView {
+    /// "Small box (boxsmall)".
+    pub object: String,
+    /// "left hand, right hand".
+    pub contact_parts: String,
+    pub rewritten: String,
+    /// One line a step: "1. walk — direction: left, distance_m: 2".
+    pub steps: Vec<String>,
+    pub reasoning: Vec<String>,
+    /// "built-in planner", "LLM (model)", or "built-in planner (LLM failed: reason)".
+    pub planner: String,
+}
+
+fn describe_step(index: usize, action: &Action) -> String {
+    let mut fields = Vec::new();
+    if let Ok(serde_json::Value::Object(map)) = serde_json::to_value(action) {
+        for (key, value) in map {
+            if key == "type" {
+                continue;
+            }
+            let shown = match value {
+                serde_json::Value::String(s) => s,
+                other => other.to_string(),
+            };
+            fields.push(format!("{key}: {shown}"));
+        }
+    }
+    let kind = action.kind().replace('_', " ");
+    if fields.is_empty() {
+        format!("{}. {kind}", index + 1)
+    } else {
+        format!("{}. {kind} — {}", index + 1, fields.join(", "))
+    }
+}
+
+impl PlanView {
+    pub fn new(plan: &Plan) -> Self {
+        let object = match object::by_id(&plan.object) {
+            Some(category) => format!("{} ({})", category.display_name, category.id),
+            None => plan.object.clone(),
+        };
+        let contact_parts = plan
+            .body_parts
+            .iter()
+            .map(|p| p.id().replace('_', " "))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let planner = match &plan.planner {
+            PlannerInfo::Builtin {
+                fallback_reason: None,
+            } => "built-in planner".to_string(),
+            PlannerInfo::Builtin {
+                fallback_reason: Some(reason),
+            } => format!("built-in planner (the LLM failed: {reason})"),
+            PlannerInfo::Llm { model } => format!("LLM ({model})"),
+        };
+        Self {
+            object,
+            contact_parts,
+            rewritten: plan.rewritten.clone(),
+            steps: plan
+                .actions
+                .iter()
+                .enumerate()
+                .map(|(i, a)| describe_step(i, a))
+                .collect(),
+            reasoning: plan.reasoning.clone(),
+            planner,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use interdreamer_core::plan::plan_builtin;
+
+    #[test]
+    fn a_multi_step_plan_reads_in_order_with_parameters() {
+        let plan = plan_builtin(
+            "a person picks up the small box with both hands, then walks 2 metres to the left",
+        )
+        .unwrap();
+        let view = PlanView::new(&plan);
+        assert!(view.object.contains("boxsmall") || view.object.contains("smallbox"), "{view:?}");
+        assert_eq!(view.contact_parts, "left hand, right hand");
+        assert_eq!(view.planner, "built-in planner");
+        assert!(view.steps.len() >= 2, "{view:?}");
+        let pick = view.steps.iter().position(|s| s.contains("pick up")).unwrap();
+        let walk = view
+            .steps
+            .iter()
+            .position(|s| (s.contains("walk") || s.contains("carry")) && s.contains("left"))
+            .unwrap();
+        assert!(pick < walk, "{view:?}");
+        assert!(view.steps[walk].contains('2'), "{view:?}");
+        assert!(view.steps[0].starts_with("1. "));
+    }
+
+    #[test]
+    fn fallback_reason_is_shown() {
+        let plan = plan_builtin("someone kicks the ball with the left foot")
+            .unwrap()
+            .with_fallback_reason("timeout after 20.0 s");
+        let view = PlanView::new(&plan);
+        assert!(view.planner.contains("timeout after 20.0 s"));
+        assert_eq!(view.contact_parts, "left foot");
+    }
+}
