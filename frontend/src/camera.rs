@@ -46,8 +46,13 @@ impl OrbitCamera {
 
     /// Projection times view: clip from world (depth 0..1, as wgpu wants).
     pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
-        let aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
-        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, 0.05, 200.0) * self.camera_from_world()
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, 0.05, 200.0)
+            * self.camera_from_world()
     }
 
     /// Rotates by a pointer drag of `dx`, `dy` pixels.

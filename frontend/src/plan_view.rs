@@ -89,11 +89,18 @@ mod tests {
         )
         .unwrap();
         let view = PlanView::new(&plan);
-        assert!(view.object.contains("boxsmall") || view.object.contains("smallbox"), "{view:?}");
+        assert!(
+            view.object.contains("boxsmall") || view.object.contains("smallbox"),
+            "{view:?}"
+        );
         assert_eq!(view.contact_parts, "left hand, right hand");
         assert_eq!(view.planner, "built-in planner");
         assert!(view.steps.len() >= 2, "{view:?}");
-        let pick = view.steps.iter().position(|s| s.contains("pick up")).unwrap();
+        let pick = view
+            .steps
+            .iter()
+            .position(|s| s.contains("pick up"))
+            .unwrap();
         let walk = view
             .steps
             .iter()

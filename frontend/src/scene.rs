@@ -1,6 +1,8 @@
 //! Scene geometry the renderer draws: indexed, lit triangle meshes with per-vertex colour.
 
 use glam::Vec3;
+use interdreamer_core::body::{BodyError, BodyModel, JOINT_COUNT, Pose};
+use interdreamer_core::geometry::{RigidTransform, TriMesh};
 
 /// A vertex as the GPU sees it: position, normal and linear RGB colour.
 #[repr(C)]
@@ -38,7 +40,11 @@ pub fn sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, color: [f32;
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
             let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
             mesh.vertices.push(Vertex {
                 position: (centre + radius * n).into(),
                 normal: n.into(),
@@ -51,37 +57,150 @@ pub fn sphere(centre: Vec3, radius: f32, rings: u32, segments: u32, color: [f32;
         for s in 0..segments {
             let a = r * row + s;
             let b = a + row;
-            mesh.indices.extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
+            mesh.indices
+                .extend_from_slice(&[a, a + 1, b, a + 1, b + 1, b]);
         }
     }
     mesh
 }
 
-/// The placeholder figure of the shell: a stack of spheres roughly the size of a standing person.
-pub fn placeholder_figure() -> MeshData {
-    let orange = [0.86, 0.42, 0.16];
-    let parts = [
-        (Vec3::new(0.0, 1.62, 0.0), 0.12),
-        (Vec3::new(0.0, 1.25, 0.0), 0.22),
-        (Vec3::new(0.0, 0.92, 0.0), 0.2),
-        (Vec3::new(-0.1, 0.5, 0.0), 0.12),
-        (Vec3::new(0.1, 0.5, 0.0), 0.12),
-        (Vec3::new(-0.1, 0.12, 0.0), 0.11),
-        (Vec3::new(0.1, 0.12, 0.0), 0.11),
-    ];
-    let mut mesh = MeshData::default();
-    for (centre, radius) in parts {
-        let part = sphere(centre, radius, 16, 24, orange);
-        let base = mesh.vertices.len() as u32;
-        mesh.vertices.extend(part.vertices);
-        mesh.indices.extend(part.indices.iter().map(|i| i + base));
-    }
-    mesh
+/// How the body is coloured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyColoring {
+    /// One warm skin tone.
+    Skin,
+    /// The debug view: one colour per SMPL part (24 distinct hues).
+    Parts,
+}
+
+/// Linear RGB skin tone of the body.
+pub const SKIN: [f32; 3] = [0.80, 0.45, 0.30];
+
+/// A distinct colour for each of the 24 SMPL parts (golden-angle hues, alternating lightness).
+pub fn part_color(part: usize) -> [f32; 3] {
+    let hue = (part as f32 * 0.618_034).fract() * 6.0;
+    let value = if part.is_multiple_of(2) { 0.85 } else { 0.55 };
+    let x = 1.0 - (hue % 2.0 - 1.0).abs();
+    let (r, g, b) = match hue as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    let lift = 0.15;
+    [
+        value * (lift + (1.0 - lift) * r),
+        value * (lift + (1.0 - lift) * g),
+        value * (lift + (1.0 - lift) * b),
+    ]
+}
+
+/// The body's render mesh skinned to `pose`, coloured.
+pub fn body_mesh(
+    model: &BodyModel,
+    pose: &Pose,
+    coloring: BodyColoring,
+) -> Result<MeshData, BodyError> {
+    let joints = model.forward_kinematics(pose);
+    let mesh = &model.render;
+    let n = mesh.vertex_count();
+    let mut positions = vec![Vec3::ZERO; n];
+    let mut normals = vec![Vec3::ZERO; n];
+    mesh.skin_into(&joints, &mut positions, &mut normals)?;
+    let labels = mesh.part_labels();
+    let vertices = positions
+        .iter()
+        .zip(&normals)
+        .enumerate()
+        .map(|(i, (p, nrm))| Vertex {
+            position: p.to_array(),
+            normal: nrm.to_array(),
+            color: match coloring {
+                BodyColoring::Skin => SKIN,
+                BodyColoring::Parts => {
+                    part_color(labels.get(i).map_or(0, |&l| usize::from(l) % JOINT_COUNT))
+                }
+            },
+        })
+        .collect();
+    Ok(MeshData {
+        vertices,
+        indices: mesh.indices().to_vec(),
+    })
+}
+
+/// An object mesh, flat shaded, placed by `world_from_object`.
+pub fn object_mesh(
+    mesh: &TriMesh,
+    world_from_object: &RigidTransform,
+    color: [f32; 3],
+) -> MeshData {
+    let (positions, normals) = mesh.flat_shaded();
+    let vertices: Vec<Vertex> = positions
+        .iter()
+        .zip(&normals)
+        .map(|(p, n)| Vertex {
+            position: world_from_object.transform_point(*p).to_array(),
+            normal: world_from_object.transform_vector(*n).to_array(),
+            color,
+        })
+        .collect();
+    let indices = (0..vertices.len() as u32).collect();
+    MeshData { vertices, indices }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn body() -> BodyModel {
+        BodyModel::from_bytes(include_bytes!("../../static/assets/body.bin")).unwrap()
+    }
+
+    #[test]
+    fn the_rest_body_stands_on_the_ground_and_is_person_sized() {
+        let mesh = body_mesh(&body(), &Pose::rest(), BodyColoring::Skin).unwrap();
+        let (lo, hi) = mesh.bounds().unwrap();
+        assert!(lo.y.abs() < 0.02, "{lo}");
+        assert!(hi.y > 1.5 && hi.y < 2.0, "{hi}");
+        // T-pose: the arm span is about the height.
+        assert!(hi.x - lo.x > 1.2, "{lo} {hi}");
+        assert!(mesh.vertices.iter().all(|v| v.color == SKIN));
+        assert!(
+            mesh.indices
+                .iter()
+                .all(|&i| (i as usize) < mesh.vertices.len())
+        );
+    }
+
+    #[test]
+    fn the_parts_view_uses_many_distinct_colours() {
+        let mesh = body_mesh(&body(), &Pose::rest(), BodyColoring::Parts).unwrap();
+        let mut colours: Vec<[u32; 3]> = mesh
+            .vertices
+            .iter()
+            .map(|v| v.color.map(|c| (c * 1000.0) as u32))
+            .collect();
+        colours.sort_unstable();
+        colours.dedup();
+        assert_eq!(colours.len(), JOINT_COUNT);
+        let distinct: std::collections::HashSet<[u32; 3]> = (0..JOINT_COUNT)
+            .map(|p| part_color(p).map(|c| (c * 1000.0) as u32))
+            .collect();
+        assert_eq!(distinct.len(), JOINT_COUNT);
+    }
+
+    #[test]
+    fn objects_are_placed_by_their_transform() {
+        let tri = TriMesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]]).unwrap();
+        let world_from_object = RigidTransform::from_translation(Vec3::new(2.0, 0.0, 0.0));
+        let m = object_mesh(&tri, &world_from_object, [1.0, 0.0, 0.0]);
+        assert_eq!(m.vertices.len(), 3);
+        assert_eq!(m.vertices[1].position, [3.0, 0.0, 0.0]);
+        assert!((Vec3::from(m.vertices[0].normal) - Vec3::Z).length() < 1e-6);
+    }
 
     #[test]
     fn sphere_is_closed_and_unit_normals_point_outwards() {
@@ -96,13 +215,5 @@ mod tests {
             assert!(((p - c).length() - 0.5).abs() < 1e-5);
             assert!((p - c).normalize().dot(n) > 0.999);
         }
-    }
-
-    #[test]
-    fn placeholder_stands_on_the_ground_at_person_height() {
-        let (lo, hi) = placeholder_figure().bounds().unwrap();
-        assert!(lo.y.abs() < 0.02, "{lo}");
-        assert!(hi.y > 1.6 && hi.y < 1.9, "{hi}");
-        assert!(MeshData::default().bounds().is_none());
     }
 }

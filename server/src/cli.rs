@@ -91,12 +91,15 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
     }
     let mut answers = plans.into_iter();
     let report = plan::evaluate(&lines, |_| {
-        answers
-            .next()
-            .unwrap_or(Err(plan::PlanError::Empty))
+        answers.next().unwrap_or(Err(plan::PlanError::Empty))
     });
     let s = report.scores;
-    println!("planner evaluation on {} ({} lines, {} unambiguous)", args.data.display(), s.n, s.n_unambiguous);
+    println!(
+        "planner evaluation on {} ({} lines, {} unambiguous)",
+        args.data.display(),
+        s.n,
+        s.n_unambiguous
+    );
     println!("  Q1 Acc   {:.3}", s.q1_acc);
     println!("  Q1 Acc*  {:.3}", s.q1_acc_star);
     println!("  Q2 Acc   {:.3}", s.q2_acc);
@@ -108,7 +111,10 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
                 line.text,
                 line.predicted_object,
                 line.predicted_parts,
-                line.error.as_deref().map(|e| format!(" (error: {e})")).unwrap_or_default()
+                line.error
+                    .as_deref()
+                    .map(|e| format!(" (error: {e})"))
+                    .unwrap_or_default()
             );
         }
     }

@@ -123,7 +123,9 @@ async fn plan_text(
     body: Result<Json<PlanRequest>, JsonRejection>,
 ) -> Result<Json<Plan>, AppError> {
     let Json(request) = body.map_err(json_rejection)?;
-    Ok(Json(state.planner().plan(&request.text, request.planner).await?))
+    Ok(Json(
+        state.planner().plan(&request.text, request.planner).await?,
+    ))
 }
 
 /// The API under `/api`. Unknown API routes answer 404 in JSON, never the HTML app.

@@ -1,6 +1,7 @@
 //! `interdreamer`: the server and the command-line tool.
 
 mod cli;
+mod import_body;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
@@ -10,7 +11,11 @@ use interdreamer_server::{AppState, app};
 use tracing_subscriber::EnvFilter;
 
 #[derive(Parser)]
-#[command(name = "interdreamer", version, about = "Text to 3D human-object interaction")]
+#[command(
+    name = "interdreamer",
+    version,
+    about = "Text to 3D human-object interaction"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -25,6 +30,17 @@ enum Command {
     /// Evaluations.
     #[command(subcommand)]
     Eval(EvalCommand),
+    /// Convert your own SMPL or SMPL-H model (`.npz` as distributed) into a body asset.
+    ImportBody {
+        /// The SMPL/SMPL-H `.npz` file.
+        file: std::path::PathBuf,
+        /// Where to write the body asset.
+        #[arg(long, default_value = "body-smpl.bin")]
+        out: std::path::PathBuf,
+        /// Shape coefficients (betas), comma-separated.
+        #[arg(long, value_delimiter = ',')]
+        betas: Vec<f32>,
+    },
 }
 
 #[derive(Subcommand)]
@@ -81,5 +97,14 @@ async fn main() -> anyhow::Result<()> {
         Command::Serve(config) => serve(config).await,
         Command::Plan(args) => cli::plan(args).await,
         Command::Eval(EvalCommand::Planner(args)) => cli::eval_planner(args).await,
+        Command::ImportBody { file, out, betas } => {
+            if betas.is_empty() {
+                import_body::run(&file, &out)?;
+            } else {
+                import_body::run_with_betas(&file, &out, &betas)?;
+            }
+            println!("wrote {}", out.display());
+            Ok(())
+        }
     }
 }

@@ -22,16 +22,32 @@ pub struct LlmConfig {
     #[arg(long = "llm-url", env = "INTERDREAMER_LLM_URL")]
     pub url: Option<String>,
     /// The model to ask.
-    #[arg(long = "llm-model", env = "INTERDREAMER_LLM_MODEL", default_value = "gpt-4o-mini")]
+    #[arg(
+        long = "llm-model",
+        env = "INTERDREAMER_LLM_MODEL",
+        default_value = "gpt-4o-mini"
+    )]
     pub model: String,
     /// The API key, sent as a bearer token. Stays on the server.
-    #[arg(long = "llm-api-key", env = "INTERDREAMER_LLM_API_KEY", hide_env_values = true)]
+    #[arg(
+        long = "llm-api-key",
+        env = "INTERDREAMER_LLM_API_KEY",
+        hide_env_values = true
+    )]
     pub api_key: Option<String>,
     /// Time limit for one LLM request, seconds.
-    #[arg(long = "llm-timeout-s", env = "INTERDREAMER_LLM_TIMEOUT_S", default_value_t = 20.0)]
+    #[arg(
+        long = "llm-timeout-s",
+        env = "INTERDREAMER_LLM_TIMEOUT_S",
+        default_value_t = 20.0
+    )]
     pub timeout_s: f64,
     /// Extra attempts after a failed one (network errors and 5xx only).
-    #[arg(long = "llm-retries", env = "INTERDREAMER_LLM_RETRIES", default_value_t = 1)]
+    #[arg(
+        long = "llm-retries",
+        env = "INTERDREAMER_LLM_RETRIES",
+        default_value_t = 1
+    )]
     pub retries: u32,
 }
 
@@ -161,6 +177,14 @@ enum LlmFailure {
 }
 
 impl LlmFailure {
+    fn from_http(error: reqwest::Error, timeout: Duration) -> Self {
+        if error.is_timeout() {
+            LlmFailure::Timeout(timeout.as_secs_f64())
+        } else {
+            LlmFailure::Network(error.without_url().to_string())
+        }
+    }
+
     fn retryable(&self) -> bool {
         matches!(self, LlmFailure::Network(_)) || matches!(self, LlmFailure::Status(s) if *s >= 500)
     }
@@ -186,7 +210,7 @@ impl LlmClient {
         let mut response = builder
             .send()
             .await
-            .map_err(|e| LlmFailure::Network(e.without_url().to_string()))?;
+            .map_err(|e| LlmFailure::from_http(e, self.timeout))?;
         let status = response.status();
         if !status.is_success() {
             return Err(LlmFailure::Status(status.as_u16()));
@@ -195,7 +219,7 @@ impl LlmClient {
         while let Some(chunk) = response
             .chunk()
             .await
-            .map_err(|e| LlmFailure::Network(e.without_url().to_string()))?
+            .map_err(|e| LlmFailure::from_http(e, self.timeout))?
         {
             if body.len() + chunk.len() > MAX_HTTP_BODY_BYTES {
                 return Err(LlmFailure::TooLarge(MAX_HTTP_BODY_BYTES));
@@ -334,7 +358,10 @@ mod tests {
             completions_url("http://h:1/v1/chat/completions/"),
             "http://h:1/v1/chat/completions"
         );
-        assert_eq!(completions_url("http://h:1"), "http://h:1/v1/chat/completions");
+        assert_eq!(
+            completions_url("http://h:1"),
+            "http://h:1/v1/chat/completions"
+        );
     }
 
     #[test]
@@ -346,6 +373,10 @@ mod tests {
         }
         assert_eq!(cache.plans.len(), CACHE_CAPACITY);
         assert!(cache.get(&("m".into(), "text 0".into())).is_none());
-        assert!(cache.get(&("m".into(), format!("text {}", CACHE_CAPACITY + 9))).is_some());
+        assert!(
+            cache
+                .get(&("m".into(), format!("text {}", CACHE_CAPACITY + 9)))
+                .is_some()
+        );
     }
 }

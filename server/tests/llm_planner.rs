@@ -116,7 +116,10 @@ async fn good_answer_is_used_and_cached_and_the_key_is_sent_as_bearer() {
     assert_eq!(plan["body_parts"], json!(["pelvis"]));
     let request = fake.last_request.lock().unwrap().clone().unwrap();
     assert_eq!(request["model"], "test-model");
-    let last = request["messages"].as_array().unwrap().last().unwrap()["content"].as_str().unwrap().to_string();
+    let last = request["messages"].as_array().unwrap().last().unwrap()["content"]
+        .as_str()
+        .unwrap()
+        .to_string();
     assert!(last.contains("yoga ball"), "{last}");
     // A second identical request is answered from the cache.
     let (_, again) = post_plan(state, json!({"text": TEXT})).await;
@@ -132,8 +135,13 @@ async fn assert_fallback(behaviour: Behaviour, reason_part: &str, min_calls: usi
     let took = started.elapsed();
     assert_eq!(status, StatusCode::OK, "{plan}");
     assert_eq!(plan["planner"]["kind"], "builtin", "{plan}");
-    let reason = plan["planner"]["fallback_reason"].as_str().unwrap_or_default();
-    assert!(reason.contains(reason_part), "reason {reason:?} should mention {reason_part:?}");
+    let reason = plan["planner"]["fallback_reason"]
+        .as_str()
+        .unwrap_or_default();
+    assert!(
+        reason.contains(reason_part),
+        "reason {reason:?} should mention {reason_part:?}"
+    );
     // The built-in planner still answers the question.
     assert_eq!(plan["object"], "yogaball");
     // Bounded: timeout 1 s, one retry, small back-off.
@@ -185,14 +193,20 @@ async fn unreachable_llm_falls_back() {
     let state = AppState::with_planner("/nonexistent", Planner::new(&config(&url)).unwrap());
     let (status, plan) = post_plan(state, json!({"text": TEXT})).await;
     assert_eq!(status, StatusCode::OK);
-    assert!(plan["planner"]["fallback_reason"].as_str().unwrap().contains("cannot reach"));
+    assert!(
+        plan["planner"]["fallback_reason"]
+            .as_str()
+            .unwrap()
+            .contains("cannot reach")
+    );
 }
 
 #[tokio::test]
 async fn builtin_mode_never_calls_the_llm_and_bad_text_is_a_clear_400() {
     let (url, fake) = start_fake(Behaviour::Good).await;
     let state = AppState::with_planner("/nonexistent", Planner::new(&config(&url)).unwrap());
-    let (status, plan) = post_plan(state.clone(), json!({"text": TEXT, "planner": "builtin"})).await;
+    let (status, plan) =
+        post_plan(state.clone(), json!({"text": TEXT, "planner": "builtin"})).await;
     assert_eq!(status, StatusCode::OK);
     assert_eq!(plan["planner"]["kind"], "builtin");
     assert!(plan["planner"].get("fallback_reason").is_none());
@@ -207,7 +221,11 @@ async fn builtin_mode_never_calls_the_llm_and_bad_text_is_a_clear_400() {
         assert_eq!(status, StatusCode::BAD_REQUEST, "{error}");
         assert_eq!(error["error"]["code"], code);
     }
-    assert_eq!(fake.calls.load(Ordering::SeqCst), 0, "bad text must not reach the LLM");
+    assert_eq!(
+        fake.calls.load(Ordering::SeqCst),
+        0,
+        "bad text must not reach the LLM"
+    );
 }
 
 #[tokio::test]
@@ -218,7 +236,16 @@ async fn the_browser_learns_only_that_an_llm_exists() {
         .oneshot(Request::get("/api/config").body(Body::empty()).unwrap())
         .await
         .unwrap();
-    let text = String::from_utf8(response.into_body().collect().await.unwrap().to_bytes().to_vec()).unwrap();
+    let text = String::from_utf8(
+        response
+            .into_body()
+            .collect()
+            .await
+            .unwrap()
+            .to_bytes()
+            .to_vec(),
+    )
+    .unwrap();
     let json: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["llm_planner"], true);
     assert!(!text.contains("sk-secret-test-key"));

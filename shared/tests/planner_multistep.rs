@@ -363,3 +363,24 @@ fn sit_stand_walk_in_feet_and_centimetres() {
         ],
     );
 }
+
+#[test]
+fn first_then_finally() {
+    check(
+        "A person first turns to the right, then walks forward four metres, and finally sits down on the wooden chair.",
+        &[
+            turn(90.0, true),
+            walk(Direction::Forward, Some(4.0), None),
+            approach(),
+            sit(),
+        ],
+    );
+}
+
+#[test]
+fn stand_on_it_after_approach() {
+    check(
+        "A person approaches the stool and stands on it.",
+        &[approach(), Action::StandOn { duration_s: None }],
+    );
+}

@@ -173,12 +173,15 @@ pub fn build_from_wheel(wheel: &[u8]) -> Result<Built> {
     build(&base, &rig, &weights_json, &render_obj, &contact_obj)
 }
 
+/// One face corner: vertex id and optional texture-coordinate id.
+type Corner = (usize, Option<usize>);
+
 /// A parsed OBJ: positions (scaled to metres), texture coordinates, faces and group members.
 struct Obj {
     positions: Vec<DVec3>,
     uvs: Vec<[f64; 2]>,
     /// Faces as (vertex, optional uv) corners, with their group.
-    faces: Vec<(String, Vec<(usize, Option<usize>)>)>,
+    faces: Vec<(String, Vec<Corner>)>,
 }
 
 impl Obj {

@@ -5,7 +5,11 @@
 //! - `cargo xtask test`              everything CI runs: fmt, clippy (native + wasm32), tests, wasm
 //!   build and the browser end-to-end tests
 //! - `cargo xtask e2e`               only the browser end-to-end tests (after `build-web`)
+//! - `cargo xtask assets body|objects|all`  rebuild the committed processed assets from their
+//!   registry packages (the anny wheel from PyPI, Debian's sweethome3d-furniture)
 
+mod assets_body;
+mod assets_objects;
 mod tools;
 mod web;
 
@@ -23,7 +27,7 @@ fn workspace_root() -> PathBuf {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e>"
+    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | assets body|objects|all>"
 }
 
 fn main() -> anyhow::Result<()> {
@@ -40,6 +44,15 @@ fn main() -> anyhow::Result<()> {
         "serve" => serve(&root, rest)?,
         "test" => test(&root)?,
         "e2e" => e2e(&root)?,
+        "assets" => match rest.first().map(String::as_str) {
+            Some("body") => assets_body::run(&root)?,
+            Some("objects") => assets_objects::run(&root)?,
+            Some("all") => {
+                assets_body::run(&root)?;
+                assets_objects::run(&root)?;
+            }
+            _ => bail!("usage: cargo xtask assets body|objects|all"),
+        },
         other => bail!("unknown command `{other}`\n{}", usage()),
     }
     Ok(())
@@ -55,7 +68,11 @@ fn serve(root: &Path, rest: &[String]) -> anyhow::Result<()> {
     args.extend(["--web-root".into(), dist.display().to_string()]);
     args.extend(rest.iter().cloned());
     println!("starting the server; open the URL it prints");
-    tools::run(std::process::Command::new(server).args(&args).current_dir(root))
+    tools::run(
+        std::process::Command::new(server)
+            .args(&args)
+            .current_dir(root),
+    )
 }
 
 fn step(name: &str, f: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()> {
@@ -74,7 +91,14 @@ fn test(root: &Path) -> anyhow::Result<()> {
     step("clippy (native)", || {
         tools::cargo(
             root,
-            &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"],
+            &[
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--",
+                "-D",
+                "warnings",
+            ],
         )
     })?;
     step("clippy (wasm32)", || {

@@ -30,7 +30,11 @@ pub fn target_dir(root: &Path) -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => {
             let dir = PathBuf::from(dir);
-            if dir.is_absolute() { dir } else { root.join(dir) }
+            if dir.is_absolute() {
+                dir
+            } else {
+                root.join(dir)
+            }
         }
         None => root.join("target"),
     }
@@ -45,9 +49,12 @@ fn output(command: &mut Command) -> Option<String> {
 
 /// Adds the wasm32 target with rustup when it is missing.
 pub fn ensure_wasm_target() -> anyhow::Result<()> {
-    let installed = output(Command::new("rustup").args(["target", "list", "--installed"]))
-        .unwrap_or_default();
-    if installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+    let installed =
+        output(Command::new("rustup").args(["target", "list", "--installed"])).unwrap_or_default();
+    if installed
+        .lines()
+        .any(|l| l.trim() == "wasm32-unknown-unknown")
+    {
         return Ok(());
     }
     println!("adding the wasm32-unknown-unknown target with rustup");
@@ -58,7 +65,16 @@ pub fn ensure_wasm_target() -> anyhow::Result<()> {
 
 /// Builds the server binary (dev profile) and returns its path.
 pub fn build_server(root: &Path) -> anyhow::Result<PathBuf> {
-    cargo(root, &["build", "-p", "interdreamer-server", "--bin", "interdreamer"])?;
+    cargo(
+        root,
+        &[
+            "build",
+            "-p",
+            "interdreamer-server",
+            "--bin",
+            "interdreamer",
+        ],
+    )?;
     let bin = target_dir(root).join("debug").join("interdreamer");
     if !bin.is_file() {
         bail!("the server binary is not at {}", bin.display());
@@ -104,7 +120,9 @@ pub fn ensure_chromium() -> anyhow::Result<PathBuf> {
 /// Installs the e2e harness's node packages (playwright-core, pngjs) from its lock file.
 pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
     if output(Command::new("node").arg("--version")).is_none() {
-        bail!("Node.js 20 or newer is needed for the browser tests: `sudo apt-get install nodejs npm`");
+        bail!(
+            "Node.js 20 or newer is needed for the browser tests: `sudo apt-get install nodejs npm`"
+        );
     }
     let marker = dir.join("node_modules/.package-lock.json");
     let lock = dir.join("package-lock.json");

@@ -7,12 +7,23 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 use web_sys::{HtmlCanvasElement, PointerEvent, WheelEvent};
 
+use glam::Vec3;
+use interdreamer_core::body::{BodyModel, Pose};
+use interdreamer_core::geometry::{RigidTransform, TriMesh};
+use interdreamer_core::object;
+
 use super::dom;
+use super::fetch;
 use super::gpu::{self, Tier};
 use super::plan_card;
 use super::renderer::Renderer;
 use crate::camera::OrbitCamera;
-use crate::scene;
+use crate::scene::{self, BodyColoring};
+
+/// Where the object picker puts the object: beside the body, on its left.
+const OBJECT_PLACEMENT: Vec3 = Vec3::new(0.95, 0.0, 0.25);
+/// Linear RGB of objects.
+const OBJECT_COLOR: [f32; 3] = [0.22, 0.42, 0.72];
 
 /// Frames presented before the page says "frame drawn" (a WebGPU canvas may show nothing for the
 /// very first presented frame in headless browsers).
@@ -24,6 +35,47 @@ struct Viewer {
     dirty: bool,
     frames_presented: u32,
     drag_from: Option<(f32, f32)>,
+    body: BodyModel,
+    coloring: BodyColoring,
+    /// The object shown by the picker: its id and mesh in the object frame.
+    object: Option<(String, TriMesh)>,
+    /// A `data-*` value to set on `<body>` once the next frame is presented.
+    signal_after_frame: Option<(&'static str, String)>,
+}
+
+impl Viewer {
+    /// Re-uploads the drawn meshes after the body colouring or the object changed.
+    fn rebuild_scene(&mut self) -> Result<(), String> {
+        let mut meshes = vec![
+            scene::body_mesh(&self.body, &Pose::rest(), self.coloring)
+                .map_err(|e| format!("cannot pose the body: {e}"))?,
+        ];
+        if let Some((_, mesh)) = &self.object {
+            let world_from_object = RigidTransform::from_translation(OBJECT_PLACEMENT);
+            meshes.push(scene::object_mesh(mesh, &world_from_object, OBJECT_COLOR));
+        }
+        self.renderer.set_meshes(&meshes);
+        self.dirty = true;
+        Ok(())
+    }
+}
+
+async fn load_body() -> Result<BodyModel, String> {
+    let bytes = fetch::bytes("/assets/body.bin").await?;
+    BodyModel::from_bytes(&bytes).map_err(|e| format!("the body asset is invalid: {e}"))
+}
+
+async fn load_object(id: &str) -> Result<TriMesh, String> {
+    if object::by_id(id).is_none() {
+        return Err(format!("unknown object `{id}`"));
+    }
+    let bytes = fetch::bytes(&format!("/assets/objects/{id}.idob")).await?;
+    let asset =
+        object::decode_asset(&bytes).map_err(|e| format!("the {id} asset is invalid: {e}"))?;
+    if asset.id != id {
+        return Err(format!("the {id} asset holds `{}`", asset.id));
+    }
+    Ok(asset.mesh)
 }
 
 pub async fn run() -> Result<(), String> {
@@ -50,19 +102,98 @@ pub async fn run() -> Result<(), String> {
         },
     );
     let (width, height) = canvas_pixel_size(&gpu.canvas)?;
-    let mut renderer = Renderer::new(gpu, width, height)?;
-    renderer.set_meshes(&[scene::placeholder_figure()]);
+    let renderer = Renderer::new(gpu, width, height)?;
+    let body = load_body().await?;
+    let coloring = match dom::query_param("view").as_deref() {
+        Some("parts") => BodyColoring::Parts,
+        _ => BodyColoring::Skin,
+    };
+    if let Ok(toggle) = dom::element::<web_sys::HtmlInputElement>("show-parts") {
+        toggle.set_checked(coloring == BodyColoring::Parts);
+    }
     let viewer = Rc::new(RefCell::new(Viewer {
         renderer,
         camera: OrbitCamera::default(),
         dirty: true,
         frames_presented: 0,
         drag_from: None,
+        body,
+        coloring,
+        object: None,
+        signal_after_frame: None,
     }));
+    viewer.borrow_mut().rebuild_scene()?;
     install_input(&viewer)?;
     install_prompt()?;
+    install_debug_controls(&viewer)?;
     start_render_loop(viewer)?;
     Ok(())
+}
+
+/// The debug view: body-part colours and an object picker over the whole catalogue.
+fn install_debug_controls(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let toggle: web_sys::HtmlInputElement = dom::element("show-parts")?;
+    let v = viewer.clone();
+    let t = toggle.clone();
+    listen(&toggle.into(), "change", true, move |_: web_sys::Event| {
+        let mut v = v.borrow_mut();
+        v.coloring = if t.checked() {
+            BodyColoring::Parts
+        } else {
+            BodyColoring::Skin
+        };
+        if let Err(message) = v.rebuild_scene() {
+            dom::show_fatal(&message);
+        }
+        let shown = if t.checked() { "parts" } else { "skin" };
+        v.signal_after_frame = Some(("bodyColoring", shown.to_string()));
+    })?;
+
+    let picker: web_sys::HtmlSelectElement = dom::element("object-picker")?;
+    let doc = dom::document()?;
+    for category in &object::CATEGORIES {
+        let option: web_sys::HtmlOptionElement = doc
+            .create_element("option")
+            .map_err(|_| "cannot create an option")?
+            .dyn_into()
+            .map_err(|_| "not an option")?;
+        option.set_value(category.id);
+        option.set_text(&format!("{} ({})", category.display_name, category.id));
+        picker
+            .append_child(&option)
+            .map_err(|_| "cannot fill the object picker")?;
+    }
+    let v = viewer.clone();
+    let p = picker.clone();
+    listen(&picker.into(), "change", true, move |_: web_sys::Event| {
+        let id = p.value();
+        let v = v.clone();
+        wasm_bindgen_futures::spawn_local(async move {
+            if id.is_empty() {
+                let mut viewer = v.borrow_mut();
+                viewer.object = None;
+                if let Err(message) = viewer.rebuild_scene() {
+                    dom::show_fatal(&message);
+                }
+                viewer.signal_after_frame = Some(("objectDrawn", String::new()));
+                return;
+            }
+            match load_object(&id).await {
+                Ok(mesh) => {
+                    let mut viewer = v.borrow_mut();
+                    viewer.object = Some((id.clone(), mesh));
+                    if let Err(message) = viewer.rebuild_scene() {
+                        dom::show_fatal(&message);
+                    }
+                    viewer.signal_after_frame = Some(("objectDrawn", id));
+                }
+                Err(message) => {
+                    dom::set_text("status", &message);
+                    dom::set_body_data("objectError", &message);
+                }
+            }
+        });
+    })
 }
 
 /// Plans the prompt with the built-in planner (in the page) and shows the plan card.
@@ -204,6 +335,9 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
     if v.renderer.render(&camera) {
         v.dirty = false;
         v.frames_presented = v.frames_presented.saturating_add(1);
+        if let Some((key, value)) = v.signal_after_frame.take() {
+            dom::set_body_data(key, &value);
+        }
         if v.frames_presented == FRAMES_BEFORE_DRAWN_SIGNAL {
             dom::set_body_data("frameDrawn", "1");
         }

@@ -2,6 +2,7 @@
 
 mod app;
 mod dom;
+mod fetch;
 mod gpu;
 mod plan_card;
 mod renderer;

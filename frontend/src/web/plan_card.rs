@@ -44,12 +44,16 @@ pub fn show(view: &PlanView) -> Result<(), String> {
     steps.set_class_name("steps");
     for step in &view.steps {
         // The view numbers its steps; the list element does too, so show the text after "N. ".
-        let text = step.split_once(". ").map_or(step.as_str(), |(_, rest)| rest);
+        let text = step
+            .split_once(". ")
+            .map_or(step.as_str(), |(_, rest)| rest);
         append(&steps, &text_element(&doc, "li", "", text)?)?;
     }
     append(&card, &steps)?;
     if !view.reasoning.is_empty() {
-        let details = doc.create_element("details").map_err(|_| "cannot create <details>")?;
+        let details = doc
+            .create_element("details")
+            .map_err(|_| "cannot create <details>")?;
         append(&details, &text_element(&doc, "summary", "", "Reasoning")?)?;
         let reasons = doc.create_element("ul").map_err(|_| "cannot create <ul>")?;
         for line in &view.reasoning {

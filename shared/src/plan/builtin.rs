@@ -190,10 +190,17 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
         e.target
             .or_else(|| if e.pronoun { antecedent(e) } else { None })
     };
+    // A participle ("sits on the chair holding a box") yields to its clause's main verb.
     let first_contact_target = active
         .iter()
-        .filter(|(_, k)| k.contacts())
-        .find_map(|(e, _)| target_of(e));
+        .filter(|(e, k)| k.contacts() && !e.participle)
+        .find_map(|(e, _)| target_of(e))
+        .or_else(|| {
+            active
+                .iter()
+                .filter(|(_, k)| k.contacts())
+                .find_map(|(e, _)| target_of(e))
+        });
     let chosen_mention: Option<usize> = first_contact_target
         .or_else(|| active.iter().find_map(|(e, _)| target_of(e)))
         .or_else(|| mentions.iter().position(|m| !m.excluded))
@@ -235,7 +242,10 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
     };
 
     // Q2: the first-contact body parts.
-    let first_contact = active.iter().find(|(e, k)| k.contacts() && on_object(e));
+    let first_contact = active
+        .iter()
+        .find(|(e, k)| k.contacts() && on_object(e) && !e.participle)
+        .or_else(|| active.iter().find(|(e, k)| k.contacts() && on_object(e)));
     let (body_parts, parts_note) = match first_contact {
         Some((e, k)) => {
             let spec = borrow_hand_spec(e, *k, &active);
@@ -377,7 +387,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
     let walkish = |e: &Event| -> K {
         if e.params.circle
             || (e.params.clockwise.is_some() && e.params.angle_deg.is_none())
-            || e.params.around && e.target.is_none()
+            || e.params.around
         {
             K::Circle
         } else if e.target.is_some()
@@ -477,7 +487,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
         V::Stand => {
             if has_particle(e, "up") {
                 K::StandUp
-            } else if e.target.is_some() && e.target_prep.is_some() {
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
                 K::StandOn
             } else if span_has(t, e, "still") || e.params.duration_s.is_some() {
                 K::Idle
@@ -486,7 +496,12 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
             }
         }
         V::Rise => K::StandUp,
-        V::Lie => K::Lie,
+        V::Lie => {
+            if e.lemma == "stretch" && e.target.is_none() {
+                return None;
+            }
+            K::Lie
+        }
         V::Lean => K::Lean,
         V::Rest => {
             if direct || e.pronoun {
@@ -527,7 +542,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
         V::Rotate | V::Flip => K::Rotate,
         V::Shake => K::Shake,
         V::Bounce => {
-            if e.target.is_some() && e.target_prep.is_some() {
+            if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
                 K::Sit
             } else if e.parts.feet.is_some() {
                 K::Kick
@@ -545,7 +560,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
             }
         }
         V::Wear => {
-            if e.lemma == "shoulder" {
+            if e.lemma == "shoulder" || p.shoulder.is_some() {
                 K::Shoulder
             } else {
                 K::Wear
@@ -561,7 +576,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
         V::Balance => {
             if p.head {
                 K::HeadBalance
-            } else if e.target.is_some() && e.target_prep.is_some() {
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
                 match target_class(e, mentions) {
                     Some(ObjectClass::Kickable | ObjectClass::Sittable) => K::Sit,
                     _ => K::StandOn,
@@ -605,7 +620,7 @@ fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
         V::Get => {
             if has_particle(e, "up") && !has_obj || has_particle(e, "off") {
                 K::StandUp
-            } else if e.target.is_some() && e.target_prep.is_some() {
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
                 match target_class(e, mentions) {
                     Some(ObjectClass::Sittable) => K::Sit,
                     _ => K::StandOn,
@@ -763,6 +778,7 @@ fn hand_kind(k: K) -> bool {
             | K::LiftOverhead
             | K::Move
             | K::Touch
+            | K::Bounce
     )
 }
 
@@ -1247,13 +1263,22 @@ impl<'c> ScriptBuilder<'c> {
                 self.hands = Hands::from_side(to);
             }
             K::Rotate => {
-                self.ensure_held(hands);
+                let floor = matches!(
+                    self.cat.class,
+                    ObjectClass::Pushable | ObjectClass::Sittable
+                );
+                if floor && !self.held {
+                    self.approach();
+                } else {
+                    self.ensure_held(hands);
+                }
                 let (angle, axis) = if e.v == V::Flip || p.upside_down {
                     (p.angle_deg.unwrap_or(180.0), Axis::Sideways)
                 } else if e.v == V::Spin {
                     (p.angle_deg.unwrap_or(360.0), Axis::Vertical)
                 } else {
-                    (p.angle_deg.unwrap_or(90.0), Axis::Vertical)
+                    let default = if p.around { 180.0 } else { 90.0 };
+                    (p.angle_deg.unwrap_or(default), Axis::Vertical)
                 };
                 let clockwise = p
                     .clockwise

@@ -65,6 +65,7 @@ const HOMOGRAPHS: &[&str] = &[
     "tip", "lower", "release", "press", "tap", "pat", "close", "open", "switch", "shift", "stop",
     "pass", "mop", "vacuum", "hoover", "clean", "dribble", "shoot", "launch", "reach", "near",
     "hit", "punch", "fold", "steady", "head", "sling", "don", "settle", "trail", "march", "run",
+    "hand", "stretch",
 ];
 const PARTICLES: &[&str] = &[
     "up", "down", "over", "around", "on", "off", "back", "away", "out", "aside", "round",
@@ -387,12 +388,22 @@ pub(crate) fn verb_flags(t: &Toks, mentions: &[Mention]) -> Vec<bool> {
                 continue;
             }
         }
-        if DETERMINERS.contains(&prev)
-            || ADJ_SKIP.contains(&prev)
+        // "gives the ball a kick / a push / a shake": the noun is the action.
+        let given = matches!(prev, "a" | "an" | "another")
+            && (2..=6).any(|b| t.wb(i, b) == "give")
+            && matches!(
+                v,
+                V::Kick | V::Push | V::Pull | V::Shake | V::Throw | V::Spin | V::Touch
+            );
+        if !given && DETERMINERS.contains(&prev)
+            || ADJ_SKIP.contains(&prev) && !matches!(prev, "first" | "next" | "final" | "last")
             || t.num(i.wrapping_sub(1)).is_some() && i > 0
             || (PREPOSITIONS.contains(&prev) && prev != "to" && prev != "up" && prev != "down")
             || matches!(prev, "one" | "two" | "three" | "four" | "five" | "six")
         {
+            continue;
+        }
+        if w == "hand" && !matches!(next, "it" | "them" | "over" | "the" | "a" | "this") {
             continue;
         }
         if matches!(w, "close" | "near") && next == "to" {
@@ -419,16 +430,20 @@ pub(crate) fn verb_flags(t: &Toks, mentions: &[Mention]) -> Vec<bool> {
         *flag = true;
     }
     // "goes to pick up", "turns to walk": the first verb only introduces the second.
-    for i in 0..t.len() {
-        if flags.get(i).copied().unwrap_or(false)
-            && t.w(i + 1) == "to"
-            && flags.get(i + 2).copied().unwrap_or(false)
-            && matches!(
-                lexicon::verb(t.w(i)),
-                Some(V::Go | V::Walk | V::Move | V::Turn)
-            )
-        {
-            flags[i] = false;
+    let introducers: Vec<usize> = (0..t.len())
+        .filter(|&i| {
+            flags.get(i).copied().unwrap_or(false)
+                && t.w(i + 1) == "to"
+                && flags.get(i + 2).copied().unwrap_or(false)
+                && matches!(
+                    lexicon::verb(t.w(i)),
+                    Some(V::Go | V::Walk | V::Move | V::Turn)
+                )
+        })
+        .collect();
+    for i in introducers {
+        if let Some(f) = flags.get_mut(i) {
+            *f = false;
         }
     }
     flags
@@ -644,7 +659,14 @@ pub(crate) fn find_events(
                 pronoun,
             );
             let params = read_params(t, vi + 1, span_end);
-            let parts = read_parts(t, span_start, span_end, vi);
+            let parts_end = parts_end(
+                t,
+                vi,
+                span_end,
+                target.and_then(|m| mentions.get(m)),
+                mentions,
+            );
+            let parts = read_parts(t, span_start, parts_end, vi);
             events.push(Event {
                 v,
                 lemma,
@@ -663,6 +685,32 @@ pub(crate) fn find_events(
         }
     }
     events
+}
+
+/// Where the body parts of a verb stop being about its object: at "and the <other object>"
+/// ("holds the box in the left hand and the toolbox in the right hand").
+fn parts_end(
+    t: &Toks,
+    vi: usize,
+    span_end: usize,
+    target: Option<&Mention>,
+    mentions: &[Mention],
+) -> usize {
+    let after = target.map_or(vi, |m| m.end);
+    for m in mentions {
+        if m.start <= after || m.start >= span_end {
+            continue;
+        }
+        let k = if DETERMINERS.contains(&t.wb(m.start, 1)) {
+            m.start.saturating_sub(1)
+        } else {
+            m.start
+        };
+        if t.wb(k, 1) == "and" {
+            return k.saturating_sub(1);
+        }
+    }
+    span_end
 }
 
 fn verb_negated(t: &Toks, vi: usize, floor: usize, verbs: &[bool]) -> bool {
@@ -698,8 +746,15 @@ fn find_target(
     span_end: usize,
     mentions: &[Mention],
 ) -> (Option<usize>, Option<String>, bool) {
-    let pronoun = matches!(t.w(vi + 1), "it" | "them")
-        || PARTICLES.contains(&t.w(vi + 1)) && matches!(t.w(vi + 2), "it" | "them");
+    let prep_pronoun = (PARTICLES.contains(&t.w(vi + 1))
+        || matches!(
+            t.w(vi + 1),
+            "onto" | "upon" | "into" | "in" | "against" | "atop"
+        ))
+        && matches!(t.w(vi + 2), "it" | "them");
+    let pronoun = matches!(t.w(vi + 1), "it" | "them") || prep_pronoun;
+    // "sits on it", "stands on it": the pronoun comes through a preposition.
+    let pronoun_prep = (prep_pronoun && posture(v)).then(|| t.w(vi + 1).to_string());
     for (mi, m) in mentions.iter().enumerate() {
         if m.start <= vi || m.start >= span_end || m.excluded {
             continue;
@@ -792,7 +847,7 @@ fn find_target(
             return (Some(mi), None, false);
         }
     }
-    (None, None, pronoun)
+    (None, pronoun_prep, pronoun)
 }
 
 fn particles_after(
@@ -1109,7 +1164,9 @@ fn side_of(w: &str) -> Option<Side> {
 
 /// Which limb(s) the words before a body noun at `i` name: a side, both, one, or nothing said.
 fn limb_spec(t: &Toks, i: usize) -> Option<HandSpec> {
-    let plural = t.get(i).is_some_and(|x| x.plural);
+    // Plural hands or feet are both of them; plural toes or fingers are one limb's.
+    let plural = t.get(i).is_some_and(|x| x.plural)
+        && matches!(t.w(i), "hand" | "arm" | "foot" | "leg" | "palm" | "fist");
     let mut sides = [false; 2];
     let mut both = false;
     let mut one = false;
@@ -1169,8 +1226,9 @@ pub(crate) fn read_parts(t: &Toks, from: usize, to: usize, vi: usize) -> PartSpe
             ""
         };
         match w {
-            "hand" | "arm" | "palm" | "fist" | "finger" => {
-                let spec = limb_spec(t, i).unwrap_or(if t.get(i).is_some_and(|x| x.plural) {
+            "hand" | "arm" | "palm" | "fist" | "finger" | "fingertip" | "thumb" if i != vi => {
+                let plural_limb = t.get(i).is_some_and(|x| x.plural) && matches!(w, "hand" | "arm");
+                let spec = limb_spec(t, i).unwrap_or(if plural_limb {
                     HandSpec::Both
                 } else {
                     HandSpec::One
@@ -1202,7 +1260,7 @@ pub(crate) fn read_parts(t: &Toks, from: usize, to: usize, vi: usize) -> PartSpe
                     s.hands = Some(merge(s.hands, spec));
                 }
             }
-            "foot" | "leg" | "toe" | "heel" | "shin" => {
+            "foot" | "leg" | "toe" | "heel" | "shin" | "sole" | "instep" => {
                 if t.num(i.wrapping_sub(1)).is_some() && i > 0
                     || number_word(t.wb(i, 1)).is_some_and(|v| v > 1.0)
                         && w == "foot"
