@@ -304,8 +304,11 @@ fn request_frame(callback: &Closure<dyn FnMut()>) {
     }
 }
 
+/// The animation-frame callback, shared with itself so that it can request the next frame.
+type FrameCallback = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
+
 fn start_render_loop(viewer: Rc<RefCell<Viewer>>) -> Result<(), String> {
-    let slot: Rc<RefCell<Option<Closure<dyn FnMut()>>>> = Rc::new(RefCell::new(None));
+    let slot: FrameCallback = Rc::new(RefCell::new(None));
     let slot_in_loop = slot.clone();
     *slot.borrow_mut() = Some(Closure::new(move || {
         tick(&viewer);
@@ -321,11 +324,11 @@ fn start_render_loop(viewer: Rc<RefCell<Viewer>>) -> Result<(), String> {
 
 fn tick(viewer: &Rc<RefCell<Viewer>>) {
     let mut v = viewer.borrow_mut();
-    if let Ok((w, h)) = canvas_pixel_size(v.renderer.canvas()) {
-        if (w, h) != v.renderer.size() {
-            v.renderer.resize(w, h);
-            v.dirty = true;
-        }
+    if let Ok((w, h)) = canvas_pixel_size(v.renderer.canvas())
+        && (w, h) != v.renderer.size()
+    {
+        v.renderer.resize(w, h);
+        v.dirty = true;
     }
     // Keep drawing until the drawn signal is out, then only when something changed.
     if !v.dirty && v.frames_presented >= FRAMES_BEFORE_DRAWN_SIGNAL {
