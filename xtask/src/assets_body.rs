@@ -816,7 +816,9 @@ re-posed to a T-pose, weights transferred to both meshes, quantised.\n"
         let end = after
             .find("\n## ")
             .map_or(existing.len(), |i| start + "## Body\n".len() + i + 1);
-        format!("{}{}{}", &existing[..start], section, &existing[end..])
+        // Keep the blank line before the next section, so that a rebuild changes nothing.
+        let gap = if end < existing.len() { "\n" } else { "" };
+        format!("{}{section}{gap}{}", &existing[..start], &existing[end..])
     } else {
         format!(
             "{}\n{section}",
