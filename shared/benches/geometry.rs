@@ -1,11 +1,12 @@
-//! Geometry benchmarks: 10,000 exact signed-distance queries and 10,000 closest-point queries
-//! on a real catalogue mesh (static/assets/objects/chairwood.idob, about 2k triangles), at
+//! Geometry benchmarks: 10,000 exact and grid signed-distance queries, 10,000 exact and grid
+//! closest-point queries, and the grid build, on a real catalogue mesh (static/assets/objects/chairwood.idob, about 2k triangles), at
 //! random points within 20 cm of its bounding box.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
+use interdreamer_core::geometry::GridSdf;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::rng::Rng;
 
@@ -35,6 +36,26 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("{id}_closest_point_10k"), |b| {
             b.iter(|| black_box(model.sdf.project_many(black_box(&points))))
         });
+        let grid = model.grid();
+        c.bench_function(&format!("{id}_grid_signed_distance_10k"), |b| {
+            b.iter(|| {
+                black_box(
+                    points
+                        .iter()
+                        .map(|&p| grid.signed_distance(p).unwrap_or(f32::INFINITY))
+                        .sum::<f32>(),
+                )
+            })
+        });
+        c.bench_function(&format!("{id}_grid_closest_point_10k"), |b| {
+            b.iter(|| black_box(points.iter().filter_map(|&p| grid.closest_point(p)).count()))
+        });
+        let mut build = c.benchmark_group("grid_build");
+        build.sample_size(10);
+        build.bench_function(id, |b| {
+            b.iter(|| black_box(GridSdf::new(&model.mesh, &model.sdf).memory_bytes()))
+        });
+        build.finish();
         c.bench_function(&format!("{id}_contact_query_2cm_10k"), |b| {
             b.iter(|| {
                 black_box(

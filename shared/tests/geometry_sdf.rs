@@ -207,3 +207,49 @@ fn bad_meshes_are_refused() {
         GeometryError::AllTrianglesDegenerate
     );
 }
+
+#[test]
+fn grid_sdf_matches_the_exact_sdf_on_a_box_and_a_sphere() {
+    use interdreamer_core::geometry::GridSdf;
+    let mut rng = Rng::new(21);
+    for mesh in [box_mesh(Vec3::new(0.3, 0.2, 0.1)), sphere_mesh(24, 32, 0.3)] {
+        let sdf = MeshSdf::new(&mesh).unwrap();
+        let grid = GridSdf::new(&mesh, &sdf);
+        let mut checked = 0;
+        while checked < 400 {
+            let p = Vec3::new(
+                rng.range_f32(-0.5, 0.5),
+                rng.range_f32(-0.4, 0.4),
+                rng.range_f32(-0.5, 0.5),
+            );
+            let exact = sdf.project(p);
+            if exact.distance.abs() > 0.2 {
+                continue;
+            }
+            checked += 1;
+            let s = grid.sample(p).unwrap();
+            assert!(
+                (s.distance - exact.distance).abs() < 5e-3,
+                "{p}: {} vs {}",
+                s.distance,
+                exact.distance
+            );
+            if exact.distance.abs() > 2e-3 {
+                assert_eq!(s.distance < 0.0, exact.is_inside, "{p}");
+            }
+            // Outside (inside a polyhedral sphere the medial axis is everywhere).
+            if exact.distance > 0.02 {
+                assert!(s.normal().dot(exact.normal) > 0.9, "{p}");
+                let (q, _, _) = grid.closest_point(p).unwrap();
+                // p - d * n: the gradient's direction error grows the error with distance.
+                assert!(
+                    (q - exact.point).length() < 5e-3 + 0.1 * exact.distance.abs(),
+                    "{p}: {q} vs {}",
+                    exact.point
+                );
+            }
+        }
+        assert!(grid.sample(Vec3::splat(5.0)).is_none());
+        assert!(grid.sample(Vec3::NAN).is_none());
+    }
+}

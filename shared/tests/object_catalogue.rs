@@ -6,6 +6,7 @@ mod common;
 
 use common::{brute_distance, winding_number};
 use glam::Vec3;
+use interdreamer_core::geometry::check_topology;
 use interdreamer_core::object::{
     AssetError, CATEGORIES, ObjectModel, SURFACE_SAMPLE_COUNT, decode_asset, encode_asset,
 };
@@ -45,6 +46,8 @@ fn every_category_loads_with_its_catalogue_size_upright_on_the_floor() {
             "{}",
             c.id
         );
+        let topology = check_topology(&m.mesh);
+        assert!(topology.is_closed_manifold(), "{}: {topology}", c.id);
         let t = m.mesh.triangles().len();
         assert!((100..=2000).contains(&t), "{}: {t} triangles", c.id);
         assert_eq!(m.surface_samples.len(), SURFACE_SAMPLE_COUNT);
@@ -81,15 +84,9 @@ fn sdf_sign_is_right_one_centimetre_out_and_in_along_the_normal() {
                 }
             }
         }
-        // Surface nets can leave a few non-manifold edges where two parts nearly touch; the
-        // sign may flip right next to one (known: whitechair 4, chairblack 1, plasticbox 1 of 2048).
-        // Allow at most 3 in 1000 probes.
-        println!("{}: {wrong} wrong of {} probes", c.id, inside + outside);
-        assert!(
-            wrong * 1000 <= 3 * (inside + outside),
-            "{}: {wrong} probes with the wrong sign",
-            c.id
-        );
+        // Every asset is a closed 2-manifold (see the topology test), so the pseudo-normal
+        // sign is exact: no probe may be wrong.
+        assert_eq!(wrong, 0, "{}: {wrong} probes with the wrong sign", c.id);
         assert!(
             outside > SURFACE_SAMPLE_COUNT / 2,
             "{}: only {outside} probes outside",

@@ -1,17 +1,23 @@
 //! `cargo xtask assets objects`: rebuilds `static/assets/objects/*.idob` (one per catalogue
 //! category) from the Debian package `sweethome3d-furniture` and from procedural shapes.
 //!
-//! Every object goes through the same pipeline, so that each asset is a closed surface with a
-//! valid SDF sign:
+//! Every object goes through the same pipeline, so that each asset is a closed, 2-manifold,
+//! consistently oriented surface whose exact SDF sign is right everywhere:
 //! 1. a source: an OBJ model from the package (scaled per axis to the category size) or a
 //!    procedural signed distance built from boxes, capsules, cylinders and spheres;
 //! 2. a signed field on a grid (voxel = largest side / 192): for models, the unsigned distance
-//!    to the triangles minus 0.75 voxel, negative also where a flood fill from outside cannot
-//!    reach (so open or overlapping parts become one solid);
-//! 3. surface nets (a closed dual contour of the field);
-//! 4. meshoptimizer's edge-collapse simplification to at most [`TARGET_TRIANGLES`];
-//! 5. rescaling to the exact category size, centred on x/z, bottom on y = 0;
-//! 6. the core's encoder (`interdreamer_core::object::encode_asset`, 16-bit positions).
+//!    to the triangles minus an offset (1 voxel, else 0.75 or 1.25, see [`MODEL_OFFSETS`]),
+//!    negative also where a flood fill from outside cannot reach (so open or overlapping parts
+//!    become one solid);
+//! 3. the inside/outside grid made well-composed (no critical cell, see `critical_fix`) by
+//!    moving the few grid points where parts nearly touch inside;
+//! 4. surface nets, which on a well-composed grid are a closed 2-manifold (checked);
+//! 5. meshoptimizer's edge-collapse simplification to at most [`TARGET_TRIANGLES`], then
+//!    rescaling to the exact category size (centred on x/z, bottom on y = 0) and the core's
+//!    16-bit encoding; the result is checked (topology, and the SDF sign against the winding
+//!    number) and, where a collapse pinched the surface, repaired (back-to-back flaps dropped,
+//!    vertices split) or redone with the region locked (see `simplify`);
+//! 6. a last check of the bytes as written: the build fails on any defect.
 //!
 //! The output is deterministic: no threads, no hash-order iteration, fixed grid rules.
 
@@ -23,8 +29,12 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 use glam::{Quat, Vec3};
-use interdreamer_core::geometry::{MeshSdf, TriMesh};
-use interdreamer_core::object::{CATEGORIES, Category, encode_asset, import_mesh};
+use interdreamer_core::geometry::{
+    MeshSdf, TopologyReport, TriMesh, check_topology, check_triangles, defective_vertices,
+    stratified_surface_samples,
+};
+use interdreamer_core::object::{CATEGORIES, Category, decode_asset, encode_asset, import_mesh};
+use interdreamer_core::rng::Rng;
 
 /// The most triangles an output mesh has.
 pub const TARGET_TRIANGLES: usize = 2000;
@@ -573,16 +583,16 @@ fn grid_from_sdf(size: Vec3, f: &dyn Fn(Vec3) -> f32) -> Grid {
     g
 }
 
-/// The solid field of a triangle soup: distance minus 0.75 voxel outside, negative wherever
+/// The solid field of a triangle soup: distance minus `offset_cells` voxels outside, negative wherever
 /// a flood fill from the grid boundary cannot reach.
-fn grid_from_mesh(mesh: &TriMesh) -> Result<Grid> {
+fn grid_from_mesh(mesh: &TriMesh, offset_cells: f32) -> Result<Grid> {
     let bb = mesh.aabb();
     let size = bb.size();
     let step = step_for(size);
     let sdf = MeshSdf::new(mesh).context("model distance structure")?;
     let mut g = Grid::new(bb.min, bb.max, step, 3);
     let band = 3.0 * step;
-    let offset = 0.75 * step;
+    let offset = offset_cells * step;
     for k in 0..g.n[2] {
         for j in 0..g.n[1] {
             for i in 0..g.n[0] {
@@ -644,6 +654,94 @@ fn grid_from_mesh(mesh: &TriMesh) -> Result<Grid> {
         *v = if *out || d < offset { d - offset } else { -d };
     }
     Ok(g)
+}
+
+/// Corner offsets of a grid cell, in the bit order of [`cell_mask`].
+const CELL_CORNERS: [[usize; 3]; 8] = [
+    [0, 0, 0],
+    [1, 0, 0],
+    [0, 1, 0],
+    [1, 1, 0],
+    [0, 0, 1],
+    [1, 0, 1],
+    [0, 1, 1],
+    [1, 1, 1],
+];
+/// The six faces of a cell as corner bits in cyclic order (so corners 0 and 2 are diagonal).
+const CELL_FACES: [[usize; 4]; 6] = [
+    [0, 1, 3, 2],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 3, 7, 6],
+    [0, 2, 6, 4],
+    [1, 3, 7, 5],
+];
+
+/// Bit c set when corner c of cell (i, j, k) is inside (value < 0).
+fn cell_mask(g: &Grid, i: usize, j: usize, k: usize) -> u8 {
+    let mut mask = 0u8;
+    for (bit, c) in CELL_CORNERS.iter().enumerate() {
+        if g.values[g.idx(i + c[0], j + c[1], k + c[2])] < 0.0 {
+            mask |= 1 << bit;
+        }
+    }
+    mask
+}
+
+/// A corner (bit) of a cell with a critical configuration to move inside, or `None` if the
+/// cell is not critical. Critical (Latecki's well-composedness): a face whose inside corners
+/// are exactly one diagonal pair or whose outside corners are, or a cell whose inside or
+/// outside corners are exactly one antipodal pair. Without critical cells, inside and outside
+/// corners of every cell are each edge-connected, so each cell holds one disk of surface and
+/// each face two crossing edges: the dual (surface nets) quad mesh is then a closed 2-manifold.
+fn critical_fix(mask: u8) -> Option<usize> {
+    let outside_corner = |bits: &[usize]| bits.iter().copied().find(|&b| mask & (1 << b) == 0);
+    for f in CELL_FACES {
+        let inside = f.map(|b| mask & (1 << b) != 0);
+        if inside[0] == inside[2] && inside[1] == inside[3] && inside[0] != inside[1] {
+            return outside_corner(&f);
+        }
+    }
+    let count = mask.count_ones();
+    for a in 0..4usize {
+        let pair = (1u8 << a) | (1u8 << (7 - a));
+        if (count == 2 && mask == pair) || (count == 6 && !mask == pair) {
+            return outside_corner(&[0, 1, 2, 3, 4, 5, 6, 7]);
+        }
+    }
+    None
+}
+
+/// Moves grid points inside (to a small negative value) until no cell is critical (see
+/// [`critical_fix`]), so that surface nets give a closed 2-manifold. Only grows the solid, by
+/// single points where parts nearly touch or sheets pinch. Returns how many points moved.
+fn make_well_composed(g: &mut Grid) -> Result<usize> {
+    let [nx, ny, nz] = g.n;
+    let inside_value = -0.02 * g.step;
+    let mut moved = 0;
+    for pass in 0.. {
+        if pass > 64 {
+            bail!("the grid did not become well-composed in 64 passes");
+        }
+        let mut changed = 0;
+        for k in 0..nz - 1 {
+            for j in 0..ny - 1 {
+                for i in 0..nx - 1 {
+                    while let Some(bit) = critical_fix(cell_mask(g, i, j, k)) {
+                        let c = CELL_CORNERS[bit];
+                        let id = g.idx(i + c[0], j + c[1], k + c[2]);
+                        g.values[id] = inside_value;
+                        changed += 1;
+                    }
+                }
+            }
+        }
+        if changed == 0 {
+            break;
+        }
+        moved += changed;
+    }
+    Ok(moved)
 }
 
 /// Surface nets: one vertex per sign-changing cell (the mean of its edge crossings), one quad
@@ -754,8 +852,14 @@ fn surface_nets(g: &Grid) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     (positions, tris)
 }
 
-/// Edge collapse down to [`TARGET_TRIANGLES`] (meshoptimizer), then drops unused vertices.
-fn simplify(positions: &[Vec3], tris: &[[u32; 3]]) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
+/// Edge collapse (meshoptimizer) to at most [`TARGET_TRIANGLES`] with `locked` vertices kept
+/// in place; returns the kept vertices' original indices and the triangles over them.
+fn simplify_with(
+    positions: &[Vec3],
+    tris: &[[u32; 3]],
+    locked: &[bool],
+    target_triangles: usize,
+) -> Result<(Vec<u32>, Vec<[u32; 3]>)> {
     let flat: Vec<u32> = tris.iter().flatten().copied().collect();
     let bytes: Vec<u8> = positions
         .iter()
@@ -763,63 +867,383 @@ fn simplify(positions: &[Vec3], tris: &[[u32; 3]]) -> Result<(Vec<Vec3>, Vec<[u3
         .flat_map(f32::to_le_bytes)
         .collect();
     let adapter = meshopt::VertexDataAdapter::new(&bytes, 12, 0).context("vertex adapter")?;
+    let target = target_triangles * 3;
     let mut error = 0.0;
-    let mut out = meshopt::simplify(
-        &flat,
-        &adapter,
-        TARGET_TRIANGLES * 3,
-        0.05,
-        meshopt::SimplifyOptions::None,
-        Some(&mut error),
-    );
-    if out.len() > TARGET_TRIANGLES * 3 {
-        out = meshopt::simplify(
+    let mut out = Vec::new();
+    for target_error in [0.05, 1.0] {
+        out = meshopt::simplify_with_locks(
             &flat,
             &adapter,
-            TARGET_TRIANGLES * 3,
-            1.0,
+            locked,
+            target,
+            target_error,
             meshopt::SimplifyOptions::None,
             Some(&mut error),
         );
+        if out.len() <= target {
+            break;
+        }
+    }
+    if out.len() > target {
+        bail!(
+            "decimation stopped at {} triangles, above {target_triangles} ({} vertices locked)",
+            out.len() / 3,
+            locked.iter().filter(|l| **l).count()
+        );
     }
     let mut remap = vec![u32::MAX; positions.len()];
-    let mut new_positions = Vec::new();
+    let mut kept = Vec::new();
     let mut new_tris = Vec::with_capacity(out.len() / 3);
     for t in out.chunks_exact(3) {
         let mut tri = [0u32; 3];
         for (slot, &v) in tri.iter_mut().zip(t) {
             if remap[v as usize] == u32::MAX {
-                remap[v as usize] = new_positions.len() as u32;
-                new_positions.push(positions[v as usize]);
+                remap[v as usize] = kept.len() as u32;
+                kept.push(v);
             }
             *slot = remap[v as usize];
         }
         new_tris.push(tri);
     }
-    Ok((new_positions, new_tris))
+    Ok((kept, new_tris))
 }
 
-/// Counts edges not shared by exactly two triangles (0 for a closed manifold mesh).
-fn open_edges(tris: &[[u32; 3]]) -> usize {
-    let mut edges: Vec<(u32, u32)> = tris
+/// Drops flaps: pairs of triangles on the same three vertices with opposite orientations
+/// (back to back, enclosing nothing), which a decimation collapse can leave where a thin part
+/// was squashed flat. Removing both keeps every edge's count of each direction balanced.
+/// Gives `None` if a triangle is repeated with the same orientation (not repairable here).
+fn without_flaps(tris: &[[u32; 3]]) -> Option<Vec<[u32; 3]>> {
+    let canonical = |t: &[u32; 3]| {
+        let mut k = *t;
+        k.sort_unstable();
+        k
+    };
+    // Even permutations of the sorted triple keep its orientation.
+    let orientation = |t: &[u32; 3]| {
+        let k = canonical(t);
+        let r = [k[1], k[2], k[0]];
+        let rr = [k[2], k[0], k[1]];
+        *t == k || *t == r || *t == rr
+    };
+    let mut keyed: Vec<([u32; 3], usize)> = tris
         .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .map(|(a, b)| (a.min(b), a.max(b)))
+        .enumerate()
+        .map(|(i, t)| (canonical(t), i))
         .collect();
-    edges.sort_unstable();
-    let mut bad = 0;
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i;
-        while j < edges.len() && edges[j] == edges[i] {
-            j += 1;
+    keyed.sort_unstable();
+    let mut keep = vec![true; tris.len()];
+    for group in keyed.chunk_by(|x, y| x.0 == y.0) {
+        match group {
+            [_] => {}
+            [(_, a), (_, b)] if orientation(&tris[*a]) != orientation(&tris[*b]) => {
+                keep[*a] = false;
+                keep[*b] = false;
+            }
+            _ => return None,
         }
-        if j - i != 2 {
-            bad += 1;
-        }
-        i = j;
     }
-    bad
+    Some(
+        tris.iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(t, _)| *t)
+            .collect(),
+    )
+}
+
+/// How far (metres) [`split_non_manifold`] moves split vertex copies into their own solid.
+const SPLIT_INSET: f32 = 5e-4;
+
+/// Makes an edge-paired mesh 2-manifold by splitting vertices: around every edge used by
+/// more than two triangles, the triangles are paired (in angular order about the edge, each
+/// with its neighbour across a solid wedge, so orientations are opposite), and then every
+/// vertex whose corners form several fans through paired edges becomes one vertex per fan.
+/// Where the pairing is impossible (odd or non-alternating orientations) gives `None`.
+/// Each copy of a split vertex then moves [`SPLIT_INSET`] into its own solid, so the sheets
+/// that touched are slightly apart.
+fn split_non_manifold(mesh: &TriMesh) -> Result<Option<TriMesh>> {
+    let pos = mesh.positions();
+    let Some(tris) = without_flaps(mesh.triangles()) else {
+        return Ok(None);
+    };
+    let tris = &tris[..];
+    let half = |h: usize| {
+        let t = tris[h / 3];
+        (t[h % 3], t[(h + 1) % 3])
+    };
+    let mut by_edge: Vec<((u32, u32), usize)> = (0..tris.len() * 3)
+        .map(|h| {
+            let (a, b) = half(h);
+            ((a.min(b), a.max(b)), h)
+        })
+        .collect();
+    by_edge.sort_unstable();
+    let mut twin = vec![usize::MAX; tris.len() * 3];
+    for group in by_edge.chunk_by(|x, y| x.0 == y.0) {
+        let ((lo, hi), _) = group[0];
+        if group.len() % 2 == 1 {
+            return Ok(None);
+        }
+        if group.len() == 2 {
+            let (h0, h1) = (group[0].1, group[1].1);
+            if half(h0).0 == half(h1).0 {
+                return Ok(None);
+            }
+            twin[h0] = h1;
+            twin[h1] = h0;
+            continue;
+        }
+        // Angular order of the triangles about the axis lo -> hi.
+        let axis = (pos[hi as usize] - pos[lo as usize]).normalize_or_zero();
+        let e0 = axis.any_orthonormal_vector();
+        let e1 = axis.cross(e0);
+        let mut around: Vec<(f32, usize)> = group
+            .iter()
+            .map(|&(_, h)| {
+                let t = tris[h / 3];
+                let third = t[(h % 3 + 2) % 3];
+                let d = pos[third as usize] - pos[lo as usize];
+                (d.dot(e1).atan2(d.dot(e0)), h)
+            })
+            .collect();
+        around.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let n = around.len();
+        let forward = |h: usize| half(h).0 == lo;
+        for w in 0..n {
+            if forward(around[w].1) == forward(around[(w + 1) % n].1) {
+                return Ok(None);
+            }
+        }
+        // Sweeping from triangle 0 to triangle 1 (increasing angle): is that wedge solid?
+        let h0 = around[0].1;
+        let t0 = tris[h0 / 3];
+        let [a, b, c] = t0.map(|v| pos[v as usize]);
+        let normal = (b - a).cross(c - a);
+        let third = pos[t0[(h0 % 3 + 2) % 3] as usize] - pos[lo as usize];
+        let radial = third - axis * third.dot(axis);
+        let sweep = axis.cross(radial);
+        let first = usize::from(sweep.dot(normal) >= 0.0);
+        for w in (first..first + n).step_by(2) {
+            let (x, y) = (around[w % n].1, around[(w + 1) % n].1);
+            twin[x] = y;
+            twin[y] = x;
+        }
+    }
+    // Union corners around each vertex through paired edges.
+    let mut parent: Vec<usize> = (0..tris.len() * 3).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for (h, &tw) in twin.iter().enumerate() {
+        // Corner h (vertex tris[h/3][h%3]) owns outgoing half-edge h; its twin (next -> v)
+        // lies in triangle t' with v at the following corner.
+        if tw == usize::MAX {
+            return Ok(None);
+        }
+        let other = tw / 3 * 3 + (tw % 3 + 1) % 3;
+        let (ra, rb) = (find(&mut parent, h), find(&mut parent, other));
+        if ra != rb {
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    let mut positions = pos.to_vec();
+    let mut root_vertex: Vec<u32> = vec![u32::MAX; tris.len() * 3];
+    let mut vertex_used = vec![false; pos.len()];
+    let mut out = tris.to_vec();
+    for h in 0..tris.len() * 3 {
+        let r = find(&mut parent, h);
+        if root_vertex[r] == u32::MAX {
+            let v = tris[h / 3][h % 3] as usize;
+            root_vertex[r] = if vertex_used[v] {
+                positions.push(pos[v]);
+                (positions.len() - 1) as u32
+            } else {
+                vertex_used[v] = true;
+                v as u32
+            };
+        }
+        out[h / 3][h % 3] = root_vertex[r];
+    }
+    // Pull every copy of a split vertex into its own solid by SPLIT_INSET along its fan's
+    // normal, so that the sheets that touched are apart and each copy's pseudo-normal is the
+    // only one near the former contact.
+    let split_from: Vec<bool> = {
+        let mut copies = vec![0u32; pos.len()];
+        let mut seen = vec![false; positions.len()];
+        for (t, o) in out.iter().flatten().zip(tris.iter().flatten()) {
+            if !seen[*t as usize] {
+                seen[*t as usize] = true;
+                copies[*o as usize] += 1;
+            }
+        }
+        let mut from = vec![false; positions.len()];
+        for (t, o) in out.iter().flatten().zip(tris.iter().flatten()) {
+            from[*t as usize] = copies[*o as usize] > 1;
+        }
+        from
+    };
+    let mut fan_normal = vec![Vec3::ZERO; positions.len()];
+    for t in &out {
+        let [a, b, c] = t.map(|v| positions[v as usize]);
+        let n = (b - a).cross(c - a);
+        for v in t {
+            fan_normal[*v as usize] += n;
+        }
+    }
+    for (v, p) in positions.iter_mut().enumerate() {
+        if split_from[v] {
+            *p -= fan_normal[v].normalize_or_zero() * SPLIT_INSET;
+        }
+    }
+    // Drop vertices only flaps used.
+    let mut remap = vec![u32::MAX; positions.len()];
+    let mut compact = Vec::new();
+    for v in out.iter_mut().flatten() {
+        if remap[*v as usize] == u32::MAX {
+            remap[*v as usize] = compact.len() as u32;
+            compact.push(positions[*v as usize]);
+        }
+        *v = remap[*v as usize];
+    }
+    Ok(Some(TriMesh::new(compact, out)?))
+}
+
+/// The generalised winding number of `mesh` at `p` (1 inside a closed surface, 0 outside).
+fn winding_number(mesh: &TriMesh, p: Vec3) -> f64 {
+    let mut total = 0.0f64;
+    for [a, b, c] in mesh.corners() {
+        let (a, b, c) = ((a - p).as_dvec3(), (b - p).as_dvec3(), (c - p).as_dvec3());
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c));
+        let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+        total += 2.0 * num.atan2(den);
+    }
+    total / (4.0 * std::f64::consts::PI)
+}
+
+/// Surface points the build's sign check probes around.
+const SIGN_CHECK_SAMPLES: usize = 6144;
+
+/// The build's sign check: probes 3 mm and 1 cm out and in along the normal at [`SIGN_CHECK_SAMPLES`]
+/// stratified surface points; returns the closest surface points of probes where the exact
+/// SDF's sign disagrees with the winding number (an independent oracle).
+fn wrong_sign_points(mesh: &TriMesh) -> Result<Vec<Vec3>> {
+    let sdf = MeshSdf::new(mesh)?;
+    let mut rng = Rng::new(0x5d_f5);
+    let mut wrong = Vec::new();
+    for s in stratified_surface_samples(mesh, SIGN_CHECK_SAMPLES, &mut rng) {
+        for offset in [0.003, -0.003, 0.01, -0.01] {
+            let probe = s.point + s.normal * offset;
+            let w = winding_number(mesh, probe);
+            if (w - 0.5).abs() < 0.25 {
+                continue;
+            }
+            let pr = sdf.project(probe);
+            if (pr.distance < 0.0) != (w > 0.5) {
+                wrong.push(pr.point);
+            }
+        }
+    }
+    Ok(wrong)
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+fn segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f32 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + ab * t)
+}
+
+/// How many lock-and-retry rounds [`simplify`] makes before giving up.
+const SIMPLIFY_ATTEMPTS: usize = 48;
+/// Lock-and-retry rounds per decimation target.
+const ROUNDS_PER_TARGET: usize = 4;
+
+/// Decimates a closed manifold to at most [`TARGET_TRIANGLES`] and keeps it one. Meshoptimizer
+/// does not guarantee that: a collapse can pinch two nearby sheets (a thin groove or two parts
+/// a voxel apart) into a non-manifold edge. Each result is checked after the final fit and
+/// quantisation (`finish`); where it is defective, the input vertices within a growing radius
+/// (2 grid cells, growing by one cell each time a defect recurs there) of the defective vertices are locked and
+/// the decimation redone, so that the region keeps its fine surface-nets triangles. Deterministic.
+/// Returns the mesh, the rounds made and the vertices locked.
+fn simplify(
+    positions: &[Vec3],
+    tris: &[[u32; 3]],
+    step: f32,
+    finish: &dyn Fn(Vec<Vec3>, Vec<[u32; 3]>) -> Result<TriMesh>,
+) -> Result<(TriMesh, usize, usize)> {
+    let mut locked = vec![false; positions.len()];
+    // Lock regions: capsules (segment ends and radius).
+    let mut regions: Vec<(Vec3, Vec3, f32)> = Vec::new();
+    let add = |regions: &mut Vec<(Vec3, Vec3, f32)>, a: Vec3, b: Vec3| {
+        // A defect again inside (or next to) a locked region grows that region.
+        match regions.iter_mut().find(|(ra, rb, rr)| {
+            segment_distance(a, *ra, *rb).min(segment_distance(b, *ra, *rb)) <= *rr + step
+        }) {
+            Some(region) => region.2 += step,
+            None => regions.push((a, b, 2.0 * step)),
+        }
+    };
+    let lock = |locked: &mut [bool], regions: &[(Vec3, Vec3, f32)]| {
+        for (l, p) in locked.iter_mut().zip(positions) {
+            if !*l
+                && regions
+                    .iter()
+                    .any(|(a, b, r)| segment_distance(*p, *a, *b) <= *r)
+            {
+                *l = true;
+            }
+        }
+    };
+    for round in 0..SIMPLIFY_ATTEMPTS {
+        // Every ROUNDS_PER_TARGET rounds, start over with no locks and a target 10 triangles
+        // lower (a different collapse order).
+        if round % ROUNDS_PER_TARGET == 0 {
+            locked.iter_mut().for_each(|l| *l = false);
+            regions.clear();
+        }
+        let target = TARGET_TRIANGLES - 10 * (round / ROUNDS_PER_TARGET);
+        let Ok((kept, t)) = simplify_with(positions, tris, &locked, target) else {
+            continue;
+        };
+        let p: Vec<Vec3> = kept.iter().map(|&v| positions[v as usize]).collect();
+        let mesh = finish(p, t)?;
+        let bad = defective_vertices(mesh.positions(), mesh.triangles());
+        if bad.is_empty() {
+            let wrong = wrong_sign_points(&mesh)?;
+            if wrong.is_empty() {
+                return Ok((mesh, round + 1, locked.iter().filter(|l| **l).count()));
+            }
+            // Manifold, but the SDF sign disagrees with the winding number somewhere (a
+            // decimation that made two nearby sheets cross): lock there and redo.
+            for c in wrong {
+                add(&mut regions, c, c);
+            }
+            lock(&mut locked, &regions);
+            continue;
+        }
+        let split = split_non_manifold(&mesh)?;
+        if let Some(split) = split
+            && check_topology(&split).is_closed_manifold()
+            && wrong_sign_points(&split)?.is_empty()
+        {
+            return Ok((split, round + 1, locked.iter().filter(|l| **l).count()));
+        }
+        for &v in &bad {
+            let c = positions[kept[v as usize] as usize];
+            add(&mut regions, c, c);
+        }
+        lock(&mut locked, &regions);
+    }
+    bail!("decimation was not a closed manifold after {SIMPLIFY_ATTEMPTS} lock-and-retry rounds")
 }
 
 /// Fits a mesh's bounding box exactly to `size`, centred on x/z with its bottom on y = 0.
@@ -902,25 +1326,77 @@ fn read_model(dir: &Path, m: &Model) -> Result<TriMesh> {
     )?)
 }
 
-fn build(category: &Category, dir: &Path) -> Result<(TriMesh, usize, Option<Model>)> {
+/// What [`build`] made for one category.
+struct Built {
+    mesh: TriMesh,
+    model: Option<Model>,
+    /// Grid points moved inside to make the grid well-composed.
+    moved: usize,
+    /// Decimation rounds made before one was manifold.
+    attempts: usize,
+    /// Surface-nets vertices locked against decimation.
+    locked: usize,
+}
+
+/// Offsets (grid cells) of a model's solid from its triangles, tried in turn until the
+/// decimation is a closed manifold with the right sign: a thicker offset keeps thin parts from
+/// being squashed flat, but a different one can suit a model's near-touching parts better.
+const MODEL_OFFSETS: [f32; 3] = [1.0, 0.75, 1.25];
+
+fn build(category: &Category, dir: &Path) -> Result<Built> {
     let size = Vec3::from_array(category.size);
-    let (grid, model) = match source(category.id)? {
+    match source(category.id)? {
         Source::Model(m) => {
             let mesh = read_model(dir, &m)?;
             let (positions, tris) = mesh.into_parts();
             let scaled = TriMesh::new(fit_to_size(&positions, size), tris)?;
-            (grid_from_mesh(&scaled)?, Some(m))
+            let mut errors = Vec::new();
+            for offset in MODEL_OFFSETS {
+                match build_from_grid(category, grid_from_mesh(&scaled, offset)?) {
+                    Ok(mut built) => {
+                        built.model = Some(m);
+                        return Ok(built);
+                    }
+                    Err(e) => errors.push(format!("offset {offset}: {e:#}")),
+                }
+            }
+            bail!("{}", errors.join("; "))
         }
-        Source::Procedural(f) => (grid_from_sdf(size, &*f(size)), None),
-    };
+        Source::Procedural(f) => build_from_grid(category, grid_from_sdf(size, &*f(size))),
+    }
+}
+
+fn build_from_grid(category: &Category, mut grid: Grid) -> Result<Built> {
+    let size = Vec3::from_array(category.size);
+    let moved = make_well_composed(&mut grid)?;
     let (positions, tris) = surface_nets(&grid);
     if tris.is_empty() {
         bail!("{}: empty surface", category.id);
     }
-    let (positions, tris) = simplify(&positions, &tris)?;
-    let open = open_edges(&tris);
-    let mesh = TriMesh::new(fit_to_size(&positions, size), tris)?;
-    Ok((mesh, open, model))
+    // Topology only: zero-area triangles (coincident cell vertices) go in the decimation, and
+    // the final mesh is checked for them.
+    let report = TopologyReport {
+        degenerate_triangles: 0,
+        folded_edges: 0,
+        ..check_triangles(&positions, &tris)
+    };
+    if !report.is_closed_manifold() {
+        bail!("surface nets gave a surface that is not a closed manifold: {report}");
+    }
+    // The mesh as the product will see it: fitted, encoded (16-bit positions) and decoded.
+    let finish = |p: Vec<Vec3>, t: Vec<[u32; 3]>| -> Result<TriMesh> {
+        let fitted = TriMesh::new(fit_to_size(&p, size), t)?;
+        let bytes = encode_asset(category.id, &fitted)?;
+        Ok(decode_asset(&bytes)?.mesh)
+    };
+    let (mesh, attempts, locked) = simplify(&positions, &tris, grid.step, &finish)?;
+    Ok(Built {
+        mesh,
+        model: None,
+        moved,
+        attempts,
+        locked,
+    })
 }
 
 /// Rebuilds every object asset and `static/assets/objects/SOURCES.md`.
@@ -929,12 +1405,32 @@ pub fn run(workspace_root: &Path) -> Result<()> {
     let out = workspace_root.join("static/assets/objects");
     fs::create_dir_all(&out)?;
     let mut sources = String::from(
-        "# Object asset sources\n\nGenerated by `cargo xtask assets objects`.\n\n| category | source | creator | licence | triangles | open edges |\n| --- | --- | --- | --- | --- | --- |\n",
+        "# Object asset sources\n\nGenerated by `cargo xtask assets objects`.\n\nEvery mesh is checked to be closed, 2-manifold and consistently oriented, with no degenerate or inverted sliver triangle, and its exact SDF sign is checked against the winding number at 24,576 probes; the build fails otherwise. *Grid points moved* made the grid well-composed (manifold surface nets); *locked* surface-nets vertices were kept out of the decimation where it had pinched the surface.\n\n| category | source | creator | licence | triangles | open or non-manifold edges | grid points moved | vertices locked |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for category in &CATEGORIES {
-        let (mesh, open, model) =
-            build(category, &dir).with_context(|| format!("category {}", category.id))?;
+        let Built {
+            mesh,
+            model,
+            moved,
+            attempts,
+            locked,
+        } = build(category, &dir).with_context(|| format!("category {}", category.id))?;
         let bytes = encode_asset(category.id, &mesh)?;
+        // The importer check: the bytes as written must decode to a closed manifold.
+        let report = check_topology(&decode_asset(&bytes)?.mesh);
+        if !report.is_closed_manifold() {
+            bail!(
+                "{}: the encoded mesh is not a closed manifold: {report}",
+                category.id
+            );
+        }
+        let wrong = wrong_sign_points(&decode_asset(&bytes)?.mesh)?.len();
+        if wrong > 0 {
+            bail!(
+                "{}: the encoded mesh's SDF sign is wrong at {wrong} probes",
+                category.id
+            );
+        }
         fs::write(out.join(format!("{}.idob", category.id)), &bytes)?;
         let (src, creator, licence) = match &model {
             Some(m) => (
@@ -952,20 +1448,19 @@ pub fn run(workspace_root: &Path) -> Result<()> {
             ),
         };
         sources.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {moved} | {locked} |\n",
             category.id,
             src,
             creator,
             licence,
             mesh.triangles().len(),
-            open
+            report.boundary_edges + report.non_manifold_edges
         ));
         println!(
-            "{:18} {:5} triangles {:6} bytes, {} open edges",
+            "{:18} {:5} triangles {:6} bytes, {moved} grid points moved inside, {attempts} decimation rounds, {locked} vertices locked",
             category.id,
             mesh.triangles().len(),
             bytes.len(),
-            open
         );
     }
     fs::write(out.join("SOURCES.md"), sources)?;

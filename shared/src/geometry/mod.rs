@@ -1,4 +1,4 @@
-//! Geometry: triangle meshes, exact signed distances, closest points, surface samples and rigid
+//! Geometry: triangle meshes, exact and grid signed distances, closest points, surface samples and rigid
 //! transforms.
 //!
 //! Everything here works in one frame at a time: a [`TriMesh`] and its [`MeshSdf`] live in the
@@ -6,13 +6,20 @@
 //! those points and normals to the world.
 
 mod error;
+mod grid_sdf;
 mod mesh;
 mod sampling;
 mod sdf;
+mod topology;
 mod transform;
 
 pub use error::GeometryError;
+pub use grid_sdf::{COARSE_PAD, FINE_PAD, GridSample, GridSdf};
 pub use mesh::{Aabb, MAX_TRIANGLES, MAX_VERTICES, TriMesh};
 pub use sampling::{SurfaceSample, stratified_surface_samples};
 pub use sdf::{MeshSdf, PointProjection};
+pub use topology::{
+    DEGENERATE_AREA2, FOLD_COS, SLIVER_HEIGHT, TopologyReport, check_topology, check_triangles,
+    defective_vertices,
+};
 pub use transform::RigidTransform;

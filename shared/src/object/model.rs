@@ -1,12 +1,16 @@
-//! A ready-to-use object: mesh, exact SDF and fixed surface samples, in the object frame
+//! A ready-to-use object: mesh, exact and grid SDFs and fixed surface samples, in the object frame
 //! (Y up, centred on x and z, bottom on y = 0).
+
+use std::sync::OnceLock;
 
 use glam::Vec3;
 use thiserror::Error;
 
 use super::asset::{AssetError, decode_asset};
 use super::catalogue::{CATEGORIES, ObjectClass, index_of};
-use crate::geometry::{GeometryError, MeshSdf, SurfaceSample, TriMesh, stratified_surface_samples};
+use crate::geometry::{
+    GeometryError, GridSdf, MeshSdf, SurfaceSample, TriMesh, stratified_surface_samples,
+};
 use crate::rng::Rng;
 
 /// How many surface samples every object carries.
@@ -42,8 +46,11 @@ pub struct ObjectModel {
     pub friction: f32,
     /// The surface, object frame.
     pub mesh: TriMesh,
-    /// Exact signed distance to `mesh` (negative inside).
+    /// Exact signed distance to `mesh` (negative inside): the reference, and the fallback
+    /// outside `grid`.
     pub sdf: MeshSdf,
+    /// The grid SDF of `mesh`, built on first use (see [`Self::grid`]).
+    grid: OnceLock<GridSdf>,
     /// [`SURFACE_SAMPLE_COUNT`] stratified, area-weighted points with outward normals.
     pub surface_samples: Vec<SurfaceSample>,
 }
@@ -106,6 +113,7 @@ impl ObjectModel {
             friction: friction.clamp(0.0, 2.0),
             mesh,
             sdf,
+            grid: OnceLock::new(),
             surface_samples,
         })
     }
@@ -113,6 +121,15 @@ impl ObjectModel {
     /// The bounding-box size `[x, y, z]` in metres.
     pub fn size(&self) -> Vec3 {
         self.mesh.aabb().size()
+    }
+
+    /// The precomputed grid SDF of the mesh (object frame), built on the first call (about
+    /// 0.2-1.4 s native). Covers [`crate::geometry::COARSE_PAD`] around the bounding box.
+    /// Not yet the hot path: on categories whose exact sign is wrong at a few near-surface
+    /// points, its flood-fill sign can leak (see the issue 4 report); use `sdf` for answers.
+    pub fn grid(&self) -> &GridSdf {
+        self.grid
+            .get_or_init(|| GridSdf::new(&self.mesh, &self.sdf))
     }
 
     /// Surface sample points only (object frame).
