@@ -2,7 +2,7 @@
 
 use glam::{Quat, Vec3};
 use interdreamer_core::body::{
-    BodyError, BodyModel, CoarsePart, JOINT_COUNT, JOINT_NAMES, PARENTS, Pose, joint_index,
+    BodyError, BodyModel, BodyPart, JOINT_COUNT, JOINT_NAMES, PARENTS, Pose, joint_index,
 };
 use interdreamer_core::rng::Rng;
 
@@ -169,7 +169,7 @@ fn left_hand_sits_at_the_wrist_end_and_moves_with_it() {
     let wrist = r[j("left_wrist")];
     let elbow = r[j("left_elbow")];
     let axis = (wrist - elbow).normalize();
-    let hand = b.render.coarse_part_vertices(CoarsePart::LeftHand);
+    let hand = b.render.coarse_part_vertices(BodyPart::LeftHand);
     assert!(hand.len() > 200, "{} left-hand vertices", hand.len());
     for &v in &hand {
         let p = b.render.rest_positions()[v as usize];
@@ -239,26 +239,26 @@ fn coarse_parts_are_where_they_should_be() {
     let b = body();
     let m = &b.render;
     let r = &b.skeleton.rest_joints;
-    let centroid = |part: CoarsePart| {
+    let centroid = |part: BodyPart| {
         let v = m.coarse_part_vertices(part);
-        assert!(!v.is_empty(), "{} empty", part.name());
+        assert!(!v.is_empty(), "{} empty", part.id());
         v.iter()
             .map(|&i| m.rest_positions()[i as usize])
             .sum::<Vec3>()
             / v.len() as f32
     };
-    assert!(centroid(CoarsePart::LeftHand).x > 0.6);
-    assert!(centroid(CoarsePart::RightHand).x < -0.6);
-    assert!(centroid(CoarsePart::LeftFoot).y < 0.12 && centroid(CoarsePart::LeftFoot).x > 0.0);
-    assert!(centroid(CoarsePart::RightFoot).y < 0.12 && centroid(CoarsePart::RightFoot).x < 0.0);
-    assert!(centroid(CoarsePart::Head).y > r[j("neck")].y);
-    assert!(centroid(CoarsePart::Back).z < r[j("spine2")].z);
-    assert!((centroid(CoarsePart::Pelvis) - r[0]).length() < 0.15);
-    assert!(centroid(CoarsePart::LeftShoulder).distance(r[j("left_shoulder")]) < 0.15);
-    assert!(centroid(CoarsePart::RightShoulder).distance(r[j("right_shoulder")]) < 0.15);
+    assert!(centroid(BodyPart::LeftHand).x > 0.6);
+    assert!(centroid(BodyPart::RightHand).x < -0.6);
+    assert!(centroid(BodyPart::LeftFoot).y < 0.12 && centroid(BodyPart::LeftFoot).x > 0.0);
+    assert!(centroid(BodyPart::RightFoot).y < 0.12 && centroid(BodyPart::RightFoot).x < 0.0);
+    assert!(centroid(BodyPart::Head).y > r[j("neck")].y);
+    assert!(centroid(BodyPart::Back).z < r[j("spine2")].z);
+    assert!((centroid(BodyPart::Pelvis) - r[0]).length() < 0.15);
+    assert!(centroid(BodyPart::LeftShoulder).distance(r[j("left_shoulder")]) < 0.15);
+    assert!(centroid(BodyPart::RightShoulder).distance(r[j("right_shoulder")]) < 0.15);
     // Hands and feet never overlap; some vertices (legs) are in no coarse part.
-    let hands = CoarsePart::LeftHand.bit() | CoarsePart::RightHand.bit();
-    let feet = CoarsePart::LeftFoot.bit() | CoarsePart::RightFoot.bit();
+    let hands = BodyPart::LeftHand.bit() | BodyPart::RightHand.bit();
+    let feet = BodyPart::LeftFoot.bit() | BodyPart::RightFoot.bit();
     assert!(
         m.coarse_masks()
             .iter()
@@ -266,13 +266,13 @@ fn coarse_parts_are_where_they_should_be() {
     );
     assert!(m.coarse_masks().contains(&0));
     // The contact mesh has every coarse part too.
-    for p in CoarsePart::ALL {
+    for p in BodyPart::ALL {
         assert!(
             !b.contact.coarse_part_vertices(p).is_empty(),
             "contact {}",
-            p.name()
+            p.id()
         );
-        assert_eq!(CoarsePart::from_name(p.name()), Some(p));
+        assert_eq!(BodyPart::from_id(p.id()), Some(p));
     }
 }
 

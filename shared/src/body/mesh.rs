@@ -77,7 +77,7 @@ pub struct BodyMeshParts {
     pub skin: Vec<SkinInfluences>,
     /// SMPL 24-part label (joint id) per vertex.
     pub part_labels: Vec<u8>,
-    /// Coarse-part bitmask per vertex (bits of [`super::CoarsePart`]).
+    /// Coarse-part bitmask per vertex (bits of [`super::BodyPart`]).
     pub coarse_masks: Vec<u16>,
 }
 
@@ -193,7 +193,7 @@ impl BodyMesh {
         &self.coarse_masks
     }
     /// Indices of the vertices in coarse part `part`, ascending.
-    pub fn coarse_part_vertices(&self, part: super::CoarsePart) -> Vec<u32> {
+    pub fn coarse_part_vertices(&self, part: super::BodyPart) -> Vec<u32> {
         let bit = part.bit();
         (0u32..)
             .zip(&self.coarse_masks)

@@ -19,7 +19,7 @@ pub mod skeleton;
 pub mod smpl;
 
 pub use mesh::{BodyMesh, BodyMeshParts, MAX_INFLUENCES, SkinInfluences};
-pub use parts::CoarsePart;
+pub use parts::BodyPart;
 pub use sdf::BodySdf;
 pub use skeleton::{
     HUMANML3D_JOINT_COUNT, JOINT_COUNT, JOINT_NAMES, JointTransforms, PARENTS, Pose, Skeleton,

@@ -16,15 +16,18 @@
 //!   `*_shoulder` (the upper arm) within [`SHOULDER_RADIUS`] of the shoulder joint.
 
 use glam::Vec3;
+use serde::{Deserialize, Serialize};
 
 use super::skeleton::{JOINT_COUNT, joint_index};
 
 /// Radius around the shoulder joint, metres, within which upper-arm vertices count as shoulder.
 pub const SHOULDER_RADIUS: f32 = 0.10;
 
-/// A body part the planner can name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum CoarsePart {
+/// A body part the planner can name as touching the object first (JSON: `left_hand`, ...).
+/// Each maps to a set of body vertices through the per-vertex coarse mask.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyPart {
     LeftHand,
     RightHand,
     LeftFoot,
@@ -36,38 +39,38 @@ pub enum CoarsePart {
     RightShoulder,
 }
 
-impl CoarsePart {
-    /// All coarse parts, in bit order.
-    pub const ALL: [CoarsePart; 9] = [
-        CoarsePart::LeftHand,
-        CoarsePart::RightHand,
-        CoarsePart::LeftFoot,
-        CoarsePart::RightFoot,
-        CoarsePart::Pelvis,
-        CoarsePart::Back,
-        CoarsePart::Head,
-        CoarsePart::LeftShoulder,
-        CoarsePart::RightShoulder,
+impl BodyPart {
+    /// All nine parts, in bit order (also the canonical order in plans).
+    pub const ALL: [BodyPart; 9] = [
+        BodyPart::LeftHand,
+        BodyPart::RightHand,
+        BodyPart::LeftFoot,
+        BodyPart::RightFoot,
+        BodyPart::Pelvis,
+        BodyPart::Back,
+        BodyPart::Head,
+        BodyPart::LeftShoulder,
+        BodyPart::RightShoulder,
     ];
 
-    /// The planner's name for the part (`left_hand`, ...).
-    pub fn name(self) -> &'static str {
+    /// The id used in JSON and by the planner (`left_hand`, ...).
+    pub fn id(self) -> &'static str {
         match self {
-            CoarsePart::LeftHand => "left_hand",
-            CoarsePart::RightHand => "right_hand",
-            CoarsePart::LeftFoot => "left_foot",
-            CoarsePart::RightFoot => "right_foot",
-            CoarsePart::Pelvis => "pelvis",
-            CoarsePart::Back => "back",
-            CoarsePart::Head => "head",
-            CoarsePart::LeftShoulder => "left_shoulder",
-            CoarsePart::RightShoulder => "right_shoulder",
+            BodyPart::LeftHand => "left_hand",
+            BodyPart::RightHand => "right_hand",
+            BodyPart::LeftFoot => "left_foot",
+            BodyPart::RightFoot => "right_foot",
+            BodyPart::Pelvis => "pelvis",
+            BodyPart::Back => "back",
+            BodyPart::Head => "head",
+            BodyPart::LeftShoulder => "left_shoulder",
+            BodyPart::RightShoulder => "right_shoulder",
         }
     }
 
-    /// The part with the planner's name `name`.
-    pub fn from_name(name: &str) -> Option<CoarsePart> {
-        CoarsePart::ALL.into_iter().find(|p| p.name() == name)
+    /// The part with this id, if any.
+    pub fn from_id(id: &str) -> Option<BodyPart> {
+        BodyPart::ALL.into_iter().find(|p| p.id() == id)
     }
 
     /// The part's bit in a per-vertex coarse mask.
@@ -77,7 +80,7 @@ impl CoarsePart {
 }
 
 /// Mask of all defined coarse-part bits.
-pub const COARSE_MASK_ALL: u16 = (1 << CoarsePart::ALL.len()) - 1;
+pub const COARSE_MASK_ALL: u16 = (1 << BodyPart::ALL.len()) - 1;
 
 /// SMPL part label (joint id) with the largest weight in a dense 24-weight vector.
 pub fn dominant_joint(weights: &[f32; JOINT_COUNT]) -> u8 {
@@ -128,24 +131,24 @@ pub fn coarse_masks(
         .zip(rest_normals)
         .map(|((&label, &p), &n)| {
             let mut mask = 0u16;
-            let mut set = |part: CoarsePart, on: bool| {
+            let mut set = |part: BodyPart, on: bool| {
                 if on {
                     mask |= part.bit();
                 }
             };
-            set(CoarsePart::LeftHand, label == lw || label == lh);
-            set(CoarsePart::RightHand, label == rw || label == rh);
-            set(CoarsePart::LeftFoot, label == la || label == lf);
-            set(CoarsePart::RightFoot, label == ra || label == rf);
-            set(CoarsePart::Pelvis, label == pelvis);
-            set(CoarsePart::Head, label == head);
-            set(CoarsePart::Back, spine.contains(&label) && n.z < -0.5);
+            set(BodyPart::LeftHand, label == lw || label == lh);
+            set(BodyPart::RightHand, label == rw || label == rh);
+            set(BodyPart::LeftFoot, label == la || label == lf);
+            set(BodyPart::RightFoot, label == ra || label == rf);
+            set(BodyPart::Pelvis, label == pelvis);
+            set(BodyPart::Head, label == head);
+            set(BodyPart::Back, spine.contains(&label) && n.z < -0.5);
             set(
-                CoarsePart::LeftShoulder,
+                BodyPart::LeftShoulder,
                 label == lc || (label == ls && p.distance(left_shoulder_joint) < SHOULDER_RADIUS),
             );
             set(
-                CoarsePart::RightShoulder,
+                BodyPart::RightShoulder,
                 label == rc || (label == rs && p.distance(right_shoulder_joint) < SHOULDER_RADIUS),
             );
             mask

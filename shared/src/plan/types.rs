@@ -26,56 +26,8 @@ pub const MAX_REASONING_LINES: usize = 16;
 /// See [`MAX_REASONING_LINES`].
 pub const MAX_REASONING_LINE_CHARS: usize = 600;
 
-/// A body part the planner can name as touching the object first. Each maps to a set of SMPL
-/// part vertices (in `body/`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BodyPart {
-    LeftHand,
-    RightHand,
-    LeftFoot,
-    RightFoot,
-    Pelvis,
-    Back,
-    Head,
-    LeftShoulder,
-    RightShoulder,
-}
-
-impl BodyPart {
-    /// All nine parts, in the canonical order used in plans.
-    pub const ALL: [BodyPart; 9] = [
-        BodyPart::LeftHand,
-        BodyPart::RightHand,
-        BodyPart::LeftFoot,
-        BodyPart::RightFoot,
-        BodyPart::Pelvis,
-        BodyPart::Back,
-        BodyPart::Head,
-        BodyPart::LeftShoulder,
-        BodyPart::RightShoulder,
-    ];
-
-    /// The id used in JSON, e.g. `left_hand`.
-    pub fn id(self) -> &'static str {
-        match self {
-            BodyPart::LeftHand => "left_hand",
-            BodyPart::RightHand => "right_hand",
-            BodyPart::LeftFoot => "left_foot",
-            BodyPart::RightFoot => "right_foot",
-            BodyPart::Pelvis => "pelvis",
-            BodyPart::Back => "back",
-            BodyPart::Head => "head",
-            BodyPart::LeftShoulder => "left_shoulder",
-            BodyPart::RightShoulder => "right_shoulder",
-        }
-    }
-
-    /// The part with this JSON id, if any.
-    pub fn from_id(id: &str) -> Option<BodyPart> {
-        BodyPart::ALL.into_iter().find(|p| p.id() == id)
-    }
-}
+/// The body parts the planner can name; defined with the body model, which maps each to vertices.
+pub use crate::body::BodyPart;
 
 /// The person's left or right side (a hand, a foot, a shoulder).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
