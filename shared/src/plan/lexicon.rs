@@ -683,14 +683,6 @@ const WORDS: &[&str] = &[
     "circle",
     "round",
     "turn",
-    "person",
-    "man",
-    "woman",
-    "someone",
-    "somebody",
-    "he",
-    "she",
-    "they",
     "it",
     "them",
     "left",
@@ -745,21 +737,6 @@ const WORDS: &[&str] = &[
     "lap",
     "strap",
     "wheel",
-    "guy",
-    "girl",
-    "boy",
-    "lady",
-    "child",
-    "kid",
-    "human",
-    "individual",
-    "figure",
-    "player",
-    "athlete",
-    "worker",
-    "student",
-    "adult",
-    "character",
     "do",
     "be",
     "have",
@@ -818,6 +795,7 @@ fn vocab() -> &'static [&'static str] {
         let mut v: Vec<&'static str> = Vec::with_capacity(2048);
         v.extend(VERBS.iter().map(|(w, _)| *w));
         v.extend(WORDS.iter().copied());
+        v.extend(super::parse::SUBJECTS.iter().copied());
         for (p, _) in PHRASES {
             v.extend(p.split(' '));
         }

@@ -19,7 +19,8 @@ const PREPOSITIONS: &[&str] = &[
 const NEGATIONS: &[&str] = &[
     "not", "never", "without", "no", "instead", "rather", "except", "nor",
 ];
-const SUBJECTS: &[&str] = &[
+/// Words that name the person acting (also lemmas the lemmatiser must keep).
+pub(super) const SUBJECTS: &[&str] = &[
     "person",
     "man",
     "woman",
