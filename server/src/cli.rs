@@ -132,3 +132,111 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// `interdreamer eval motion`.
+#[derive(Debug, clap::Args)]
+pub struct EvalMotionArgs {
+    /// A JSONL suite of action scripts (`name`, `object`, `actions` per line); the built-in suite
+    /// of the core when absent.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// A body asset (`static/assets/body.bin` format, e.g. from `import-body`); the default
+    /// MakeHuman body when absent.
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// The synthesiser's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the whole report (every case's metrics and step checks) as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// List every case, not only those that miss a target.
+    #[arg(long)]
+    pub verbose: bool,
+}
+
+/// The default body, compiled in.
+const DEFAULT_BODY: &[u8] = include_bytes!("../../static/assets/body.bin");
+
+pub fn eval_motion(args: EvalMotionArgs) -> anyhow::Result<()> {
+    use interdreamer_core::body::BodyModel;
+    use interdreamer_core::metrics::eval;
+    use interdreamer_core::motion::Rig;
+
+    let body = match &args.body {
+        Some(path) => {
+            let bytes =
+                std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+            BodyModel::from_bytes(&bytes)
+                .with_context(|| format!("{} is not a body asset", path.display()))?
+        }
+        None => BodyModel::from_bytes(DEFAULT_BODY).context("the built-in body asset")?,
+    };
+    let cases = match &args.data {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            eval::parse_suite(&text)?
+        }
+        None => eval::motion_suite()?,
+    };
+    let rig = Rig::new(&body.skeleton)?;
+    let report = eval::evaluate_motion(&rig, Some(&body), &cases, args.seed)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+        return Ok(());
+    }
+    let s = &report.summary;
+    println!(
+        "motion evaluation: {} cases ({} multi-step), {} frames, seed {}",
+        s.cases, s.multi_step_cases, s.frames, report.seed
+    );
+    println!(
+        "  foot skating ratio   {:.4} (worst case {:.4}; target <= 0.02)",
+        s.foot_skating_ratio, s.worst_case_skating_ratio
+    );
+    println!(
+        "  foot penetration     {:.4} m max, {} frames below 1 cm (target 0)",
+        s.max_foot_penetration_m, s.frames_foot_below_1cm
+    );
+    println!(
+        "  joint-limit violations {} (target 0)",
+        s.joint_limit_violations
+    );
+    println!("  mean jerk            {:.1} m/s^3", s.mean_jerk);
+    println!(
+        "  step checks          {}/{} passed",
+        s.step_checks_passed, s.step_checks
+    );
+    for case in &report.cases {
+        let m = &case.metrics;
+        let failed: Vec<_> = case.checks.iter().filter(|c| !c.passed).collect();
+        let off = m.foot_skating_ratio > 0.02
+            || m.frames_foot_below_1cm > 0
+            || m.joint_limit_violations > 0
+            || !failed.is_empty();
+        if off || args.verbose {
+            println!(
+                "  {} {:?} [{}]: {} frames, skating {:.4}, below-1cm {}, limit violations {}",
+                if off { "MISS" } else { "ok  " },
+                case.name,
+                case.object,
+                m.frames,
+                m.foot_skating_ratio,
+                m.frames_foot_below_1cm,
+                m.joint_limit_violations
+            );
+            for c in &case.checks {
+                if !c.passed || args.verbose {
+                    println!(
+                        "      {} {}: {}",
+                        if c.passed { "ok" } else { "FAIL" },
+                        c.kind,
+                        c.detail
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -17,6 +17,8 @@ pub struct ServeConfig {
     pub log_format: LogFormat,
     #[command(flatten)]
     pub llm: crate::planning::LlmConfig,
+    #[command(flatten)]
+    pub t2m: crate::t2m::T2mConfig,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -21,6 +21,12 @@ pub enum AppError {
     TooManyRequests { retry_after_s: u64 },
     #[error("{0}")]
     Unavailable(String),
+    /// An upstream service (e.g. text-to-motion) failed or answered badly.
+    #[error("{0}")]
+    BadGateway(String),
+    /// An upstream service did not answer in time.
+    #[error("{0}")]
+    GatewayTimeout(String),
     /// A server-side failure. The message shown to clients is generic; the cause is logged.
     #[error("internal error")]
     Internal(#[from] anyhow::Error),
@@ -48,6 +54,8 @@ impl AppError {
             }
             AppError::TooManyRequests { .. } => (StatusCode::TOO_MANY_REQUESTS, "rate_limited"),
             AppError::Unavailable(_) => (StatusCode::SERVICE_UNAVAILABLE, "unavailable"),
+            AppError::BadGateway(_) => (StatusCode::BAD_GATEWAY, "bad_gateway"),
+            AppError::GatewayTimeout(_) => (StatusCode::GATEWAY_TIMEOUT, "gateway_timeout"),
             AppError::Internal(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal"),
         }
     }

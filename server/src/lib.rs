@@ -6,6 +6,7 @@
 pub mod config;
 pub mod error;
 pub mod planning;
+pub mod t2m;
 pub mod web;
 
 use std::path::PathBuf;
@@ -34,6 +35,7 @@ pub struct AppState {
 struct StateInner {
     web_root: PathBuf,
     planner: Planner,
+    t2m: Option<t2m::T2mService>,
 }
 
 impl AppState {
@@ -44,12 +46,27 @@ impl AppState {
 
     /// State with a configured planner (built-in, or an LLM with fallback).
     pub fn with_planner(web_root: impl Into<PathBuf>, planner: Planner) -> Self {
+        Self::with_services(web_root, planner, None)
+    }
+
+    /// State with a configured planner and, optionally, a text-to-motion service.
+    pub fn with_services(
+        web_root: impl Into<PathBuf>,
+        planner: Planner,
+        t2m: Option<t2m::T2mService>,
+    ) -> Self {
         Self {
             inner: Arc::new(StateInner {
                 web_root: web_root.into(),
                 planner,
+                t2m,
             }),
         }
+    }
+
+    /// The text-to-motion service, when one is configured.
+    pub fn t2m(&self) -> Option<&t2m::T2mService> {
+        self.inner.t2m.as_ref()
     }
 
     pub fn planner(&self) -> &Planner {
@@ -78,18 +95,20 @@ async fn api_not_found() -> AppError {
     AppError::NotFound("no such API route".into())
 }
 
-/// What the browser may know about the server: whether LLM planning is available. Never the
-/// LLM's URL, model or key.
+/// What the browser may know about the server: whether LLM planning and text-to-motion are
+/// available. Never the LLM's URL, model or key, nor the text-to-motion URL.
 #[derive(Serialize)]
 struct PublicConfig {
     version: &'static str,
     llm_planner: bool,
+    t2m: bool,
 }
 
 async fn public_config(State(state): State<AppState>) -> Json<PublicConfig> {
     Json(PublicConfig {
         version: env!("CARGO_PKG_VERSION"),
         llm_planner: state.planner().llm_configured(),
+        t2m: state.t2m().is_some(),
     })
 }
 
@@ -135,6 +154,12 @@ fn api_routes() -> Router<AppState> {
         .route(
             "/plan",
             post(plan_text).layer(axum::extract::DefaultBodyLimit::max(MAX_PLAN_REQUEST_BYTES)),
+        )
+        .route(
+            "/t2m",
+            post(t2m::handler).layer(axum::extract::DefaultBodyLimit::max(
+                t2m::MAX_T2M_REQUEST_BYTES,
+            )),
         )
         .fallback(api_not_found)
 }

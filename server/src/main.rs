@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use interdreamer_server::config::{LogFormat, ServeConfig};
 use interdreamer_server::planning::Planner;
+use interdreamer_server::t2m::T2mService;
 use interdreamer_server::{AppState, app};
 use tracing_subscriber::EnvFilter;
 
@@ -47,6 +48,9 @@ enum Command {
 enum EvalCommand {
     /// Score a planner on a JSONL file (Q1/Q2 accuracy, the paper's Table 2).
     Planner(cli::EvalPlannerArgs),
+    /// Run the motion synthesiser on a suite of action scripts and report motion quality (foot
+    /// skating, ground penetration, joint limits, jerk) and per-step checks.
+    Motion(cli::EvalMotionArgs),
 }
 
 fn init_logging(format: LogFormat) {
@@ -70,6 +74,7 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         );
     }
     let planner = Planner::new(&config.llm)?;
+    let t2m = T2mService::new(&config.t2m)?;
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .with_context(|| format!("cannot listen on {}", config.addr))?;
@@ -80,9 +85,10 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         addr = %local,
         web_root = %config.web_root.display(),
         llm_planner = planner.llm_configured(),
+        t2m = t2m.is_some(),
         "serving"
     );
-    let app = app(AppState::with_planner(config.web_root, planner));
+    let app = app(AppState::with_services(config.web_root, planner, t2m));
     axum::serve(listener, app)
         .with_graceful_shutdown(async {
             let _ = tokio::signal::ctrl_c().await;
@@ -97,6 +103,7 @@ async fn main() -> anyhow::Result<()> {
         Command::Serve(config) => serve(config).await,
         Command::Plan(args) => cli::plan(args).await,
         Command::Eval(EvalCommand::Planner(args)) => cli::eval_planner(args).await,
+        Command::Eval(EvalCommand::Motion(args)) => cli::eval_motion(args),
         Command::ImportBody { file, out, betas } => {
             if betas.is_empty() {
                 import_body::run(&file, &out)?;

@@ -6,6 +6,8 @@
 
 pub mod body;
 pub mod geometry;
+pub mod metrics;
+pub mod motion;
 pub mod object;
 pub mod plan;
 pub mod rng;

@@ -11,8 +11,9 @@
 //! pelvis at x = z = 0 (see [`skeleton`]).
 
 pub mod asset;
+pub mod limits;
 pub mod mesh;
-mod npy;
+pub(crate) mod npy;
 pub mod parts;
 pub mod sdf;
 pub mod skeleton;

@@ -9,6 +9,8 @@ pub(crate) struct NpyArray {
     pub shape: Vec<usize>,
     /// Values in C (row-major) order.
     pub data: Vec<f64>,
+    /// Whether the stored type was floating point (`<f4`, `<f8`) rather than integer.
+    pub is_float: bool,
 }
 
 fn err(key: &str, msg: impl core::fmt::Display) -> BodyError {
@@ -84,7 +86,11 @@ pub(crate) fn parse(bytes: &[u8], key: &str) -> Result<NpyArray, BodyError> {
         .chunks_exact(size)
         .map(|c| kind.read(c))
         .collect::<Vec<f64>>();
-    Ok(NpyArray { shape, data })
+    Ok(NpyArray {
+        shape,
+        data,
+        is_float: matches!(kind, Kind::F4 | Kind::F8),
+    })
 }
 
 #[derive(Clone, Copy)]

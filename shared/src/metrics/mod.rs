@@ -1,0 +1,13 @@
+//! Quality measures computed on results: motion quality and per-step checks for human motion
+//! ([`motion`], [`steps`]). Interaction metrics (penetration, contact, errors against ground
+//! truth) join them with the pipeline.
+
+// Left and right are indexed together across parallel per-side arrays (`0..2`).
+#![allow(clippy::needless_range_loop)]
+
+pub mod eval;
+pub mod motion;
+pub mod steps;
+
+pub use motion::{FOOT_GROUND_M, FOOT_SKATE_M_PER_FRAME, MotionMetrics, motion_metrics};
+pub use steps::{StepCheck, check_steps};

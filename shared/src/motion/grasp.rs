@@ -1,0 +1,215 @@
+//! Where hands hold an object and where a held object sits on the body, by object shape and class.
+
+use glam::{Quat, Vec3};
+
+use super::ObjectSpec;
+use super::targets::{forward, left, yaw};
+use crate::geometry::RigidTransform;
+use crate::object::ObjectClass;
+
+/// How an object is gripped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum GraspStyle {
+    /// Palms on the left and right sides (boxes, balls, chairs, tables by their top edges).
+    Sides,
+    /// One hand on a handle on top (suitcase, toolbox, backpack), carried hanging at the side.
+    TopHandle,
+    /// Both hands around a tall pole or handle (mop, lamp, tripod, clothes stand, vacuum).
+    Pole,
+}
+
+/// A grip on the object, in the object frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Grip {
+    pub point: Vec3,
+    pub fingers: Vec3,
+    pub palm: Vec3,
+}
+
+impl Grip {
+    /// The grip in the world, for the object at `world_from_object`.
+    pub fn in_world(&self, world_from_object: &RigidTransform) -> Grip {
+        Grip {
+            point: world_from_object.transform_point(self.point),
+            fingers: world_from_object.transform_vector(self.fingers),
+            palm: world_from_object.transform_vector(self.palm),
+        }
+    }
+
+    /// A world grip expressed in the object frame.
+    pub fn from_world(grip_in_world: &Grip, world_from_object: &RigidTransform) -> Grip {
+        let object_from_world = world_from_object.inverse();
+        Grip {
+            point: object_from_world.transform_point(grip_in_world.point),
+            fingers: object_from_world.transform_vector(grip_in_world.fingers),
+            palm: object_from_world.transform_vector(grip_in_world.palm),
+        }
+    }
+}
+
+/// The grasp style for an object.
+pub(crate) fn style(object: &ObjectSpec) -> GraspStyle {
+    let size = object.size();
+    match object.class {
+        ObjectClass::Wearable => GraspStyle::TopHandle,
+        ObjectClass::HandHeld if size.y > 0.9 => GraspStyle::Pole,
+        ObjectClass::HandHeld if size.y >= 0.2 && size.x >= 0.3 => GraspStyle::TopHandle,
+        ObjectClass::Pushable if size.y > 1.0 => GraspStyle::Pole,
+        _ => GraspStyle::Sides,
+    }
+}
+
+/// Height above the object's bottom at which side grips sit.
+pub(crate) fn side_grip_height(object: &ObjectSpec) -> f32 {
+    let h = object.size().y;
+    match object.class {
+        ObjectClass::Sittable if h > 0.7 => seat_height(object),
+        ObjectClass::Pushable => (h - 0.03).max(0.5 * h),
+        _ => 0.5 * h,
+    }
+}
+
+/// The height of the surface one sits on (a chair's seat, a stool's or box's top).
+pub(crate) fn seat_height(object: &ObjectSpec) -> f32 {
+    object.seat_height()
+}
+
+/// The bottom centre of the object's bounding box, object frame.
+pub(crate) fn bottom_centre(object: &ObjectSpec) -> Vec3 {
+    let c = 0.5 * (object.min_in_object + object.max_in_object);
+    Vec3::new(c.x, object.min_in_object.y, c.z)
+}
+
+/// Half the object's horizontal extent along the unit world direction `dir` when placed at
+/// `world_from_object`.
+pub(crate) fn half_extent(
+    object: &ObjectSpec,
+    world_from_object: &RigidTransform,
+    dir: Vec3,
+) -> f32 {
+    let half = 0.5 * object.size();
+    let local = world_from_object.rotation.conjugate() * dir;
+    local.x.abs() * half.x + local.z.abs() * half.z
+}
+
+/// The world position of the bottom centre of the object.
+pub(crate) fn world_bottom_centre(object: &ObjectSpec, world_from_object: &RigidTransform) -> Vec3 {
+    world_from_object.transform_point(bottom_centre(object))
+}
+
+/// A transform that puts the object's bottom centre at `bottom_in_world` with yaw `object_yaw`.
+pub(crate) fn placed(
+    object: &ObjectSpec,
+    bottom_in_world: Vec3,
+    object_yaw: f32,
+) -> RigidTransform {
+    let r = yaw(object_yaw);
+    RigidTransform::new(r, bottom_in_world - r * bottom_centre(object))
+}
+
+/// World grips for the hands `which` (`[left, right]`) on the object at `world_from_object`, for
+/// a person facing `heading`. `None` for a hand that does not grip.
+pub(crate) fn grips(
+    object: &ObjectSpec,
+    world_from_object: &RigidTransform,
+    heading: f32,
+    which: [bool; 2],
+) -> [Option<Grip>; 2] {
+    let fwd = forward(heading);
+    let lft = left(heading);
+    let bottom = world_bottom_centre(object, world_from_object);
+    let size = object.size();
+    let mut out = [None, None];
+    match style(object) {
+        GraspStyle::Sides => {
+            let gh = side_grip_height(object);
+            let half = half_extent(object, world_from_object, lft);
+            let depth = half_extent(object, world_from_object, fwd);
+            for (s, slot) in out.iter_mut().enumerate() {
+                if !which[s] {
+                    continue;
+                }
+                let side = if s == 0 { 1.0 } else { -1.0 };
+                // Wide objects: grip the near corners' sides a little towards the person.
+                let toward = if half > 0.3 { -0.5 * depth } else { 0.0 };
+                let point = bottom + Vec3::Y * gh + lft * (side * half) + fwd * toward;
+                let grip = Grip {
+                    point,
+                    fingers: (fwd - 0.3 * Vec3::Y).normalize(),
+                    palm: -lft * side,
+                };
+                *slot = Some(Grip::from_world(&grip, world_from_object));
+            }
+        }
+        GraspStyle::TopHandle => {
+            // One hand: the right unless only the left is asked.
+            let s = if which[1] { 1 } else { 0 };
+            let side = if s == 0 { 1.0 } else { -1.0 };
+            let grip = Grip {
+                point: bottom + Vec3::Y * size.y,
+                fingers: (fwd * 0.3 - lft * side).normalize(),
+                palm: Vec3::NEG_Y,
+            };
+            out[s] = Some(Grip::from_world(&grip, world_from_object));
+        }
+        GraspStyle::Pole => {
+            let top = (0.85 * size.y).min(1.1);
+            let heights = [top, top - 0.25];
+            // The upper hand is the right unless only the left grips.
+            let upper = if which[1] { 1 } else { 0 };
+            for (s, slot) in out.iter_mut().enumerate() {
+                if !which[s] && which != [false, false] {
+                    continue;
+                }
+                let side = if s == 0 { 1.0 } else { -1.0 };
+                let h = if s == upper { heights[0] } else { heights[1] };
+                let grip = Grip {
+                    point: bottom + Vec3::Y * h - fwd * 0.03 + lft * (side * 0.03),
+                    fingers: (lft * -side).normalize(),
+                    palm: fwd,
+                };
+                *slot = Some(Grip::from_world(&grip, world_from_object));
+            }
+        }
+    }
+    out
+}
+
+/// Where the object sits while carried, relative to the body frame (pelvis on the ground,
+/// facing +Z): `body_from_object`, for an object currently at `world_from_object` and a body frame
+/// `world_from_body`. Keeps the object's yaw relative to the body except for handle carries.
+pub(crate) fn carry_pose(
+    object: &ObjectSpec,
+    world_from_object: &RigidTransform,
+    world_from_body: &RigidTransform,
+    grip_hand: usize,
+) -> RigidTransform {
+    let body_from_object_now = world_from_body.inverse().mul(world_from_object);
+    let rotation = body_from_object_now.rotation;
+    let size = object.size();
+    let bottom_now = bottom_centre(object);
+    let r = |q: Quat| RigidTransform::new(q, Vec3::ZERO);
+    match style(object) {
+        GraspStyle::Sides => {
+            let tmp = r(rotation);
+            let depth = half_extent(object, &tmp, Vec3::Z);
+            let gh = side_grip_height(object);
+            let bottom = Vec3::new(0.0, 1.0 - gh, 0.17 + depth);
+            RigidTransform::new(rotation, bottom - rotation * bottom_now)
+        }
+        GraspStyle::TopHandle => {
+            let side = if grip_hand == 0 { 1.0 } else { -1.0 };
+            // Long side along the walking direction.
+            let q = Quat::from_rotation_y(core::f32::consts::FRAC_PI_2);
+            let tmp = r(q);
+            let thick = half_extent(object, &tmp, Vec3::X);
+            let top = Vec3::new(side * (0.2 + thick), 0.76, 0.03);
+            let bottom = top - Vec3::Y * size.y;
+            RigidTransform::new(q, bottom - q * bottom_now)
+        }
+        GraspStyle::Pole => {
+            let bottom = Vec3::new(0.0, 0.04, 0.35);
+            RigidTransform::new(rotation, bottom - rotation * bottom_now)
+        }
+    }
+}

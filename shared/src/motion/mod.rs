@@ -1,0 +1,195 @@
+//! Text-to-motion (the paper's Section 3.2): the human motion that executes a plan.
+//!
+//! The built-in synthesiser ([`synthesize`]) turns the planner's action script into SMPL-24 motion
+//! at [`FPS`] frames per second: footstep-planned locomotion with planted feet, two-bone IK for the
+//! legs and arms, key-posed reaching, crouching, sitting and kicking, and blended transitions. It
+//! is kinematic and deterministic per seed. External text-to-motion models plug in through
+//! [`import`] (HumanML3D joint positions, BVH), fitted onto the same skeleton by [`fit`].
+//!
+//! Frames: poses follow [`crate::body::Pose`] (local joint rotations in the body frame, root
+//! translation in the world frame: metres, Y up, ground y = 0). The person starts at the origin
+//! facing +Z.
+
+// Left and right are indexed together across parallel per-side arrays (`0..2`).
+#![allow(clippy::needless_range_loop)]
+
+pub mod fit;
+mod gait;
+mod grasp;
+pub mod import;
+mod rig;
+mod solve;
+mod synth;
+mod targets;
+
+use glam::Vec3;
+
+use crate::body::{BodyPart, Pose};
+use crate::geometry::RigidTransform;
+use crate::object::{Category, ObjectClass, ObjectModel};
+
+pub use rig::Rig;
+pub use synth::synthesize;
+
+/// Frames per second of every motion the core makes or imports.
+pub const FPS: u32 = 30;
+
+/// Longest motion accepted, in frames (5 minutes at [`FPS`]).
+pub const MAX_FRAMES: usize = 5 * 60 * FPS as usize;
+
+/// Errors from synthesising, importing or fitting motion.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MotionError {
+    /// The plan cannot be executed (empty script, invalid numbers).
+    #[error("cannot synthesise this plan: {0}")]
+    Plan(String),
+    /// The motion would be longer than [`MAX_FRAMES`].
+    #[error("motion of {frames} frames is longer than the limit of {MAX_FRAMES}")]
+    TooLong {
+        /// Frames asked for.
+        frames: usize,
+    },
+    /// An imported file is malformed.
+    #[error("motion import: {0}")]
+    Import(String),
+    /// Fitting joint positions onto the skeleton failed.
+    #[error("motion fit: {0}")]
+    Fit(String),
+}
+
+/// What an object is like, as far as the motion needs to know: how it is handled and its shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectSpec {
+    /// How it is usually handled.
+    pub class: ObjectClass,
+    /// Bounding box corners in the object frame (upright, y up, resting on y = 0).
+    pub min_in_object: Vec3,
+    /// See [`Self::min_in_object`].
+    pub max_in_object: Vec3,
+    /// Mass in kilograms (heavier objects are lifted more slowly).
+    pub mass_kg: f32,
+}
+
+impl ObjectSpec {
+    /// The spec of a loaded object (built-in or custom): its mesh bounding box.
+    pub fn from_model(model: &ObjectModel) -> Self {
+        let aabb = model.mesh.aabb();
+        Self {
+            class: model.class,
+            min_in_object: aabb.min,
+            max_in_object: aabb.max,
+            mass_kg: model.mass_kg,
+        }
+    }
+
+    /// The spec of a catalogue category from its nominal size (centred on x and z, on y = 0).
+    pub fn from_category(category: &Category) -> Self {
+        let [w, h, d] = category.size;
+        Self {
+            class: category.class,
+            min_in_object: Vec3::new(-0.5 * w, 0.0, -0.5 * d),
+            max_in_object: Vec3::new(0.5 * w, h, 0.5 * d),
+            mass_kg: category.mass_kg,
+        }
+    }
+
+    /// Bounding box size `[x, y, z]`.
+    pub fn size(&self) -> Vec3 {
+        self.max_in_object - self.min_in_object
+    }
+
+    /// Height above the object's bottom of the surface one sits on: a chair's seat (about half
+    /// its height), else the top (a stool, a box, a ball).
+    pub fn seat_height(&self) -> f32 {
+        let h = self.size().y;
+        if self.class == ObjectClass::Sittable && h > 0.7 {
+            (0.47 * h).clamp(0.35, 0.55)
+        } else {
+            h
+        }
+    }
+}
+
+/// How a body part touches the object during a contact interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ContactKind {
+    /// The parts grasp or carry it (the object moves with them).
+    Hold,
+    /// The parts press on it while it stays on its support (push, pull, touch, lean).
+    Press,
+    /// The body rests on it (sit, lie, stand on).
+    Support,
+    /// A short strike (kick, hit).
+    Strike,
+}
+
+/// A time span in which some body parts are meant to touch the object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactInterval {
+    /// The parts in contact, in [`BodyPart::ALL`] order.
+    pub parts: Vec<BodyPart>,
+    /// First frame of contact.
+    pub start_frame: usize,
+    /// One past the last frame of contact.
+    pub end_frame: usize,
+    /// How they touch.
+    pub kind: ContactKind,
+}
+
+/// The frames one action step occupies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepSpan {
+    /// Index of the step in the plan's action script.
+    pub action_index: usize,
+    /// The step's `"type"` tag, e.g. `"pick_up"`.
+    pub kind: &'static str,
+    /// First frame of the step.
+    pub start_frame: usize,
+    /// One past the last frame of the step.
+    pub end_frame: usize,
+}
+
+/// Where a motion came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MotionSource {
+    /// The built-in synthesiser with this seed.
+    Builtin {
+        /// The seed it was run with.
+        seed: u64,
+    },
+    /// HumanML3D-style joint positions (a `.npy` file or an HTTP text-to-motion endpoint).
+    HumanMl3d,
+    /// A BVH file.
+    Bvh,
+}
+
+/// A human motion: one pose per frame at [`FPS`], plus what each part of it is meant to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HumanMotion {
+    /// One pose per frame.
+    pub poses: Vec<Pose>,
+    /// The frames of each action step, in time order (empty for imported motion).
+    pub steps: Vec<StepSpan>,
+    /// When which body parts are meant to touch the object (empty for imported motion).
+    pub contacts: Vec<ContactInterval>,
+    /// Where the object rests before first contact: `world_from_object`.
+    pub world_from_object_rest: RigidTransform,
+    /// The object's intended pose in each frame (`world_from_object`), as the motion imagines it:
+    /// at rest, carried rigidly with the hands while held, sliding while pushed. The world model
+    /// and the optimiser replace it with physically plausible object motion.
+    pub intended_world_from_object: Vec<RigidTransform>,
+    /// Where the motion came from.
+    pub source: MotionSource,
+}
+
+impl HumanMotion {
+    /// Number of frames.
+    pub fn frame_count(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Duration in seconds.
+    pub fn duration_s(&self) -> f32 {
+        self.poses.len() as f32 / FPS as f32
+    }
+}

@@ -1,0 +1,335 @@
+//! Locomotion steps: walk, turn, circle, approach, and the posture changes they need first.
+
+use glam::Vec3;
+
+use super::super::gait::{self, GaitParams, Pattern, RootPath};
+use super::super::grasp;
+use super::super::solve::smooth;
+use super::super::targets::{forward, left};
+use super::{Builder, Posture, lerp};
+use crate::object::ObjectClass;
+use crate::plan::Direction;
+
+/// The kind of stepping, which sets its shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Gait {
+    Forward,
+    Backward,
+    Sideways,
+    TurnOnSpot,
+}
+
+/// Wraps an angle to `(-π, π]`.
+pub(super) fn wrap(mut a: f32) -> f32 {
+    while a > core::f32::consts::PI {
+        a -= core::f32::consts::TAU;
+    }
+    while a <= -core::f32::consts::PI {
+        a += core::f32::consts::TAU;
+    }
+    a
+}
+
+impl Builder<'_> {
+    /// Ground position of the pelvis now.
+    pub(super) fn ground(&self) -> Vec3 {
+        Vec3::new(self.cur.pelvis.x, 0.0, self.cur.pelvis.z)
+    }
+
+    /// Makes sure the person is standing on the floor (standing up, getting up, stepping down).
+    pub(super) fn stand(&mut self) {
+        match self.posture {
+            Posture::Standing => {}
+            Posture::Sitting { .. } | Posture::Lying { .. } => self.stand_up(None),
+            Posture::OnTop { .. } => self.step_down(),
+        }
+    }
+
+    fn gait_params(
+        &self,
+        gait: Gait,
+        divisions: usize,
+        frames_per_step: Option<usize>,
+    ) -> GaitParams {
+        let st = &self.style;
+        let heavy = self.hold.is_some() && self.object.mass_kg > 2.5;
+        let base = st.step_frames + usize::from(heavy) * 2;
+        let (step_frames, swing_fraction, clearance, toe_off, strike) = match gait {
+            Gait::Forward => (base, 0.78, st.clearance, 0.35, -0.22),
+            Gait::Backward => (base + 3, 0.72, 0.8 * st.clearance, 0.12, 0.18),
+            Gait::Sideways => (base + 2, 0.68, st.clearance.max(0.09), 0.1, 0.0),
+            Gait::TurnOnSpot => (base, 0.66, st.clearance.max(0.085), 0.1, 0.0),
+        };
+        GaitParams {
+            divisions,
+            step_frames: frames_per_step.unwrap_or(step_frames).clamp(10, 40),
+            swing_fraction,
+            clearance,
+            toe_off_pitch: toe_off,
+            strike_pitch: strike,
+            half_width: self.rig.stance_half_width,
+            toe_out: st.toe_out,
+            sway: st.sway,
+        }
+    }
+
+    /// Walks along `path` with the given stepping; the pelvis keeps its height and posture.
+    pub(super) fn walk_along(&mut self, path: &RootPath, pattern: Pattern, params: &GaitParams) {
+        let frames = gait::walk(path, self.cur.feet, pattern, params);
+        let start = self.cur;
+        let stand = self.stand_height;
+        let bend = if self.hold.is_some() { 0.02 } else { 0.06 };
+        // Blend from the starting posture into the walking one over the first steps, so the
+        // walk joins whatever came before without a pop.
+        let blend_frames = (params.step_frames as f32 * 0.8).max(6.0);
+        for (k, g) in frames.into_iter().enumerate() {
+            let w = smooth((k + 1) as f32 / blend_frames);
+            let mut f = start;
+            f.feet = g.feet;
+            f.heading = g.heading;
+            let walking = Vec3::new(g.pelvis_ground.x, stand + 0.018 * g.bob, g.pelvis_ground.z);
+            f.pelvis = start.pelvis.lerp(walking, w);
+            f.bend = lerp(start.bend, bend, w);
+            f.look_down = lerp(start.look_down, 0.12, w);
+            f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, 0.0, w);
+            f.pelvis_tilt.z = lerp(start.pelvis_tilt.z, 0.0, w);
+            self.push(f);
+        }
+    }
+
+    /// The root the feet stand around: their midpoint, shifted to where the pelvis sits over it.
+    pub(super) fn stance_root(&self) -> Vec3 {
+        let mid = 0.5 * (self.cur.feet[0].ground + self.cur.feet[1].ground);
+        let fwd = forward(self.cur.heading);
+        let back = self.rig.rest_foot_ground[0].z - self.rig.rest(super::joint::PELVIS).z;
+        Vec3::new(mid.x, 0.0, mid.z) - fwd * back
+    }
+
+    /// Walks `distance` metres in `direction` (relative to the current heading).
+    pub(super) fn walk_distance(
+        &mut self,
+        direction: Direction,
+        distance: f32,
+        duration_s: Option<f32>,
+    ) {
+        if distance <= 1e-3 {
+            return;
+        }
+        let h = self.cur.heading;
+        let (dir, gait) = match direction {
+            Direction::Forward => (forward(h), Gait::Forward),
+            Direction::Backward => (-forward(h), Gait::Backward),
+            Direction::Left => (left(h), Gait::Sideways),
+            Direction::Right => (-left(h), Gait::Sideways),
+        };
+        let carry_scale = if self.hold.is_some() { 0.85 } else { 1.0 };
+        let step = match gait {
+            Gait::Forward => self.style.step_length * carry_scale,
+            Gait::Backward => 0.42 * carry_scale,
+            _ => 0.32,
+        };
+        let divisions = ((distance / step).ceil() as usize).max(1);
+        let pattern = match (gait, direction) {
+            (Gait::Sideways, Direction::Left) => Pattern::StepTogether { lead: 0 },
+            (Gait::Sideways, _) => Pattern::StepTogether { lead: 1 },
+            _ => Pattern::Alternate {
+                first: (self.style.first_foot + self.frames.len() / 7) % 2,
+            },
+        };
+        let steps_taken = match pattern {
+            Pattern::Alternate { .. } => divisions + 1,
+            Pattern::StepTogether { .. } => 2 * divisions,
+        };
+        let per_step = duration_s.map(|d| ((d * 30.0) / steps_taken as f32).round() as usize);
+        let params = self.gait_params(gait, divisions, per_step);
+        let p0 = self.stance_root();
+        let path = RootPath::new(vec![(p0, h), (p0 + dir * distance, h)]);
+        self.walk_along(&path, pattern, &params);
+    }
+
+    /// The `walk` and `carry` step.
+    pub(super) fn walk(
+        &mut self,
+        direction: Direction,
+        distance_m: Option<f32>,
+        steps: Option<u32>,
+        duration_s: Option<f32>,
+    ) {
+        self.stand();
+        let per_step = match direction {
+            Direction::Forward => self.style.step_length,
+            Direction::Backward => 0.42,
+            _ => 0.32,
+        };
+        let distance = match (distance_m, steps) {
+            (Some(d), _) => d,
+            (None, Some(n)) => n as f32 * per_step,
+            (None, None) => match direction {
+                Direction::Forward => 2.0 * self.style.tempo.recip().clamp(0.8, 1.2),
+                _ => 1.0,
+            },
+        };
+        self.walk_distance(direction, distance, duration_s);
+    }
+
+    /// Turns on the spot by `angle` radians (positive = left, counter-clockwise from above).
+    pub(super) fn turn_by(&mut self, angle: f32, duration_s: Option<f32>) {
+        if angle.abs() < 0.02 {
+            return;
+        }
+        let p = self.stance_root();
+        let h = self.cur.heading;
+        let divisions = ((angle.abs() / 0.8).ceil() as usize).max(1);
+        let lead = if angle > 0.0 { 0 } else { 1 };
+        let per_step = duration_s.map(|d| ((d * 30.0) / (2 * divisions) as f32).round() as usize);
+        let params = self.gait_params(Gait::TurnOnSpot, divisions, per_step);
+        let path = RootPath::new(vec![(p, h), (p, h + angle)]);
+        self.walk_along(&path, Pattern::StepTogether { lead }, &params);
+    }
+
+    /// Turns to face `heading`.
+    pub(super) fn turn_to(&mut self, heading: f32) {
+        let d = wrap(heading - self.cur.heading);
+        if d.abs() > 0.1 {
+            self.turn_by(d, None);
+        }
+    }
+
+    /// Walks so the pelvis ends over `target` (ground point), then faces `final_heading`.
+    pub(super) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
+        self.stand();
+        let here = self.ground();
+        let delta = Vec3::new(target.x - here.x, 0.0, target.z - here.z);
+        let dist = delta.length();
+        if dist > 0.05 {
+            let fwd = forward(self.cur.heading);
+            let lft = left(self.cur.heading);
+            let ahead = delta.dot(fwd);
+            let side = delta.dot(lft);
+            if dist < 0.6 && ahead.abs() < 0.5 {
+                // A small adjustment: step there without turning.
+                if ahead.abs() > 0.03 {
+                    let dir = if ahead > 0.0 {
+                        Direction::Forward
+                    } else {
+                        Direction::Backward
+                    };
+                    self.walk_distance(dir, ahead.abs(), None);
+                }
+                if side.abs() > 0.03 {
+                    let dir = if side > 0.0 {
+                        Direction::Left
+                    } else {
+                        Direction::Right
+                    };
+                    self.walk_distance(dir, side.abs(), None);
+                }
+            } else {
+                let heading = libm::atan2f(delta.x, delta.z);
+                self.turn_to(heading);
+                self.walk_distance(Direction::Forward, dist, None);
+            }
+        }
+        self.turn_to(final_heading);
+    }
+
+    /// Walks around a circle.
+    pub(super) fn walk_circle(
+        &mut self,
+        clockwise: bool,
+        radius_m: Option<f32>,
+        laps: Option<f32>,
+        duration_s: Option<f32>,
+    ) {
+        self.stand();
+        let r = radius_m.unwrap_or(1.0).max(0.3);
+        let laps = laps.unwrap_or(1.0).max(0.05);
+        let p0 = self.stance_root();
+        let h0 = self.cur.heading;
+        let sign = if clockwise { -1.0 } else { 1.0 };
+        // Walking forward and turning left puts the centre on the left.
+        let centre = p0 + left(h0) * (sign * r);
+        let total = sign * laps * core::f32::consts::TAU;
+        let samples = ((laps * 96.0).ceil() as usize).max(8);
+        let path: Vec<(Vec3, f32)> = (0..=samples)
+            .map(|i| {
+                let a = total * i as f32 / samples as f32;
+                let rel = p0 - centre;
+                let (s, c) = (libm::sinf(a), libm::cosf(a));
+                let rot = Vec3::new(c * rel.x + s * rel.z, 0.0, -s * rel.x + c * rel.z);
+                (centre + rot, h0 + a)
+            })
+            .collect();
+        let path = RootPath::new(path);
+        let length = path.length();
+        let by_length = (length / (0.9 * self.style.step_length)).ceil() as usize;
+        let by_turn = (total.abs() / 0.45).ceil() as usize;
+        let divisions = by_length.max(by_turn).max(2);
+        let per_step = duration_s.map(|d| ((d * 30.0) / (divisions + 1) as f32).round() as usize);
+        let params = self.gait_params(Gait::Forward, divisions, per_step);
+        let first = if clockwise { 1 } else { 0 };
+        self.walk_along(&path, Pattern::Alternate { first }, &params);
+    }
+
+    /// Places the object (if not yet placed) and walks up to it, facing it, `gap` metres from its
+    /// near side.
+    pub(super) fn approach(&mut self, _duration_s: Option<f32>, gap: f32) {
+        self.stand();
+        let h = self.cur.heading;
+        if !self.placed {
+            let dist = self.style.approach_distance;
+            let object_yaw = if self.object.class == ObjectClass::Sittable {
+                h + core::f32::consts::PI
+            } else {
+                h
+            };
+            let probe = grasp::placed(self.object, Vec3::ZERO, object_yaw);
+            let half = grasp::half_extent(self.object, &probe, forward(h));
+            let at = self.ground() + forward(h) * (dist + 0.3 + half);
+            self.place_object(grasp::placed(self.object, at, object_yaw));
+        }
+        self.go_near_object(0.3 + gap);
+    }
+
+    /// Walks so the pelvis is `standoff` metres from the object's near side, facing its centre.
+    pub(super) fn go_near_object(&mut self, standoff: f32) {
+        let centre = grasp::world_bottom_centre(self.object, &self.cur.world_from_object);
+        let here = self.ground();
+        let mut dir = Vec3::new(centre.x - here.x, 0.0, centre.z - here.z);
+        if dir.length() < 1e-3 {
+            dir = forward(self.cur.heading);
+        }
+        let dir = dir.normalize();
+        let half = grasp::half_extent(self.object, &self.cur.world_from_object, dir);
+        let target = centre - dir * (half + standoff);
+        let heading = libm::atan2f(dir.x, dir.z);
+        self.walk_to(target, heading);
+    }
+
+    /// Makes sure the object is placed (in front at `standoff` from its near side if not yet) and
+    /// that the person stands `standoff` from it, facing it.
+    pub(super) fn face_object(&mut self, standoff: f32) {
+        self.stand();
+        if !self.placed {
+            let h = self.cur.heading;
+            let probe = grasp::placed(self.object, Vec3::ZERO, h);
+            let half = grasp::half_extent(self.object, &probe, forward(h));
+            let at = self.ground() + forward(h) * (standoff + half);
+            self.place_object(grasp::placed(self.object, at, h));
+            return;
+        }
+        let centre = grasp::world_bottom_centre(self.object, &self.cur.world_from_object);
+        let here = self.ground();
+        let to = Vec3::new(centre.x - here.x, 0.0, centre.z - here.z);
+        let half = match to.try_normalize() {
+            Some(d) => grasp::half_extent(self.object, &self.cur.world_from_object, d),
+            None => 0.0,
+        };
+        let facing = to
+            .try_normalize()
+            .map_or(1.0, |d| d.dot(forward(self.cur.heading)));
+        if (to.length() - half - standoff).abs() > 0.06 || facing < 0.97 {
+            self.go_near_object(standoff);
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! The built-in motion synthesiser: the evaluation suite at the issue's thresholds, determinism,
+//! seed variation, step and contact bookkeeping, bad input, and metrics that do catch bad motion.
+
+use glam::{Quat, Vec3};
+use interdreamer_core::body::{BodyModel, Pose};
+use interdreamer_core::metrics::eval::{evaluate_motion, motion_suite};
+use interdreamer_core::metrics::{check_steps, motion_metrics};
+use interdreamer_core::motion::{
+    HumanMotion, MotionError, MotionSource, ObjectSpec, Rig, synthesize,
+};
+use interdreamer_core::object::{ObjectClass, by_id};
+use interdreamer_core::plan::{Action, Direction, PLAN_VERSION, Plan, PlannerInfo};
+
+const ASSET: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/body.bin"
+));
+
+fn body() -> BodyModel {
+    BodyModel::from_bytes(ASSET).expect("committed body asset decodes")
+}
+
+fn plan(object: &str, actions: Vec<Action>) -> Plan {
+    Plan {
+        version: PLAN_VERSION,
+        object: object.into(),
+        body_parts: Vec::new(),
+        rewritten: String::new(),
+        actions,
+        reasoning: Vec::new(),
+        planner: PlannerInfo::Builtin {
+            fallback_reason: None,
+        },
+    }
+}
+
+fn spec(id: &str) -> ObjectSpec {
+    ObjectSpec::from_category(by_id(id).expect("catalogue id"))
+}
+
+fn walk(distance: f32) -> Action {
+    Action::Walk {
+        direction: Direction::Forward,
+        distance_m: Some(distance),
+        steps: None,
+        duration_s: None,
+    }
+}
+
+#[test]
+fn suite_meets_the_issue_thresholds_for_several_seeds() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let cases = motion_suite().expect("suite parses");
+    assert!(cases.len() >= 40, "{} cases", cases.len());
+    assert!(cases.iter().filter(|c| c.actions.len() > 1).count() >= 10);
+    for seed in [1u64, 2] {
+        let report = evaluate_motion(&rig, Some(&body), &cases, seed).expect("suite runs");
+        for case in &report.cases {
+            let m = &case.metrics;
+            assert!(
+                m.foot_skating_ratio <= 0.02,
+                "seed {seed} {}: skating {}",
+                case.name,
+                m.foot_skating_ratio
+            );
+            assert_eq!(
+                m.frames_foot_below_1cm, 0,
+                "seed {seed} {}: foot below ground by {} m",
+                case.name, m.max_foot_penetration_m
+            );
+            assert_eq!(
+                m.joint_limit_violations, 0,
+                "seed {seed} {}: worst {}°",
+                case.name, m.worst_limit_excess_deg
+            );
+            assert_eq!(
+                case.checks.len(),
+                case.steps,
+                "{}: one check per step",
+                case.name
+            );
+            for check in &case.checks {
+                assert!(
+                    check.passed,
+                    "seed {seed} {} / {}: {}",
+                    case.name, check.kind, check.detail
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_motion_other_seed_other_motion() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let p = plan(
+        "boxsmall",
+        vec![
+            Action::Approach { duration_s: None },
+            Action::PickUp {
+                hands: interdreamer_core::plan::Hands::Both,
+                duration_s: None,
+            },
+            walk(2.0),
+        ],
+    );
+    let a = synthesize(&p, &rig, &spec("boxsmall"), 11).expect("synthesises");
+    let b = synthesize(&p, &rig, &spec("boxsmall"), 11).expect("synthesises");
+    assert_eq!(a, b, "same seed must give identical motion");
+    assert_eq!(a.source, MotionSource::Builtin { seed: 11 });
+    let c = synthesize(&p, &rig, &spec("boxsmall"), 12).expect("synthesises");
+    // Visibly different: timing (frame count) or joint paths differ by centimetres.
+    let n = a.poses.len().min(c.poses.len());
+    let mut max_diff = 0.0f32;
+    for f in 0..n {
+        let ja = rig.skeleton.forward_kinematics(&a.poses[f]);
+        let jc = rig.skeleton.forward_kinematics(&c.poses[f]);
+        for j in 0..24 {
+            max_diff = max_diff.max((ja.world_positions[j] - jc.world_positions[j]).length());
+        }
+    }
+    assert!(
+        a.poses.len() != c.poses.len() || max_diff > 0.05,
+        "seeds 11 and 12 gave near-identical motion ({max_diff} m)"
+    );
+    assert!(max_diff > 0.05, "joint paths differ by only {max_diff} m");
+}
+
+#[test]
+fn steps_tile_the_motion_and_contacts_and_object_path_fit_it() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    for case in motion_suite().expect("suite") {
+        let m = synthesize(&case.plan(), &rig, &spec(&case.object), 3).expect("synthesises");
+        assert_eq!(m.steps.len(), case.actions.len(), "{}", case.name);
+        let mut next = 0;
+        for (i, s) in m.steps.iter().enumerate() {
+            assert_eq!(s.action_index, i);
+            assert_eq!(s.kind, case.actions[i].kind());
+            assert_eq!(s.start_frame, next, "{}: steps are contiguous", case.name);
+            assert!(
+                s.end_frame > s.start_frame,
+                "{}: step {} is empty",
+                case.name,
+                s.kind
+            );
+            next = s.end_frame;
+        }
+        assert!(m.frame_count() >= next);
+        assert_eq!(m.intended_world_from_object.len(), m.frame_count());
+        for c in &m.contacts {
+            assert!(
+                c.start_frame < c.end_frame && c.end_frame <= m.frame_count(),
+                "{}: {c:?}",
+                case.name
+            );
+            assert!(!c.parts.is_empty());
+        }
+        // Before the first contact the object rests where the motion says (a caught object is
+        // thrown in from its rest pose instead).
+        let first = m
+            .contacts
+            .iter()
+            .map(|c| c.start_frame)
+            .min()
+            .unwrap_or(m.frame_count());
+        let thrown_in = matches!(case.actions.first(), Some(Action::Catch { .. }));
+        let resting = if thrown_in {
+            0
+        } else {
+            first.min(m.frame_count())
+        };
+        for f in 0..resting {
+            assert_eq!(
+                m.intended_world_from_object[f], m.world_from_object_rest,
+                "{} frame {f}",
+                case.name
+            );
+        }
+        let lowest = {
+            let s = spec(&case.object);
+            m.world_from_object_rest
+                .transform_point(Vec3::new(0.0, s.min_in_object.y, 0.0))
+                .y
+        };
+        assert!(
+            lowest > -0.01,
+            "{}: the object rests below the floor",
+            case.name
+        );
+    }
+}
+
+#[test]
+fn sitting_puts_the_pelvis_on_the_seat_and_the_contact_on_the_pelvis() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let p = plan("stool", vec![walk(1.5), Action::SitOn { duration_s: None }]);
+    let m = synthesize(&p, &rig, &spec("stool"), 5).expect("synthesises");
+    let last = rig
+        .skeleton
+        .forward_kinematics(m.poses.last().expect("frames"));
+    let seat = 0.46; // the stool's height
+    let pelvis = last.world_positions[0].y;
+    assert!(pelvis > seat && pelvis < seat + 0.2, "pelvis at {pelvis}");
+    let sit = m
+        .contacts
+        .iter()
+        .find(|c| c.parts == vec![interdreamer_core::body::BodyPart::Pelvis])
+        .expect("pelvis contact");
+    assert!(sit.start_frame >= m.steps[1].start_frame);
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let empty = plan("boxsmall", Vec::new());
+    assert!(matches!(
+        synthesize(&empty, &rig, &spec("boxsmall"), 1),
+        Err(MotionError::Plan(_))
+    ));
+    let bad = plan("boxsmall", vec![walk(f32::NAN)]);
+    assert!(matches!(
+        synthesize(&bad, &rig, &spec("boxsmall"), 1),
+        Err(MotionError::Plan(_))
+    ));
+    let mut huge = spec("boxsmall");
+    huge.max_in_object = Vec3::splat(f32::INFINITY);
+    assert!(synthesize(&plan("boxsmall", vec![walk(1.0)]), &rig, &huge, 1).is_err());
+    let too_long = plan(
+        "boxsmall",
+        (0..64)
+            .map(|_| Action::Idle { duration_s: 300.0 })
+            .collect(),
+    );
+    assert!(matches!(
+        synthesize(&too_long, &rig, &spec("boxsmall"), 1),
+        Err(MotionError::Plan(_) | MotionError::TooLong { .. })
+    ));
+    // A custom object with an odd class and shape still synthesises.
+    let odd = ObjectSpec {
+        class: ObjectClass::Wearable,
+        min_in_object: Vec3::new(-0.05, 0.0, -0.3),
+        max_in_object: Vec3::new(0.05, 0.02, 0.3),
+        mass_kg: 0.1,
+    };
+    let p = plan(
+        "boxsmall",
+        vec![
+            Action::Wear { duration_s: None },
+            walk(1.0),
+            Action::TakeOff { duration_s: None },
+        ],
+    );
+    assert!(synthesize(&p, &rig, &odd, 1).is_ok());
+    // A skeleton that is not a T-pose human is refused.
+    let mut sk = body.skeleton.clone();
+    sk.rest_joints[15].y = -1.0;
+    assert!(Rig::new(&sk).is_err());
+}
+
+/// A motion whose feet slide: the whole rest body translated 4 cm a frame along the floor.
+fn sliding(frames: usize, step: f32, height: f32) -> HumanMotion {
+    let poses = (0..frames)
+        .map(|f| Pose {
+            local_rotations: [Quat::IDENTITY; 24],
+            root_translation: Vec3::new(0.0, height, step * f as f32),
+        })
+        .collect::<Vec<_>>();
+    HumanMotion {
+        intended_world_from_object: vec![Default::default(); frames],
+        poses,
+        steps: Vec::new(),
+        contacts: Vec::new(),
+        world_from_object_rest: Default::default(),
+        source: MotionSource::HumanMl3d,
+    }
+}
+
+#[test]
+fn metrics_catch_skating_sinking_limits_and_failed_steps() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let m = motion_metrics(&rig, Some(&body), &sliding(30, 0.04, 0.0));
+    assert!(m.foot_skating_ratio > 0.99, "{m:?}");
+    let m = motion_metrics(&rig, Some(&body), &sliding(30, 0.0, 0.0));
+    assert_eq!(m.foot_skating_ratio, 0.0);
+    assert_eq!(m.frames_foot_below_1cm, 0);
+    let m = motion_metrics(&rig, Some(&body), &sliding(10, 0.0, -0.03));
+    assert_eq!(m.frames_foot_below_1cm, 10);
+    assert!((m.max_foot_penetration_m - 0.03).abs() < 0.005, "{m:?}");
+    // A knee bent backwards (hyperextension) and an elbow past its range.
+    let mut motion = sliding(3, 0.0, 0.0);
+    motion.poses[1].local_rotations[4] = Quat::from_rotation_x(-0.6);
+    motion.poses[2].local_rotations[18] = Quat::from_rotation_y(-3.0);
+    let m = motion_metrics(&rig, None, &motion);
+    assert_eq!(m.joint_limit_violations, 2, "{m:?}");
+    // Standing still does not walk 2 m, and a sliding body is not sitting.
+    let still = sliding(60, 0.0, 0.0);
+    let mut still = still;
+    still.steps = vec![interdreamer_core::motion::StepSpan {
+        action_index: 0,
+        kind: "walk",
+        start_frame: 0,
+        end_frame: 60,
+    }];
+    let checks = check_steps(
+        &rig,
+        &plan("boxsmall", vec![walk(2.0)]),
+        &spec("boxsmall"),
+        &still,
+    );
+    assert!(!checks[0].passed, "{checks:?}");
+    let checks = check_steps(
+        &rig,
+        &plan("stool", vec![Action::SitOn { duration_s: None }]),
+        &spec("stool"),
+        &{
+            let mut s = still.clone();
+            s.steps[0].kind = "sit_on";
+            s
+        },
+    );
+    assert!(!checks[0].passed, "{checks:?}");
+}
