@@ -31,6 +31,14 @@ pub const MAX_DISTANCE: f32 = 40.0;
 const MAX_PITCH: f32 = 1.45;
 const MIN_PITCH: f32 = -0.2;
 
+/// Yaw of the view that frames a motion: from the person's right and a little in front. The
+/// person starts facing +z, so walking forward moves to the right of the screen.
+pub const MOTION_VIEW_YAW: f32 = -1.3;
+/// Pitch of the view that frames a motion: slightly from above.
+pub const MOTION_VIEW_PITCH: f32 = 0.25;
+/// Share of the half field of view, in each direction, that a framed box may fill.
+const FRAMING_FILL: f32 = 0.85;
+
 impl OrbitCamera {
     /// The eye position in world coordinates.
     pub fn eye(&self) -> Vec3 {
@@ -65,6 +73,58 @@ impl OrbitCamera {
     pub fn zoom(&mut self, wheel_delta: f32) {
         let factor = (wheel_delta * 0.001).clamp(-0.5, 0.5).exp();
         self.distance = (self.distance * factor).clamp(MIN_DISTANCE, MAX_DISTANCE);
+    }
+
+    /// A camera at the motion view's angles ([`MOTION_VIEW_YAW`], [`MOTION_VIEW_PITCH`]) aimed
+    /// at the centre of the world-frame box `lo..hi` and just far enough away that the whole
+    /// box is in view for a viewport of width/height `aspect`. A non-finite box gives the
+    /// default camera.
+    pub fn framing(lo: Vec3, hi: Vec3, aspect: f32) -> Self {
+        let base = Self {
+            yaw: MOTION_VIEW_YAW,
+            pitch: MOTION_VIEW_PITCH,
+            ..Self::default()
+        };
+        if !lo.is_finite() || !hi.is_finite() {
+            return Self::default();
+        }
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        let (lo, hi) = (lo.min(hi), lo.max(hi));
+        let target = 0.5 * (lo + hi);
+        let towards_eye = Self {
+            target: Vec3::ZERO,
+            distance: 1.0,
+            ..base
+        }
+        .eye();
+        let forward = -towards_eye;
+        let right = forward.cross(Vec3::Y).try_normalize().unwrap_or(Vec3::X);
+        let up = right.cross(forward);
+        let tan_y = (0.5 * base.fov_y).tan() * FRAMING_FILL;
+        let tan_x = tan_y * aspect;
+        let mut distance = MIN_DISTANCE;
+        for i in 0..8 {
+            let corner = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            let r = corner - target;
+            // Depth of the corner in front of the eye is `distance - r·towards_eye`.
+            let toward = r.dot(towards_eye);
+            distance = distance
+                .max(toward + r.dot(right).abs() / tan_x)
+                .max(toward + r.dot(up).abs() / tan_y);
+        }
+        Self {
+            target,
+            distance: distance.clamp(MIN_DISTANCE, MAX_DISTANCE),
+            ..base
+        }
     }
 
     /// Back to the default view.
@@ -105,6 +165,51 @@ mod tests {
         assert_eq!(cam.distance, MIN_DISTANCE);
         cam.reset();
         assert_eq!(cam, OrbitCamera::default());
+    }
+
+    fn ndc(cam: &OrbitCamera, aspect: f32, p: Vec3) -> Vec3 {
+        let clip = cam.clip_from_world(aspect) * p.extend(1.0);
+        clip.truncate() / clip.w
+    }
+
+    #[test]
+    fn framing_keeps_the_whole_box_in_view_and_fills_it() {
+        for (lo, hi, aspect) in [
+            (
+                Vec3::new(-0.6, 0.0, -0.6),
+                Vec3::new(0.6, 1.9, 3.6),
+                16.0 / 9.0,
+            ),
+            (Vec3::new(-0.6, 0.0, -0.6), Vec3::new(0.6, 1.9, 3.6), 0.6),
+            (Vec3::new(-2.0, 0.0, -1.0), Vec3::new(1.0, 1.0, 1.0), 1.3),
+        ] {
+            let cam = OrbitCamera::framing(lo, hi, aspect);
+            let mut widest = 0.0f32;
+            for i in 0..8 {
+                let corner = Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                let p = ndc(&cam, aspect, corner);
+                assert!(p.x.abs() <= FRAMING_FILL + 1e-3, "{lo} {hi} {aspect}: {p}");
+                assert!(p.y.abs() <= FRAMING_FILL + 1e-3, "{lo} {hi} {aspect}: {p}");
+                assert!(p.z > 0.0 && p.z < 1.0);
+                widest = widest.max(p.x.abs()).max(p.y.abs());
+            }
+            // Not needlessly far: some corner touches the margin.
+            assert!(widest > FRAMING_FILL - 0.02, "{lo} {hi} {aspect}: {widest}");
+        }
+    }
+
+    #[test]
+    fn in_the_motion_view_walking_forward_moves_right_on_screen() {
+        let cam = OrbitCamera::framing(Vec3::new(-0.5, 0.0, -0.5), Vec3::new(0.5, 1.8, 3.5), 1.6);
+        let start = ndc(&cam, 1.6, Vec3::new(0.0, 0.9, 0.0));
+        let later = ndc(&cam, 1.6, Vec3::new(0.0, 0.9, 2.0));
+        assert!(later.x - start.x > 0.3, "{start} {later}");
+        let bad = OrbitCamera::framing(Vec3::NAN, Vec3::ONE, 1.0);
+        assert_eq!(bad, OrbitCamera::default());
     }
 
     #[test]

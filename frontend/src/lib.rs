@@ -1,10 +1,13 @@
 //! The InterDreamer browser app.
 //!
-//! The platform-free parts (camera, scene geometry) compile and are tested natively; everything
-//! that touches the browser or the GPU lives in [`web`] and is built for wasm32 only.
+//! The platform-free parts (camera, scene geometry, motion playback) compile and are tested
+//! natively; everything that touches the browser or the GPU lives in [`web`] and is built for
+//! wasm32 only.
 
 pub mod camera;
+pub mod motion_view;
 pub mod plan_view;
+pub mod playback;
 pub mod scene;
 
 #[cfg(target_arch = "wasm32")]

@@ -97,38 +97,128 @@ pub fn part_color(part: usize) -> [f32; 3] {
     ]
 }
 
+/// Per-vertex colours of the body's render mesh.
+fn body_colors(model: &BodyModel, coloring: BodyColoring) -> Vec<[f32; 3]> {
+    let labels = model.render.part_labels();
+    (0..model.render.vertex_count())
+        .map(|i| match coloring {
+            BodyColoring::Skin => SKIN,
+            BodyColoring::Parts => {
+                part_color(labels.get(i).map_or(0, |&l| usize::from(l) % JOINT_COUNT))
+            }
+        })
+        .collect()
+}
+
+/// Skins the body's render mesh into reusable buffers, once per displayed frame.
+#[derive(Debug, Clone)]
+pub struct BodySkinner {
+    colors: Vec<[f32; 3]>,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    vertices: Vec<Vertex>,
+}
+
+impl BodySkinner {
+    /// Buffers sized for `model`'s render mesh, coloured by `coloring`.
+    pub fn new(model: &BodyModel, coloring: BodyColoring) -> Self {
+        let n = model.render.vertex_count();
+        Self {
+            colors: body_colors(model, coloring),
+            positions: vec![Vec3::ZERO; n],
+            normals: vec![Vec3::ZERO; n],
+            vertices: Vec::with_capacity(n),
+        }
+    }
+
+    /// The render mesh's vertices (world frame) in `pose`, in the mesh's vertex order.
+    pub fn skin(&mut self, model: &BodyModel, pose: &Pose) -> Result<&[Vertex], BodyError> {
+        let n = model.render.vertex_count();
+        if self.colors.len() != n {
+            return Err(BodyError::BufferSize {
+                expected: n,
+                actual: self.colors.len(),
+            });
+        }
+        self.positions.resize(n, Vec3::ZERO);
+        self.normals.resize(n, Vec3::ZERO);
+        let joints = model.forward_kinematics(pose);
+        model
+            .render
+            .skin_into(&joints, &mut self.positions, &mut self.normals)?;
+        self.vertices.clear();
+        self.vertices.extend(
+            self.positions
+                .iter()
+                .zip(&self.normals)
+                .zip(&self.colors)
+                .map(|((p, nrm), color)| Vertex {
+                    position: p.to_array(),
+                    normal: nrm.to_array(),
+                    color: *color,
+                }),
+        );
+        Ok(&self.vertices)
+    }
+}
+
 /// The body's render mesh skinned to `pose`, coloured.
 pub fn body_mesh(
     model: &BodyModel,
     pose: &Pose,
     coloring: BodyColoring,
 ) -> Result<MeshData, BodyError> {
-    let joints = model.forward_kinematics(pose);
-    let mesh = &model.render;
-    let n = mesh.vertex_count();
-    let mut positions = vec![Vec3::ZERO; n];
-    let mut normals = vec![Vec3::ZERO; n];
-    mesh.skin_into(&joints, &mut positions, &mut normals)?;
-    let labels = mesh.part_labels();
-    let vertices = positions
-        .iter()
-        .zip(&normals)
-        .enumerate()
-        .map(|(i, (p, nrm))| Vertex {
-            position: p.to_array(),
-            normal: nrm.to_array(),
-            color: match coloring {
-                BodyColoring::Skin => SKIN,
-                BodyColoring::Parts => {
-                    part_color(labels.get(i).map_or(0, |&l| usize::from(l) % JOINT_COUNT))
-                }
-            },
-        })
-        .collect();
+    let mut skinner = BodySkinner::new(model, coloring);
+    let vertices = skinner.skin(model, pose)?.to_vec();
     Ok(MeshData {
         vertices,
-        indices: mesh.indices().to_vec(),
+        indices: model.render.indices().to_vec(),
     })
+}
+
+/// An object's flat-shaded triangles in the object frame, placed anew each displayed frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectShape {
+    positions_in_object: Vec<Vec3>,
+    normals_in_object: Vec<Vec3>,
+    color: [f32; 3],
+}
+
+impl ObjectShape {
+    /// The flat-shaded triangles of `mesh` (object frame), all in `color`.
+    pub fn new(mesh: &TriMesh, color: [f32; 3]) -> Self {
+        let (positions_in_object, normals_in_object) = mesh.flat_shaded();
+        Self {
+            positions_in_object,
+            normals_in_object,
+            color,
+        }
+    }
+
+    /// Number of vertices (three a triangle).
+    pub fn vertex_count(&self) -> usize {
+        self.positions_in_object.len()
+    }
+
+    /// The vertices in the world frame when the object is at `world_from_object`.
+    pub fn vertices_at(&self, world_from_object: &RigidTransform) -> Vec<Vertex> {
+        self.positions_in_object
+            .iter()
+            .zip(&self.normals_in_object)
+            .map(|(p, n)| Vertex {
+                position: world_from_object.transform_point(*p).to_array(),
+                normal: world_from_object.transform_vector(*n).to_array(),
+                color: self.color,
+            })
+            .collect()
+    }
+
+    /// The mesh to upload when the object is at `world_from_object`.
+    pub fn mesh_at(&self, world_from_object: &RigidTransform) -> MeshData {
+        let vertices = self.vertices_at(world_from_object);
+        let indices = (0..vertices.len() as u32).collect();
+        MeshData { vertices, indices }
+    }
 }
 
 /// An object mesh, flat shaded, placed by `world_from_object`.
@@ -137,18 +227,7 @@ pub fn object_mesh(
     world_from_object: &RigidTransform,
     color: [f32; 3],
 ) -> MeshData {
-    let (positions, normals) = mesh.flat_shaded();
-    let vertices: Vec<Vertex> = positions
-        .iter()
-        .zip(&normals)
-        .map(|(p, n)| Vertex {
-            position: world_from_object.transform_point(*p).to_array(),
-            normal: world_from_object.transform_vector(*n).to_array(),
-            color,
-        })
-        .collect();
-    let indices = (0..vertices.len() as u32).collect();
-    MeshData { vertices, indices }
+    ObjectShape::new(mesh, color).mesh_at(world_from_object)
 }
 
 #[cfg(test)]
@@ -190,6 +269,60 @@ mod tests {
             .map(|p| part_color(p).map(|c| (c * 1000.0) as u32))
             .collect();
         assert_eq!(distinct.len(), JOINT_COUNT);
+    }
+
+    #[test]
+    fn the_skinner_follows_the_pose_and_reuses_its_buffers() {
+        let model = body();
+        let mut skinner = BodySkinner::new(&model, BodyColoring::Skin);
+        let rest = skinner.skin(&model, &Pose::rest()).unwrap().to_vec();
+        assert_eq!(
+            rest,
+            body_mesh(&model, &Pose::rest(), BodyColoring::Skin)
+                .unwrap()
+                .vertices
+        );
+        let mut moved = Pose::rest();
+        moved.root_translation = Vec3::new(0.0, 0.0, 1.5);
+        let shifted = skinner.skin(&model, &moved).unwrap();
+        assert_eq!(shifted.len(), rest.len());
+        for (a, b) in rest.iter().zip(shifted) {
+            let d = Vec3::from(b.position) - Vec3::from(a.position);
+            assert!((d - Vec3::new(0.0, 0.0, 1.5)).length() < 1e-4, "{d}");
+            assert_eq!(a.normal, b.normal);
+        }
+        // A bent knee moves the shin and foot but not the head.
+        let mut bent = Pose::rest();
+        bent.local_rotations[4] = glam::Quat::from_rotation_x(1.2);
+        let bent = skinner.skin(&model, &bent).unwrap();
+        let moved_count = rest
+            .iter()
+            .zip(bent)
+            .filter(|(a, b)| (Vec3::from(a.position) - Vec3::from(b.position)).length() > 0.05)
+            .count();
+        assert!(
+            moved_count > 100 && moved_count < rest.len() / 4,
+            "{moved_count}"
+        );
+        let top = |v: &[Vertex]| v.iter().map(|v| v.position[1]).fold(f32::MIN, f32::max);
+        assert!((top(&rest) - top(bent)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn an_object_shape_is_placed_anew_by_each_transform() {
+        let tri = TriMesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]]).unwrap();
+        let shape = ObjectShape::new(&tri, [0.0, 0.0, 1.0]);
+        assert_eq!(shape.vertex_count(), 3);
+        let turned = RigidTransform {
+            rotation: glam::Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            translation: Vec3::new(0.0, 0.0, 2.0),
+        };
+        let v = shape.vertices_at(&turned);
+        // x turns into -z about y.
+        assert!((Vec3::from(v[1].position) - Vec3::new(0.0, 0.0, 1.0)).length() < 1e-6);
+        assert!((Vec3::from(v[0].normal) - Vec3::X).length() < 1e-6);
+        let again = shape.vertices_at(&RigidTransform::IDENTITY);
+        assert_eq!(again[1].position, [1.0, 0.0, 0.0]);
     }
 
     #[test]

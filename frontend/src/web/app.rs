@@ -10,7 +10,9 @@ use web_sys::{HtmlCanvasElement, PointerEvent, WheelEvent};
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, Pose};
 use interdreamer_core::geometry::{RigidTransform, TriMesh};
-use interdreamer_core::object;
+use interdreamer_core::motion::{self, FPS, HumanMotion, ObjectSpec, Rig};
+use interdreamer_core::object::{self, ObjectModel};
+use interdreamer_core::plan::Plan;
 
 use super::dom;
 use super::fetch;
@@ -18,7 +20,9 @@ use super::gpu::{self, Tier};
 use super::plan_card;
 use super::renderer::Renderer;
 use crate::camera::OrbitCamera;
-use crate::scene::{self, BodyColoring};
+use crate::motion_view;
+use crate::playback::Playback;
+use crate::scene::{BodyColoring, BodySkinner, MeshData, ObjectShape, Vertex};
 
 /// Where the object picker puts the object: beside the body, on its left.
 const OBJECT_PLACEMENT: Vec3 = Vec3::new(0.95, 0.0, 0.25);
@@ -29,34 +33,234 @@ const OBJECT_COLOR: [f32; 3] = [0.22, 0.42, 0.72];
 /// very first presented frame in headless browsers).
 const FRAMES_BEFORE_DRAWN_SIGNAL: u32 = 3;
 
+/// Seed of the motion synthesiser unless the page URL gives `?seed=`.
+const DEFAULT_MOTION_SEED: u64 = 1;
+
+/// Mesh slot of the body in the renderer; the object, when shown, is in the next one.
+const BODY_SLOT: usize = 0;
+const OBJECT_SLOT: usize = 1;
+
+/// A synthesised motion being played.
+struct MotionPlayer {
+    motion: HumanMotion,
+    playback: Playback,
+    /// The frame whose body and object are in the GPU buffers.
+    uploaded: Option<usize>,
+}
+
+/// The timeline controls under the viewport.
+struct Timeline {
+    play: web_sys::HtmlButtonElement,
+    scrub: web_sys::HtmlInputElement,
+}
+
+impl Timeline {
+    fn find() -> Result<Self, String> {
+        Ok(Self {
+            play: dom::element("play-pause")?,
+            scrub: dom::element("scrub")?,
+        })
+    }
+
+    /// Shows `player`'s state: the play button's label, the slider range and position, the
+    /// readout.
+    fn show(&self, player: &MotionPlayer, frame: usize) {
+        let playing = player.playback.is_playing();
+        self.play.set_disabled(false);
+        self.play
+            .set_text_content(Some(if playing { "Pause" } else { "Play" }));
+        let last = player.playback.frame_count().saturating_sub(1);
+        self.scrub.set_disabled(false);
+        if self.scrub.max() != last.to_string() {
+            self.scrub.set_max(&last.to_string());
+        }
+        self.scrub.set_value_as_number(frame as f64);
+        dom::set_text("time-readout", &motion_view::readout(&player.motion, frame));
+    }
+
+    /// Disables the controls: there is no motion to play.
+    fn clear(&self, readout: &str) {
+        self.play.set_disabled(true);
+        self.play.set_text_content(Some("Play"));
+        self.scrub.set_disabled(true);
+        self.scrub.set_max("0");
+        self.scrub.set_value_as_number(0.0);
+        dom::set_text("time-readout", readout);
+    }
+}
+
 struct Viewer {
     renderer: Renderer,
     camera: OrbitCamera,
+    /// Where a double-click puts the camera: the default view, or the view framing the motion.
+    home_camera: OrbitCamera,
     dirty: bool,
     frames_presented: u32,
     drag_from: Option<(f32, f32)>,
     body: BodyModel,
     coloring: BodyColoring,
-    /// The object shown by the picker: its id and mesh in the object frame.
-    object: Option<(String, TriMesh)>,
+    skinner: BodySkinner,
+    /// The object shown (by the picker or the motion): its id and shape in the object frame.
+    object: Option<(String, ObjectShape)>,
+    /// The motion being played, if one was generated.
+    motion: Option<MotionPlayer>,
+    /// Counts motion requests; a finished synthesis is used only while it is the newest.
+    motion_request: u64,
+    /// The body's rig, prepared on the first synthesis.
+    rig: Option<Rig>,
+    timeline: Timeline,
     /// A `data-*` value to set on `<body>` once the next frame is presented.
     signal_after_frame: Option<(&'static str, String)>,
+    /// The motion frame to report in `data-motion-frame` once the next frame is presented.
+    motion_frame_after_present: Option<usize>,
 }
 
 impl Viewer {
-    /// Re-uploads the drawn meshes after the body colouring or the object changed.
+    /// The motion frame whose pose is shown (the playback position), if a motion is loaded.
+    fn motion_frame(&self) -> Option<usize> {
+        self.motion.as_ref().map(|p| p.playback.frame())
+    }
+
+    /// The body pose to draw: the motion's pose at the playback position, else the rest pose.
+    fn current_pose(&self) -> Pose {
+        self.motion
+            .as_ref()
+            .and_then(|p| p.motion.poses.get(p.playback.frame()))
+            .copied()
+            .unwrap_or_else(Pose::rest)
+    }
+
+    /// Where the object is drawn: its intended pose in the motion's current frame, else beside
+    /// the body.
+    fn current_world_from_object(&self) -> RigidTransform {
+        self.motion
+            .as_ref()
+            .and_then(|p| p.motion.intended_world_from_object.get(p.playback.frame()))
+            .copied()
+            .unwrap_or_else(|| RigidTransform::from_translation(OBJECT_PLACEMENT))
+    }
+
+    /// Re-uploads the drawn meshes after the body colouring, the object or the motion changed.
     fn rebuild_scene(&mut self) -> Result<(), String> {
-        let mut meshes = vec![
-            scene::body_mesh(&self.body, &Pose::rest(), self.coloring)
-                .map_err(|e| format!("cannot pose the body: {e}"))?,
-        ];
-        if let Some((_, mesh)) = &self.object {
-            let world_from_object = RigidTransform::from_translation(OBJECT_PLACEMENT);
-            meshes.push(scene::object_mesh(mesh, &world_from_object, OBJECT_COLOR));
+        let pose = self.current_pose();
+        let body = self
+            .skinner
+            .skin(&self.body, &pose)
+            .map_err(|e| format!("cannot pose the body: {e}"))?;
+        let mut meshes = vec![scene_mesh(body, self.body.render.indices())];
+        if let Some((_, shape)) = &self.object {
+            meshes.push(shape.mesh_at(&self.current_world_from_object()));
         }
         self.renderer.set_meshes(&meshes);
         self.dirty = true;
+        let frame = self.motion_frame();
+        if let (Some(player), Some(frame)) = (self.motion.as_mut(), frame) {
+            player.uploaded = Some(frame);
+            self.timeline.show(player, frame);
+            self.motion_frame_after_present = Some(frame);
+        }
         Ok(())
+    }
+
+    /// Re-skins the body and moves the object to the motion's `frame`, in the existing buffers.
+    fn upload_motion_frame(&mut self, frame: usize) -> Result<(), String> {
+        let Some(player) = self.motion.as_mut() else {
+            return Ok(());
+        };
+        let Some(pose) = player.motion.poses.get(frame) else {
+            return Err(format!("the motion has no frame {frame}"));
+        };
+        let body = self
+            .skinner
+            .skin(&self.body, pose)
+            .map_err(|e| format!("cannot pose the body: {e}"))?;
+        self.renderer.update_vertices(BODY_SLOT, body)?;
+        if let (Some((_, shape)), Some(world_from_object)) = (
+            &self.object,
+            player.motion.intended_world_from_object.get(frame),
+        ) {
+            self.renderer
+                .update_vertices(OBJECT_SLOT, &shape.vertices_at(world_from_object))?;
+        }
+        player.uploaded = Some(frame);
+        self.timeline.show(player, frame);
+        self.motion_frame_after_present = Some(frame);
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Plays `motion` with `object` (the plan's object): frames the camera on it, uploads its
+    /// first frame and sets the page's motion signals.
+    fn install_motion(
+        &mut self,
+        object: &ObjectModel,
+        spec: &ObjectSpec,
+        motion: HumanMotion,
+        autoplay: bool,
+    ) -> Result<(), String> {
+        let mut playback = Playback::new(motion.frame_count(), f64::from(FPS));
+        if autoplay {
+            playback.play();
+        }
+        playback.advance(dom::now_s());
+        if let Some((lo, hi)) = motion_view::motion_bounds(&motion, spec) {
+            let (w, h) = self.renderer.size();
+            self.home_camera = OrbitCamera::framing(lo, hi, w as f32 / h.max(1) as f32);
+            self.camera = self.home_camera;
+        }
+        dom::set_body_data("motionFrames", &motion.frame_count().to_string());
+        dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
+        dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
+        dom::set_body_data("motionFingerprint", &motion.fingerprint());
+        self.object = Some((
+            object.id.clone(),
+            ObjectShape::new(&object.mesh, OBJECT_COLOR),
+        ));
+        self.motion = Some(MotionPlayer {
+            motion,
+            playback,
+            uploaded: None,
+        });
+        self.rebuild_scene()
+    }
+
+    /// Synthesises the motion of `plan` with `object` and plays it. Returns a status line.
+    fn synthesize_and_install(
+        &mut self,
+        plan: &Plan,
+        object: &ObjectModel,
+        seed: u64,
+        autoplay: bool,
+    ) -> Result<String, String> {
+        let rig = match self.rig.take() {
+            Some(rig) => rig,
+            None => Rig::new(&self.body.skeleton)
+                .map_err(|e| format!("the body cannot be animated: {e}"))?,
+        };
+        let spec = ObjectSpec::from_model(object);
+        let started = dom::now_s();
+        let result = motion::synthesize(plan, &rig, &spec, seed);
+        let elapsed_ms = (dom::now_s() - started) * 1000.0;
+        self.rig = Some(rig);
+        let motion = result.map_err(|e| e.to_string())?;
+        if motion.poses.is_empty() {
+            return Err("the synthesised motion has no frames".to_string());
+        }
+        let summary = format!(
+            "Motion: {} frames ({:.1} s), seed {seed}, synthesised in {elapsed_ms:.0} ms",
+            motion.frame_count(),
+            motion.duration_s()
+        );
+        self.install_motion(object, &spec, motion, autoplay)?;
+        Ok(summary)
+    }
+}
+
+/// A body mesh to upload from skinned vertices and the render mesh's triangles.
+fn scene_mesh(vertices: &[Vertex], indices: &[u32]) -> MeshData {
+    MeshData {
+        vertices: vertices.to_vec(),
+        indices: indices.to_vec(),
     }
 }
 
@@ -76,6 +280,15 @@ async fn load_object(id: &str) -> Result<TriMesh, String> {
         return Err(format!("the {id} asset holds `{}`", asset.id));
     }
     Ok(asset.mesh)
+}
+
+/// A catalogue object with its exact SDF and surface samples, for the motion and the pipeline.
+async fn load_object_model(id: &str) -> Result<ObjectModel, String> {
+    if object::by_id(id).is_none() {
+        return Err(format!("unknown object `{id}`"));
+    }
+    let bytes = fetch::bytes(&format!("/assets/objects/{id}.idob")).await?;
+    ObjectModel::builtin(id, &bytes).map_err(|e| format!("the {id} asset is invalid: {e}"))
 }
 
 pub async fn run() -> Result<(), String> {
@@ -111,21 +324,30 @@ pub async fn run() -> Result<(), String> {
     if let Ok(toggle) = dom::element::<web_sys::HtmlInputElement>("show-parts") {
         toggle.set_checked(coloring == BodyColoring::Parts);
     }
+    let skinner = BodySkinner::new(&body, coloring);
     let viewer = Rc::new(RefCell::new(Viewer {
         renderer,
         camera: OrbitCamera::default(),
+        home_camera: OrbitCamera::default(),
         dirty: true,
         frames_presented: 0,
         drag_from: None,
         body,
         coloring,
+        skinner,
         object: None,
+        motion: None,
+        motion_request: 0,
+        rig: None,
+        timeline: Timeline::find()?,
         signal_after_frame: None,
+        motion_frame_after_present: None,
     }));
     viewer.borrow_mut().rebuild_scene()?;
     install_input(&viewer)?;
-    install_prompt()?;
+    install_prompt(&viewer)?;
     install_debug_controls(&viewer)?;
+    install_timeline(&viewer)?;
     start_render_loop(viewer)?;
     Ok(())
 }
@@ -142,6 +364,7 @@ fn install_debug_controls(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
         } else {
             BodyColoring::Skin
         };
+        v.skinner = BodySkinner::new(&v.body, v.coloring);
         if let Err(message) = v.rebuild_scene() {
             dom::show_fatal(&message);
         }
@@ -181,7 +404,7 @@ fn install_debug_controls(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
             match load_object(&id).await {
                 Ok(mesh) => {
                     let mut viewer = v.borrow_mut();
-                    viewer.object = Some((id.clone(), mesh));
+                    viewer.object = Some((id.clone(), ObjectShape::new(&mesh, OBJECT_COLOR)));
                     if let Err(message) = viewer.rebuild_scene() {
                         dom::show_fatal(&message);
                     }
@@ -196,8 +419,9 @@ fn install_debug_controls(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     })
 }
 
-/// Plans the prompt with the built-in planner (in the page) and shows the plan card.
-fn generate_from_prompt() {
+/// Plans the prompt with the built-in planner (in the page), shows the plan card, and starts
+/// synthesising its motion.
+fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
     let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") else {
         return;
     };
@@ -205,7 +429,9 @@ fn generate_from_prompt() {
     let shown = match interdreamer_core::plan::plan_builtin(&text) {
         Ok(plan) => {
             dom::set_body_data("planObject", &plan.object);
-            plan_card::show(&crate::plan_view::PlanView::new(&plan))
+            let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
+            start_motion(viewer, plan);
+            shown
         }
         Err(error) => {
             dom::set_body_data("planObject", "");
@@ -217,11 +443,100 @@ fn generate_from_prompt() {
     }
 }
 
-fn install_prompt() -> Result<(), String> {
+/// Loads the plan's object, synthesises the motion (seed from `?seed=`, else
+/// [`DEFAULT_MOTION_SEED`]) and plays it, looping; `?autoplay=0` leaves it paused on frame 0.
+/// Sets `data-motion-frames`, `data-motion-steps` and `data-motion-spans` on `<body>` when it
+/// is ready (and `data-motion-frame` each time a frame of it is presented), or
+/// `data-motion-error` when it fails.
+fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan) {
+    let ticket = {
+        let mut v = viewer.borrow_mut();
+        v.motion_request = v.motion_request.wrapping_add(1);
+        // The old motion stops where it is (the body keeps its pose) until the new one is ready.
+        v.motion = None;
+        v.motion_frame_after_present = None;
+        v.timeline.clear("synthesising…");
+        v.motion_request
+    };
+    for key in [
+        "motionFrames",
+        "motionFrame",
+        "motionSteps",
+        "motionSpans",
+        "motionError",
+    ] {
+        dom::remove_body_data(key);
+    }
+    dom::set_text("status", "Synthesising the motion…");
+    let seed = dom::query_param("seed")
+        .and_then(|s| s.parse::<u64>().ok())
+        .unwrap_or(DEFAULT_MOTION_SEED);
+    let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
+    let viewer = viewer.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let loaded = load_object_model(&plan.object).await;
+        let mut v = viewer.borrow_mut();
+        if v.motion_request != ticket {
+            return;
+        }
+        match loaded.and_then(|object| v.synthesize_and_install(&plan, &object, seed, autoplay)) {
+            Ok(summary) => dom::set_text("status", &summary),
+            Err(message) => {
+                let message = format!("cannot synthesise the motion: {message}");
+                v.timeline.clear("no motion");
+                dom::set_text("status", &message);
+                dom::set_body_data("motionError", &message);
+            }
+        }
+    });
+}
+
+fn install_prompt(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     let form: web_sys::EventTarget = dom::element::<web_sys::HtmlElement>("prompt-form")?.into();
+    let v = viewer.clone();
     listen(&form, "submit", false, move |e: web_sys::Event| {
         e.prevent_default();
-        generate_from_prompt();
+        generate_from_prompt(&v);
+    })
+}
+
+/// The timeline: play/pause, and the slider that scrubs (and pauses) the motion.
+fn install_timeline(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let (play, scrub) = {
+        let v = viewer.borrow();
+        (v.timeline.play.clone(), v.timeline.scrub.clone())
+    };
+    let v = viewer.clone();
+    listen(
+        &play.into(),
+        "click",
+        true,
+        move |_: web_sys::MouseEvent| {
+            let mut guard = v.borrow_mut();
+            let viewer = &mut *guard;
+            if let Some(player) = viewer.motion.as_mut() {
+                player.playback.toggle();
+                player.playback.advance(dom::now_s());
+                let frame = player.playback.frame();
+                viewer.timeline.show(player, frame);
+            }
+        },
+    )?;
+    let v = viewer.clone();
+    let slider = scrub.clone();
+    listen(&scrub.into(), "input", true, move |_: web_sys::Event| {
+        let mut guard = v.borrow_mut();
+        let viewer = &mut *guard;
+        let value = slider.value_as_number();
+        if let Some(player) = viewer.motion.as_mut()
+            && value.is_finite()
+        {
+            player.playback.pause();
+            player.playback.seek(value.round() as i64);
+            let frame = player.playback.frame();
+            viewer.timeline.show(player, frame);
+            viewer.dirty = true;
+        }
     })
 }
 
@@ -287,7 +602,7 @@ fn install_input(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     let v = viewer.clone();
     listen(&canvas, "dblclick", true, move |_: web_sys::MouseEvent| {
         let mut v = v.borrow_mut();
-        v.camera.reset();
+        v.camera = v.home_camera;
         v.dirty = true;
     })?;
     let window: web_sys::EventTarget = dom::window()?.into();
@@ -330,6 +645,19 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         v.renderer.resize(w, h);
         v.dirty = true;
     }
+    let now = dom::now_s();
+    let pending = v.motion.as_mut().and_then(|player| {
+        let frame = player.playback.advance(now);
+        (player.uploaded != Some(frame)).then_some(frame)
+    });
+    if let Some(frame) = pending
+        && let Err(message) = v.upload_motion_frame(frame)
+    {
+        v.motion = None;
+        v.timeline.clear("no motion");
+        dom::set_body_data("motionError", &message);
+        dom::set_text("status", &message);
+    }
     // Keep drawing until the drawn signal is out, then only when something changed.
     if !v.dirty && v.frames_presented >= FRAMES_BEFORE_DRAWN_SIGNAL {
         return;
@@ -340,6 +668,9 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         v.frames_presented = v.frames_presented.saturating_add(1);
         if let Some((key, value)) = v.signal_after_frame.take() {
             dom::set_body_data(key, &value);
+        }
+        if let Some(frame) = v.motion_frame_after_present.take() {
+            dom::set_body_data("motionFrame", &frame.to_string());
         }
         if v.frames_presented == FRAMES_BEFORE_DRAWN_SIGNAL {
             dom::set_body_data("frameDrawn", "1");

@@ -28,6 +28,21 @@ pub fn set_body_data(key: &str, value: &str) {
     }
 }
 
+/// Removes `data-<key>` from `<body>`.
+pub fn remove_body_data(key: &str) {
+    if let Some(body) = document().ok().and_then(|d| d.body()) {
+        body.dataset().delete(key);
+    }
+}
+
+/// The page clock, `performance.now()`, in seconds (0 when there is no clock).
+pub fn now_s() -> f64 {
+    window()
+        .ok()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now() / 1000.0)
+}
+
 pub fn set_text(id: &str, text: &str) {
     if let Ok(el) = element::<HtmlElement>(id) {
         el.set_text_content(Some(text));

@@ -36,6 +36,7 @@ impl From<&Vertex> for GpuVertex {
 
 struct GpuMesh {
     vertices: wgpu::Buffer,
+    vertex_count: usize,
     indices: wgpu::Buffer,
     index_count: u32,
 }
@@ -53,7 +54,10 @@ pub struct Renderer {
     ground_pipeline: wgpu::RenderPipeline,
     ground: wgpu::Buffer,
     depth: wgpu::TextureView,
-    meshes: Vec<GpuMesh>,
+    /// One slot per mesh given to [`Renderer::set_meshes`]; `None` for an empty one.
+    meshes: Vec<Option<GpuMesh>>,
+    /// Reused for vertex uploads.
+    staging: Vec<GpuVertex>,
 }
 
 fn depth_view(device: &wgpu::Device, width: u32, height: u32) -> wgpu::TextureView {
@@ -213,6 +217,7 @@ impl Renderer {
             ground,
             depth,
             meshes: Vec::new(),
+            staging: Vec::new(),
         })
     }
 
@@ -220,21 +225,25 @@ impl Renderer {
         &self.gpu.canvas
     }
 
-    /// Replaces the drawn meshes.
+    /// Replaces the drawn meshes. Slot `i` holds `meshes[i]` (nothing is drawn for an empty
+    /// one) and can be moved later with [`Self::update_vertices`].
     pub fn set_meshes(&mut self, meshes: &[MeshData]) {
         self.meshes = meshes
             .iter()
-            .filter(|m| !m.indices.is_empty())
             .map(|m| {
+                if m.indices.is_empty() || m.vertices.is_empty() {
+                    return None;
+                }
                 let vertices: Vec<GpuVertex> = m.vertices.iter().map(GpuVertex::from).collect();
-                GpuMesh {
+                Some(GpuMesh {
                     vertices: self.gpu.device.create_buffer_init(
                         &wgpu::util::BufferInitDescriptor {
                             label: Some("mesh vertices"),
                             contents: bytemuck::cast_slice(&vertices),
-                            usage: wgpu::BufferUsages::VERTEX,
+                            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                         },
                     ),
+                    vertex_count: vertices.len(),
                     indices: self.gpu.device.create_buffer_init(
                         &wgpu::util::BufferInitDescriptor {
                             label: Some("mesh indices"),
@@ -243,9 +252,31 @@ impl Renderer {
                         },
                     ),
                     index_count: m.indices.len() as u32,
-                }
+                })
             })
             .collect();
+    }
+
+    /// Overwrites the vertices of mesh slot `slot` (same count and triangles, new positions,
+    /// normals or colours), uploaded with `queue.write_buffer`. Fails when the slot is empty or
+    /// the count differs.
+    pub fn update_vertices(&mut self, slot: usize, vertices: &[Vertex]) -> Result<(), String> {
+        let Some(Some(mesh)) = self.meshes.get(slot) else {
+            return Err(format!("no mesh in slot {slot}"));
+        };
+        if mesh.vertex_count != vertices.len() {
+            return Err(format!(
+                "slot {slot} holds {} vertices, not {}",
+                mesh.vertex_count,
+                vertices.len()
+            ));
+        }
+        self.staging.clear();
+        self.staging.extend(vertices.iter().map(GpuVertex::from));
+        self.gpu
+            .queue
+            .write_buffer(&mesh.vertices, 0, bytemuck::cast_slice(&self.staging));
+        Ok(())
     }
 
     pub fn size(&self) -> (u32, u32) {
@@ -334,7 +365,7 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.ground.slice(..));
             pass.draw(0..6, 0..1);
             pass.set_pipeline(&self.mesh_pipeline);
-            for mesh in &self.meshes {
+            for mesh in self.meshes.iter().flatten() {
                 pass.set_vertex_buffer(0, mesh.vertices.slice(..));
                 pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..mesh.index_count, 0, 0..1);

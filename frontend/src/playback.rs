@@ -1,0 +1,232 @@
+//! The playback clock of a motion: a page clock (seconds) in, the frame index to show out.
+//!
+//! Platform-free so that it is tested natively; the page feeds it `performance.now()`.
+
+/// Longest clock step taken in one [`Playback::advance`], in seconds. A longer gap (a background
+/// tab, a debugger pause) moves the motion on by this much instead of skipping ahead.
+pub const MAX_STEP_S: f64 = 0.25;
+
+/// Fraction of a frame by which a position may fall short of a frame boundary and still count
+/// as that frame.
+const FRAME_TOLERANCE: f64 = 1e-6;
+
+/// Play/pause, loop and scrub state over a clip of `frame_count` frames at `fps`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Playback {
+    frame_count: usize,
+    fps: f64,
+    playing: bool,
+    looping: bool,
+    /// Position in frames from the start of the clip, in `[0, frame_count)`.
+    position_frames: f64,
+    /// The clock reading of the last [`Self::advance`], seconds; `None` before the first.
+    last_clock_s: Option<f64>,
+}
+
+impl Playback {
+    /// A clip of `frame_count` frames at `fps` frames per second, at frame 0, paused, looping.
+    /// A non-finite or non-positive `fps` is taken as 30.
+    pub fn new(frame_count: usize, fps: f64) -> Self {
+        Self {
+            frame_count,
+            fps: if fps.is_finite() && fps > 0.0 {
+                fps
+            } else {
+                30.0
+            },
+            playing: false,
+            looping: true,
+            position_frames: 0.0,
+            last_clock_s: None,
+        }
+    }
+
+    /// Number of frames in the clip.
+    pub fn frame_count(&self) -> usize {
+        self.frame_count
+    }
+
+    /// Duration of the clip in seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.frame_count as f64 / self.fps
+    }
+
+    /// Whether the clock moves the clip on.
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Starts playing. At the end of a clip that does not loop, starts again from frame 0.
+    pub fn play(&mut self) {
+        if !self.looping && self.frame() + 1 >= self.frame_count {
+            self.position_frames = 0.0;
+        }
+        self.playing = self.frame_count > 0;
+    }
+
+    /// Stops the clock; the frame shown stays.
+    pub fn pause(&mut self) {
+        self.playing = false;
+    }
+
+    /// Play if paused, pause if playing.
+    pub fn toggle(&mut self) {
+        if self.playing {
+            self.pause();
+        } else {
+            self.play();
+        }
+    }
+
+    /// Whether playback wraps to frame 0 at the end (otherwise it stops on the last frame).
+    pub fn set_looping(&mut self, looping: bool) {
+        self.looping = looping;
+    }
+
+    /// The frame to show: `0..frame_count` (0 for an empty clip).
+    pub fn frame(&self) -> usize {
+        let last = self.frame_count.saturating_sub(1);
+        // The tolerance keeps a clock step of exactly k frames (0.1 s at 30 fps) on frame k
+        // despite rounding in the seconds it is measured in.
+        ((self.position_frames.max(0.0) + FRAME_TOLERANCE).floor() as usize).min(last)
+    }
+
+    /// Time of the frame shown, seconds from the start.
+    pub fn time_s(&self) -> f64 {
+        self.frame() as f64 / self.fps
+    }
+
+    /// Moves to `frame`, clamped to the clip (negative values give frame 0). Returns the frame.
+    pub fn seek(&mut self, frame: i64) -> usize {
+        let last = self.frame_count.saturating_sub(1) as i64;
+        self.position_frames = frame.clamp(0, last.max(0)) as f64;
+        self.frame()
+    }
+
+    /// Reads the clock (`now_s`, seconds, any origin, non-decreasing) and returns the frame to
+    /// show. While paused the clock is only noted, so resuming does not jump.
+    pub fn advance(&mut self, now_s: f64) -> usize {
+        let step = match self.last_clock_s {
+            Some(last) if now_s.is_finite() => (now_s - last).clamp(0.0, MAX_STEP_S),
+            _ => 0.0,
+        };
+        if now_s.is_finite() {
+            self.last_clock_s = Some(now_s);
+        }
+        if self.playing && self.frame_count > 0 {
+            let count = self.frame_count as f64;
+            let next = self.position_frames + step * self.fps;
+            if next < count {
+                self.position_frames = next;
+            } else if self.looping {
+                self.position_frames = next % count;
+            } else {
+                self.position_frames = count - 1.0;
+                self.playing = false;
+            }
+        }
+        self.frame()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FPS: f64 = 30.0;
+
+    fn playing(frames: usize) -> Playback {
+        let mut p = Playback::new(frames, FPS);
+        p.play();
+        p.advance(100.0);
+        p
+    }
+
+    #[test]
+    fn the_frame_follows_the_clock_at_30_fps() {
+        let mut p = playing(90);
+        assert_eq!(p.frame(), 0);
+        // 0.1 s is three frames; steps below the limit add up exactly.
+        assert_eq!(p.advance(100.1), 3);
+        assert_eq!(p.advance(100.2), 6);
+        assert_eq!(p.advance(100.2 + 1.0 / 60.0), 6);
+        assert_eq!(p.advance(100.2 + 2.0 / 60.0 + 1e-9), 7);
+        assert!((p.time_s() - 7.0 / 30.0).abs() < 1e-12);
+        assert!((p.duration_s() - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn it_loops_back_to_the_start_past_the_last_frame() {
+        let mut p = playing(10);
+        // 10 frames are 1/3 s; walk past the end in small steps.
+        let mut seen = Vec::new();
+        for i in 1..=15 {
+            seen.push(p.advance(100.0 + f64::from(i) / FPS + 1e-9));
+        }
+        assert_eq!(seen, [1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5]);
+        assert!(p.is_playing());
+    }
+
+    #[test]
+    fn without_looping_it_stops_on_the_last_frame_and_play_restarts() {
+        let mut p = playing(10);
+        p.set_looping(false);
+        assert_eq!(p.advance(100.2), 6);
+        assert_eq!(p.advance(100.4), 9);
+        assert!(!p.is_playing());
+        assert_eq!(p.advance(100.45), 9);
+        p.play();
+        assert_eq!(p.frame(), 0);
+        assert!(p.is_playing());
+    }
+
+    #[test]
+    fn pause_holds_the_frame_and_resuming_does_not_jump() {
+        let mut p = playing(300);
+        assert_eq!(p.advance(100.1), 3);
+        p.pause();
+        assert_eq!(p.advance(100.2), 3);
+        assert_eq!(p.advance(105.0), 3);
+        p.toggle();
+        assert!(p.is_playing());
+        // Only the time since resuming counts.
+        assert_eq!(p.advance(105.1), 6);
+    }
+
+    #[test]
+    fn a_long_gap_moves_on_by_at_most_the_step_limit() {
+        let mut p = playing(300);
+        let frame = p.advance(160.0);
+        assert_eq!(frame, (MAX_STEP_S * FPS).floor() as usize);
+        // A clock going backwards never moves the clip back.
+        assert_eq!(p.advance(150.0), frame);
+        assert_eq!(p.advance(f64::NAN), frame);
+    }
+
+    #[test]
+    fn seek_clamps_to_the_clip_and_playing_continues_from_there() {
+        let mut p = Playback::new(90, FPS);
+        assert_eq!(p.seek(45), 45);
+        assert_eq!(p.seek(-5), 0);
+        assert_eq!(p.seek(1_000), 89);
+        assert_eq!(p.seek(i64::MAX), 89);
+        assert_eq!(p.seek(i64::MIN), 0);
+        p.seek(30);
+        // Paused: the clock does not move it.
+        p.advance(1.0);
+        assert_eq!(p.advance(2.0), 30);
+        p.play();
+        assert_eq!(p.advance(2.1), 33);
+    }
+
+    #[test]
+    fn an_empty_clip_stays_on_frame_zero_and_never_plays() {
+        let mut p = Playback::new(0, FPS);
+        p.play();
+        assert!(!p.is_playing());
+        assert_eq!(p.seek(10), 0);
+        p.advance(1.0);
+        assert_eq!(p.advance(2.0), 0);
+        assert_eq!(Playback::new(3, f64::NAN).duration_s(), 0.1);
+    }
+}
