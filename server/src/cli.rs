@@ -240,3 +240,50 @@ pub fn eval_motion(args: EvalMotionArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// `interdreamer motion`.
+#[derive(Debug, clap::Args)]
+pub struct MotionArgs {
+    /// The synthesiser's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The folder of the object assets (`<id>.idob`).
+    #[arg(long, default_value = "static/assets/objects")]
+    pub objects: PathBuf,
+    /// The description to animate (planned by the built-in planner).
+    pub text: String,
+}
+
+#[derive(Serialize)]
+struct MotionLine {
+    object: String,
+    steps: Vec<&'static str>,
+    frames: usize,
+    duration_s: f32,
+    fingerprint: String,
+}
+
+/// Plans `text` with the built-in planner and synthesises its motion on the default body, exactly
+/// as the web app does; prints a JSON summary with the motion's fingerprint.
+pub fn motion(args: MotionArgs) -> anyhow::Result<()> {
+    use interdreamer_core::body::BodyModel;
+    use interdreamer_core::motion::{ObjectSpec, Rig, synthesize};
+    use interdreamer_core::object::ObjectModel;
+
+    let plan = plan::plan_builtin(&args.text)?;
+    let path = args.objects.join(format!("{}.idob", plan.object));
+    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let object = ObjectModel::builtin(&plan.object, &bytes)?;
+    let body = BodyModel::from_bytes(DEFAULT_BODY).context("the built-in body asset")?;
+    let rig = Rig::new(&body.skeleton)?;
+    let motion = synthesize(&plan, &rig, &ObjectSpec::from_model(&object), args.seed)?;
+    let line = MotionLine {
+        object: plan.object.clone(),
+        steps: motion.steps.iter().map(|s| s.kind).collect(),
+        frames: motion.frame_count(),
+        duration_s: motion.duration_s(),
+        fingerprint: motion.fingerprint(),
+    };
+    println!("{}", serde_json::to_string(&line)?);
+    Ok(())
+}

@@ -28,6 +28,9 @@ enum Command {
     Serve(ServeConfig),
     /// Plan one description (or one per stdin line) and print the JSON plan.
     Plan(cli::PlanArgs),
+    /// Plan a description with the built-in planner and synthesise its motion; print a JSON
+    /// summary (object, steps, frames, fingerprint).
+    Motion(cli::MotionArgs),
     /// Evaluations.
     #[command(subcommand)]
     Eval(EvalCommand),
@@ -104,6 +107,7 @@ async fn main() -> anyhow::Result<()> {
         Command::Plan(args) => cli::plan(args).await,
         Command::Eval(EvalCommand::Planner(args)) => cli::eval_planner(args).await,
         Command::Eval(EvalCommand::Motion(args)) => cli::eval_motion(args),
+        Command::Motion(args) => cli::motion(args),
         Command::ImportBody { file, out, betas } => {
             if betas.is_empty() {
                 import_body::run(&file, &out)?;

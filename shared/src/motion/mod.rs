@@ -192,4 +192,30 @@ impl HumanMotion {
     pub fn duration_s(&self) -> f32 {
         self.poses.len() as f32 / FPS as f32
     }
+
+    /// A 64-bit FNV-1a hash (16 hex digits) of the exact bits of every pose and object pose: equal
+    /// fingerprints mean bit-identical motion (used to check that native and wasm builds agree).
+    pub fn fingerprint(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: f32| {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for pose in &self.poses {
+            for q in &pose.local_rotations {
+                q.to_array().into_iter().for_each(&mut eat);
+            }
+            pose.root_translation
+                .to_array()
+                .into_iter()
+                .for_each(&mut eat);
+        }
+        for t in &self.intended_world_from_object {
+            t.rotation.to_array().into_iter().for_each(&mut eat);
+            t.translation.to_array().into_iter().for_each(&mut eat);
+        }
+        format!("{h:016x}")
+    }
 }
