@@ -1,4 +1,4 @@
-//! Geometry benchmarks: 10,000 exact and grid signed-distance queries, 10,000 exact and grid
+//! Geometry benchmarks (target: under 2 ms for 10,000 grid queries of each kind): 10,000 exact and grid signed-distance queries, 10,000 exact and grid
 //! closest-point queries, and the grid build, on a real catalogue mesh (static/assets/objects/chairwood.idob, about 2k triangles), at
 //! random points within 20 cm of its bounding box.
 

@@ -208,3 +208,85 @@ fn corrupt_asset_bytes_give_errors_not_panics() {
     }
     assert!(ObjectModel::builtin("stool", &bytes).is_err());
 }
+
+/// The fast grid SDF meets the same bars as the exact one on every category: the sign at probes
+/// 1 cm out and in (against the winding number), the distance against brute force within 20 cm,
+/// and agreement with the exact SDF (distance, sign, closest point) at thousands of points.
+#[test]
+fn grid_sdf_meets_the_exact_sdf_bars_on_every_category() {
+    let mut rng = Rng::new(23);
+    for c in &CATEGORIES {
+        let m = load(c.id);
+        let grid = m.grid();
+        let mut wrong = 0;
+        for s in &m.surface_samples {
+            for probe in [s.point + s.normal * 0.01, s.point - s.normal * 0.01] {
+                let w = winding_number(&m.mesh, probe);
+                if (w - 0.5).abs() < 0.25 {
+                    continue;
+                }
+                let d = grid.signed_distance(probe).expect("probe inside the grid");
+                if (d < 0.0) != (w > 0.5) {
+                    wrong += 1;
+                }
+            }
+        }
+        assert_eq!(
+            wrong, 0,
+            "{}: {wrong} probes with the wrong grid sign",
+            c.id
+        );
+
+        let bb = m.mesh.aabb();
+        let lo = bb.min - Vec3::splat(0.2);
+        let hi = bb.max + Vec3::splat(0.2);
+        let (mut brute_checked, mut worst_brute, mut worst_exact) = (0, 0.0f32, 0.0f32);
+        for i in 0..3000 {
+            let p = Vec3::new(
+                rng.range_f32(lo.x, hi.x),
+                rng.range_f32(lo.y, hi.y),
+                rng.range_f32(lo.z, hi.z),
+            );
+            let exact = m.sdf.project(p);
+            let s = grid.sample(p).expect("within the grid");
+            worst_exact = worst_exact.max((s.distance - exact.distance).abs());
+            if exact.distance.abs() > 1e-3 {
+                assert_eq!(s.distance < 0.0, exact.is_inside, "{}: sign at {p}", c.id);
+            }
+            // The closest point is on the surface and as far as the distance says.
+            assert!(
+                (p.distance(s.closest) - s.distance.abs()).abs() < 1e-4,
+                "{}",
+                c.id
+            );
+            if i % 25 == 0 {
+                let brute = brute_distance(&m.mesh, p);
+                if brute <= 0.2 {
+                    brute_checked += 1;
+                    worst_brute = worst_brute.max((s.distance.abs() - brute).abs());
+                }
+            }
+        }
+        assert!(brute_checked > 20, "{}", c.id);
+        // Beyond the grid the model's queries fall back to the exact SDF.
+        let far = bb.max + Vec3::splat(1.0);
+        assert!(grid.sample(far).is_none());
+        assert_eq!(m.signed_distance(far), m.sdf.signed_distance(far));
+        assert_eq!(m.project(far), m.sdf.project(far));
+        let near = m.surface_samples[0].point + m.surface_samples[0].normal * 0.05;
+        assert_eq!(
+            m.signed_distance(near),
+            grid.signed_distance(near).expect("in the grid")
+        );
+        assert!(
+            worst_brute < 5e-3,
+            "{}: grid error against brute force {worst_brute}",
+            c.id
+        );
+        assert!(
+            worst_exact < 5e-3,
+            "{}: grid error against the exact SDF {worst_exact}",
+            c.id
+        );
+    }
+}

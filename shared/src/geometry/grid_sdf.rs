@@ -1,182 +1,155 @@
-//! A precomputed signed distance field on two nested regular grids, for fast queries.
+//! A fast signed distance field: a regular grid that stores, at every grid point, the nearest
+//! triangle of the mesh; a query projects exactly onto the nearest triangles of its cell's eight
+//! corners and signs the result with the angle-weighted pseudo-normal of the closest feature
+//! (face, edge or vertex), as the exact [`super::MeshSdf`] does.
 //!
-//! Built once from a [`TriMesh`] (in the mesh's frame): a fine grid over the bounding box plus
-//! [`FINE_PAD`] and a coarse grid over the bounding box plus [`COARSE_PAD`]. Values are signed
-//! distances quantised to `i16`; queries interpolate trilinearly and the gradient is the analytic
-//! gradient of that interpolant. Outside the coarse grid [`GridSdf::sample`] gives `None` (use the
-//! exact [`super::MeshSdf`] there).
+//! The answer is the exact distance to one of those candidate triangles, so it is never smaller
+//! than the true distance, and equal to it whenever the true nearest triangle is a candidate (it
+//! is, except within a few millimetres of where two triangles are equally near, where the two
+//! distances nearly agree anyway). The sign needs no flood fill, so thin parts cannot leak.
+//! Outside the grid ([`GRID_PAD`] around the bounding box) [`GridSdf::sample`] gives `None`: use
+//! the exact SDF there.
 //!
-//! Construction, per level: exact point–triangle distances for grid points near each triangle
-//! (within two cells), then closest-triangle propagation by eight fast sweeps for the rest. The
-//! sign of points within one cell of the surface comes from the exact [`MeshSdf`]; every other point is outside when a flood fill from the grid
-//! boundary, blocked by those near-surface inside points, reaches it, and inside otherwise.
+//! Construction: exact point–triangle distances for grid points within two cells of each
+//! triangle, then closest-triangle propagation by raster sweeps for the rest.
 
 use glam::Vec3;
 
 use super::mesh::TriMesh;
 use super::sdf::MeshSdf;
 
-/// Fine-grid margin around the bounding box (metres).
-pub const FINE_PAD: f32 = 0.04;
-/// Coarse-grid margin around the bounding box (metres): queries up to this far out are fast.
-pub const COARSE_PAD: f32 = 0.22;
-/// Fine cells per largest side of the bounding box (before the limits below).
-const FINE_CELLS_PER_EXTENT: f32 = 96.0;
-/// The fine cell size is kept within these limits (metres) where the point budget allows.
-const FINE_CELL_MIN: f32 = 0.004;
-const FINE_CELL_MAX: f32 = 0.01;
-/// The coarse cell size (metres), where the point budget allows.
-const COARSE_CELL: f32 = 0.025;
-/// The most grid points per level (larger objects get larger cells).
-const MAX_POINTS_PER_LEVEL: f32 = 2_000_000.0;
+/// Grid margin around the bounding box (metres): queries up to this far out are fast.
+pub const GRID_PAD: f32 = 0.22;
+/// The target cell size (metres).
+const CELL: f32 = 0.012;
+/// Queries closer to the surface than this many cells also try every triangle near their cell.
+const BAND_CELLS: f32 = 1.0;
+/// The most grid points (larger objects get larger cells).
+const MAX_POINTS: f32 = 600_000.0;
 
-/// One regular grid of quantised signed distances.
+/// A triangle with what its queries need: corners and the pseudo-normals of its face, edges
+/// (`ab`, `bc`, `ca`) and vertices (`a`, `b`, `c`).
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    corners: [Vec3; 3],
+    /// A bounding sphere, to skip triangles that cannot beat the best so far.
+    centre: Vec3,
+    radius: f32,
+    face: Vec3,
+    edges: [Vec3; 3],
+    vertices: [Vec3; 3],
+}
+
+/// The nearest-triangle grid of a closed mesh, in the mesh's frame; negative inside.
 #[derive(Clone)]
-struct Level {
-    /// Position of grid point (0, 0, 0), mesh frame.
+pub struct GridSdf {
     origin: Vec3,
-    /// Cell size (metres) and its inverse.
     cell: f32,
     inv_cell: f32,
     /// Points per axis (each at least 2).
     dims: [usize; 3],
-    /// Metres per quantisation step.
-    quantum: f32,
-    /// x fastest, then y, then z.
-    values: Vec<i16>,
-}
-
-/// A signed distance field sampled on nested grids (fine near the object, coarse around it),
-/// in the mesh's frame; negative inside.
-#[derive(Clone)]
-pub struct GridSdf {
-    fine: Level,
-    coarse: Level,
+    /// Nearest triangle per grid point, x fastest, then y, then z.
+    nearest: Vec<u32>,
+    /// Distance from the surface within which a query also tries its cell's triangle list.
+    band: f32,
+    /// Per cell (x fastest), where its list starts in `cell_triangles` (one more entry at the end).
+    cell_start: Vec<u32>,
+    /// The triangles whose bounding box, grown by `band`, overlaps each cell.
+    cell_triangles: Vec<u32>,
+    triangles: Vec<Candidate>,
 }
 
 impl core::fmt::Debug for GridSdf {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("GridSdf")
-            .field("fine_dims", &self.fine.dims)
-            .field("fine_cell", &self.fine.cell)
-            .field("coarse_dims", &self.coarse.dims)
-            .field("coarse_cell", &self.coarse.cell)
+            .field("dims", &self.dims)
+            .field("cell", &self.cell)
+            .field("triangles", &self.triangles.len())
             .finish()
     }
 }
 
-/// A grid query: signed distance, its gradient, and the closest-point estimate.
+/// A grid query: signed distance, gradient (the outward unit normal direction) and the closest
+/// surface point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridSample {
-    /// Interpolated signed distance (metres, negative inside).
+    /// Signed distance (metres, negative inside).
     pub distance: f32,
-    /// Gradient of the interpolant (not normalised; about unit length away from the medial axis).
+    /// Unit gradient of the signed distance (the outward normal direction).
     pub gradient: Vec3,
+    /// The closest surface point found.
+    pub closest: Vec3,
 }
 
 impl GridSample {
-    /// The outward unit normal direction (the normalised gradient), `+Y` where it vanishes.
+    /// The outward unit normal direction.
     pub fn normal(&self) -> Vec3 {
-        self.gradient.try_normalize().unwrap_or(Vec3::Y)
+        self.gradient
     }
+}
+
+/// Which feature of a triangle a closest point lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Feature {
+    Face,
+    /// Edge `i`: 0 = ab, 1 = bc, 2 = ca.
+    Edge(usize),
+    /// Vertex `i`: 0 = a, 1 = b, 2 = c.
+    Vertex(usize),
 }
 
 impl GridSdf {
-    /// Builds both levels from a mesh and its exact SDF (which signs the points within one
-    /// cell of the surface).
+    /// Builds the grid for `mesh` using the triangles and pseudo-normals of its exact SDF.
     pub fn new(mesh: &TriMesh, exact: &MeshSdf) -> Self {
+        let triangles: Vec<Candidate> = exact
+            .triangles_with_pseudo_normals()
+            .into_iter()
+            .map(|(corners, face, edges, vertices)| {
+                let centre = (corners[0] + corners[1] + corners[2]) / 3.0;
+                let radius = corners
+                    .iter()
+                    .map(|c| c.distance(centre))
+                    .fold(0.0f32, f32::max);
+                Candidate {
+                    corners,
+                    centre,
+                    radius,
+                    face,
+                    edges,
+                    vertices,
+                }
+            })
+            .collect();
         let bb = mesh.aabb();
-        let size = bb.size();
-        let extent = size.max_element().max(1e-4);
-        let fine_size = size + Vec3::splat(2.0 * FINE_PAD);
-        let fine_cell = (extent / FINE_CELLS_PER_EXTENT)
-            .clamp(FINE_CELL_MIN, FINE_CELL_MAX)
-            .max(budget_cell(fine_size));
-        let coarse_size = size + Vec3::splat(2.0 * COARSE_PAD);
-        let coarse_cell = COARSE_CELL
-            .max(2.0 * fine_cell)
-            .max(budget_cell(coarse_size));
-        let features = Features::new(mesh);
-        Self {
-            fine: Level::build(
-                &features,
-                exact,
-                bb.min - Vec3::splat(FINE_PAD),
-                fine_size,
-                fine_cell,
-            ),
-            coarse: Level::build(
-                &features,
-                exact,
-                bb.min - Vec3::splat(COARSE_PAD),
-                coarse_size,
-                coarse_cell,
-            ),
-        }
-    }
-
-    /// The signed distance and gradient at `point`, or `None` outside the coarse grid (or for a
-    /// non-finite point).
-    #[inline]
-    pub fn sample(&self, point: Vec3) -> Option<GridSample> {
-        self.fine
-            .sample(point)
-            .or_else(|| self.coarse.sample(point))
-    }
-
-    /// The signed distance at `point`, `None` outside the grids.
-    #[inline]
-    pub fn signed_distance(&self, point: Vec3) -> Option<f32> {
-        self.sample(point).map(|s| s.distance)
-    }
-
-    /// The closest surface point estimate `point - d * n` and the outward normal `n`.
-    #[inline]
-    pub fn closest_point(&self, point: Vec3) -> Option<(Vec3, Vec3, f32)> {
-        let s = self.sample(point)?;
-        let n = s.normal();
-        Some((point - s.distance * n, n, s.distance))
-    }
-
-    /// Fine and coarse cell sizes (metres).
-    pub fn cell_sizes(&self) -> (f32, f32) {
-        (self.fine.cell, self.coarse.cell)
-    }
-
-    /// Bytes held by the grid values.
-    pub fn memory_bytes(&self) -> usize {
-        (self.fine.values.len() + self.coarse.values.len()) * core::mem::size_of::<i16>()
-    }
-}
-
-/// The smallest cell size that keeps a box of `size` within the point budget.
-fn budget_cell(size: Vec3) -> f32 {
-    libm::cbrtf(size.x * size.y * size.z / MAX_POINTS_PER_LEVEL)
-}
-
-impl Level {
-    fn build(features: &Features, exact: &MeshSdf, origin: Vec3, size: Vec3, cell: f32) -> Self {
+        let size = bb.size() + Vec3::splat(2.0 * GRID_PAD);
+        let cell = CELL.max(libm::cbrtf(size.x * size.y * size.z / MAX_POINTS));
         let n = |s: f32| ((s / cell).ceil() as usize + 1).max(2);
         let dims = [n(size.x), n(size.y), n(size.z)];
-        let raw = signed_field(features, exact, origin, cell, dims);
-        let max_abs = raw.iter().fold(0.0f32, |m, d| m.max(d.abs()));
-        let quantum = (max_abs / 32_000.0).max(1e-7);
-        let values = raw
-            .iter()
-            .map(|d| (d / quantum).round().clamp(-32_767.0, 32_767.0) as i16)
-            .collect();
+        let origin = bb.min - Vec3::splat(GRID_PAD);
+        let features = Features {
+            corners: triangles.iter().map(|t| t.corners).collect(),
+            face_normals: triangles.iter().map(|t| t.face).collect(),
+        };
+        let nearest = nearest_triangles(&features, origin, cell, dims);
+        let band = BAND_CELLS * cell;
+        let (cell_start, cell_triangles) = cell_lists(&triangles, origin, cell, dims, band);
         Self {
             origin,
             cell,
             inv_cell: 1.0 / cell,
             dims,
-            quantum,
-            values,
+            nearest,
+            band,
+            cell_start,
+            cell_triangles,
+            triangles,
         }
     }
 
+    /// The signed distance, gradient and closest point at `point`, or `None` outside the grid
+    /// (or for a non-finite point).
     #[inline]
-    fn sample(&self, point: Vec3) -> Option<GridSample> {
+    pub fn sample(&self, point: Vec3) -> Option<GridSample> {
         let u = (point - self.origin) * self.inv_cell;
         let [nx, ny, nz] = self.dims;
         let hi = Vec3::new((nx - 1) as f32, (ny - 1) as f32, (nz - 1) as f32);
@@ -187,83 +160,239 @@ impl Level {
         let ix = (u.x as usize).min(nx - 2);
         let iy = (u.y as usize).min(ny - 2);
         let iz = (u.z as usize).min(nz - 2);
-        let t = u - Vec3::new(ix as f32, iy as f32, iz as f32);
         let base = ix + nx * (iy + ny * iz);
         let (sy, sz) = (nx, nx * ny);
-        let v = self.values.get(base..=base + sz + sy + 1)?;
-        let q = |o: usize| f32::from(v.get(o).copied().unwrap_or(0));
-        let (c000, c100, c010, c110) = (q(0), q(1), q(sy), q(sy + 1));
-        let (c001, c101, c011, c111) = (q(sz), q(sz + 1), q(sz + sy), q(sz + sy + 1));
-        // Along x, then y, then z, with the derivatives of each stage.
-        let c00 = c000 + t.x * (c100 - c000);
-        let c10 = c010 + t.x * (c110 - c010);
-        let c01 = c001 + t.x * (c101 - c001);
-        let c11 = c011 + t.x * (c111 - c011);
-        let c0 = c00 + t.y * (c10 - c00);
-        let c1 = c01 + t.y * (c11 - c01);
-        let d = c0 + t.z * (c1 - c0);
-        let dx0 = (c100 - c000) + t.y * ((c110 - c010) - (c100 - c000));
-        let dx1 = (c101 - c001) + t.y * ((c111 - c011) - (c101 - c001));
-        let gx = dx0 + t.z * (dx1 - dx0);
-        let gy = (c10 - c00) + t.z * ((c11 - c01) - (c10 - c00));
-        let gz = c1 - c0;
-        let scale = self.quantum * self.inv_cell;
+        let mut seen = [NO_TRIANGLE; 8];
+        let mut count = 0;
+        let mut best: Option<(f32, Vec3, usize, Feature)> = None;
+        // The corner nearest the query first: its triangle is the likeliest answer, and the
+        // bounds in `try_triangle` then skip most of the others.
+        let f = u - Vec3::new(ix as f32, iy as f32, iz as f32);
+        let near =
+            usize::from(f.x > 0.5) + sy * usize::from(f.y > 0.5) + sz * usize::from(f.z > 0.5);
+        let first = self
+            .nearest
+            .get(base + near)
+            .copied()
+            .unwrap_or(NO_TRIANGLE);
+        self.try_candidate(point, first, &mut seen, &mut count, &mut best);
+        for off in [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1] {
+            let t = self.nearest.get(base + off).copied().unwrap_or(NO_TRIANGLE);
+            self.try_candidate(point, t, &mut seen, &mut count, &mut best);
+        }
+        // Near the surface, small or thin parts can be nearest to the query without being the
+        // nearest triangle of any corner: try every triangle that comes within the band of the cell.
+        if best.is_some_and(|(d2, ..)| d2 < self.band * self.band) {
+            let cell = ix + (nx - 1) * (iy + (ny - 1) * iz);
+            if let (Some(&from), Some(&to)) =
+                (self.cell_start.get(cell), self.cell_start.get(cell + 1))
+            {
+                for &t in self
+                    .cell_triangles
+                    .get(from as usize..to as usize)
+                    .unwrap_or(&[])
+                {
+                    self.try_triangle(point, t, &mut best);
+                }
+            }
+        }
+        let (d2, closest, t, feature) = best?;
+        let tri = self.triangles.get(t)?;
+        let pseudo = match feature {
+            Feature::Face => tri.face,
+            Feature::Edge(i) => tri.edges.get(i).copied().unwrap_or(tri.face),
+            Feature::Vertex(i) => tri.vertices.get(i).copied().unwrap_or(tri.face),
+        };
+        let delta = point - closest;
+        let inside = delta.dot(pseudo) < 0.0;
+        let dist = libm::sqrtf(d2);
+        let sign = if inside { -1.0 } else { 1.0 };
+        let gradient = if dist > 1e-5 {
+            delta * (sign / dist)
+        } else {
+            pseudo
+        };
         Some(GridSample {
-            distance: d * self.quantum,
-            gradient: Vec3::new(gx, gy, gz) * scale,
+            distance: sign * dist,
+            gradient,
+            closest,
         })
+    }
+
+    /// [`Self::try_triangle`] once per distinct corner triangle.
+    #[inline]
+    fn try_candidate(
+        &self,
+        point: Vec3,
+        t: u32,
+        seen: &mut [u32; 8],
+        count: &mut usize,
+        best: &mut Option<(f32, Vec3, usize, Feature)>,
+    ) {
+        if t == NO_TRIANGLE || seen[..*count].contains(&t) {
+            return;
+        }
+        if let Some(slot) = seen.get_mut(*count) {
+            *slot = t;
+            *count += 1;
+        }
+        self.try_triangle(point, t, best);
+    }
+
+    /// Projects `point` onto triangle `t` and keeps it when it is the nearest so far.
+    #[inline]
+    fn try_triangle(&self, point: Vec3, t: u32, best: &mut Option<(f32, Vec3, usize, Feature)>) {
+        let Some(tri) = self.triangles.get(t as usize) else {
+            return;
+        };
+        if let Some((bd, ..)) = *best {
+            // Two lower bounds on the distance: to the bounding sphere and to the plane.
+            let sphere = point.distance(tri.centre) - tri.radius;
+            let plane = (point - tri.corners[0]).dot(tri.face).abs();
+            let lower = sphere.max(plane);
+            if lower * lower >= bd {
+                return;
+            }
+        }
+        let [a, b, c] = tri.corners;
+        let (q, feature) = closest_feature(point, a, b, c);
+        let d2 = point.distance_squared(q);
+        if best.is_none_or(|(bd, ..)| d2 < bd) {
+            *best = Some((d2, q, t as usize, feature));
+        }
+    }
+
+    /// The signed distance at `point`, `None` outside the grid.
+    #[inline]
+    pub fn signed_distance(&self, point: Vec3) -> Option<f32> {
+        self.sample(point).map(|s| s.distance)
+    }
+
+    /// The closest surface point, the outward normal and the signed distance.
+    #[inline]
+    pub fn closest_point(&self, point: Vec3) -> Option<(Vec3, Vec3, f32)> {
+        let s = self.sample(point)?;
+        Some((s.closest, s.gradient, s.distance))
+    }
+
+    /// The cell size (metres).
+    pub fn cell_size(&self) -> f32 {
+        self.cell
+    }
+
+    /// Bytes held by the grid and its triangles.
+    pub fn memory_bytes(&self) -> usize {
+        (self.nearest.len() + self.cell_start.len() + self.cell_triangles.len())
+            * core::mem::size_of::<u32>()
+            + self.triangles.len() * core::mem::size_of::<Candidate>()
     }
 }
 
-/// The closest point on triangle `abc` to `p` (Ericson, Real-Time Collision
-/// Detection, 5.1.5).
-fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+/// For every cell of the grid, the triangles whose bounding box grown by `band` overlaps it, as
+/// compressed rows (`start[cell]..start[cell + 1]` index the list).
+fn cell_lists(
+    triangles: &[Candidate],
+    origin: Vec3,
+    cell: f32,
+    dims: [usize; 3],
+    band: f32,
+) -> (Vec<u32>, Vec<u32>) {
+    let (cx, cy, cz) = (dims[0] - 1, dims[1] - 1, dims[2] - 1);
+    let cells = cx * cy * cz;
+    let range = |t: &Candidate| {
+        let [a, b, c] = t.corners;
+        let lo = (a.min(b).min(c) - Vec3::splat(band) - origin) / cell;
+        let hi = (a.max(b).max(c) + Vec3::splat(band) - origin) / cell;
+        let clamp = |x: f32, n: usize| (x.max(0.0) as usize).min(n - 1);
+        (
+            [clamp(lo.x, cx), clamp(lo.y, cy), clamp(lo.z, cz)],
+            [clamp(hi.x, cx), clamp(hi.y, cy), clamp(hi.z, cz)],
+        )
+    };
+    let mut counts = vec![0u32; cells + 1];
+    for t in triangles {
+        let (lo, hi) = range(t);
+        for k in lo[2]..=hi[2] {
+            for j in lo[1]..=hi[1] {
+                for i in lo[0]..=hi[0] {
+                    if let Some(c) = counts.get_mut(i + cx * (j + cy * k)) {
+                        *c += 1;
+                    }
+                }
+            }
+        }
+    }
+    let mut start = Vec::with_capacity(cells + 1);
+    let mut total = 0u32;
+    for c in &counts {
+        start.push(total);
+        total = total.saturating_add(*c);
+    }
+    let mut fill = start.clone();
+    let mut list = vec![NO_TRIANGLE; total as usize];
+    for (ti, t) in triangles.iter().enumerate() {
+        let (lo, hi) = range(t);
+        for k in lo[2]..=hi[2] {
+            for j in lo[1]..=hi[1] {
+                for i in lo[0]..=hi[0] {
+                    if let Some(f) = fill.get_mut(i + cx * (j + cy * k))
+                        && let Some(slot) = list.get_mut(*f as usize)
+                    {
+                        *slot = ti as u32;
+                        *f += 1;
+                    }
+                }
+            }
+        }
+    }
+    (start, list)
+}
+
+/// The closest point on triangle `abc` to `p` and the feature it lies on (Ericson, Real-Time
+/// Collision Detection, 5.1.5).
+fn closest_feature(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3, Feature) {
     let ab = b - a;
     let ac = c - a;
     let ap = p - a;
     let d1 = ab.dot(ap);
     let d2 = ac.dot(ap);
     if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
+        return (a, Feature::Vertex(0));
     }
     let bp = p - b;
     let d3 = ab.dot(bp);
     let d4 = ac.dot(bp);
     if d3 >= 0.0 && d4 <= d3 {
-        return b;
+        return (b, Feature::Vertex(1));
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         let v = d1 / (d1 - d3);
-        return a + ab * v;
+        return (a + ab * v, Feature::Edge(0));
     }
     let cp = p - c;
     let d5 = ab.dot(cp);
     let d6 = ac.dot(cp);
     if d6 >= 0.0 && d5 <= d6 {
-        return c;
+        return (c, Feature::Vertex(2));
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
         let w = d2 / (d2 - d6);
-        return a + ac * w;
+        return (a + ac * w, Feature::Edge(2));
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return b + (c - b) * w;
+        return (b + (c - b) * w, Feature::Edge(1));
     }
     let denom = va + vb + vc;
     if denom.abs() < 1e-30 {
-        // Degenerate triangle: the nearest of its corners.
-        return [a, b, c]
-            .into_iter()
-            .min_by(|x, y| p.distance_squared(*x).total_cmp(&p.distance_squared(*y)))
-            .unwrap_or(a);
+        return (a, Feature::Vertex(0));
     }
     let v = vb / denom;
     let w = vc / denom;
-    a + ab * v + ac * w
+    (a + ab * v + ac * w, Feature::Face)
 }
 
 /// Triangle corners and unit face normals (zero for degenerate triangles, which are skipped).
@@ -273,37 +402,20 @@ struct Features {
 }
 
 impl Features {
-    fn new(mesh: &TriMesh) -> Self {
-        let corners: Vec<[Vec3; 3]> = mesh.corners().collect();
-        let face_normals = corners
-            .iter()
-            .map(|[a, b, c]| (*b - *a).cross(*c - *a).normalize_or_zero())
-            .collect();
-        Self {
-            corners,
-            face_normals,
-        }
-    }
-
     /// Distance from `p` to triangle `t`.
     fn distance(&self, p: Vec3, t: usize) -> f32 {
         let Some(&[a, b, c]) = self.corners.get(t) else {
             return f32::INFINITY;
         };
-        p.distance(closest_on_triangle(p, a, b, c))
+        p.distance(closest_feature(p, a, b, c).0)
     }
 }
 
 const NO_TRIANGLE: u32 = u32::MAX;
 
-/// Signed distances at every point of a grid (see the module docs).
-fn signed_field(
-    features: &Features,
-    exact: &MeshSdf,
-    origin: Vec3,
-    cell: f32,
-    dims: [usize; 3],
-) -> Vec<f32> {
+/// The (approximately) nearest triangle of every grid point: exact within two cells of each
+/// triangle, then closest-triangle propagation.
+fn nearest_triangles(features: &Features, origin: Vec3, cell: f32, dims: [usize; 3]) -> Vec<u32> {
     let [nx, ny, nz] = dims;
     let count = nx * ny * nz;
     let index = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
@@ -395,90 +507,15 @@ fn signed_field(
             }
         }
     }
-    let mut dist = vec![f32::INFINITY; count];
     let mut tri = vec![NO_TRIANGLE; count];
     for k in 0..nz {
         for j in 0..ny {
             for i in 0..nx {
-                let (id, pid) = (index(i, j, k), padded(i, j, k));
-                if let (Some(d), Some(t)) = (dist.get_mut(id), tri.get_mut(id)) {
-                    *d = pdist.get(pid).copied().unwrap_or(f32::INFINITY);
-                    *t = ptri.get(pid).copied().unwrap_or(NO_TRIANGLE);
+                if let Some(t) = tri.get_mut(index(i, j, k)) {
+                    *t = ptri.get(padded(i, j, k)).copied().unwrap_or(NO_TRIANGLE);
                 }
             }
         }
     }
-    drop((pdist, ptri));
-
-    // 3. Sign: pseudo-normals within one cell of the surface, a flood fill elsewhere.
-    #[derive(Clone, Copy, PartialEq)]
-    enum Side {
-        Unknown,
-        NearInside,
-        NearOutside,
-        Outside,
-    }
-    let mut side = vec![Side::Unknown; count];
-    for (id, s) in side.iter_mut().enumerate() {
-        let d = dist.get(id).copied().unwrap_or(f32::INFINITY);
-        let t = tri.get(id).copied().unwrap_or(NO_TRIANGLE);
-        if d < cell && t != NO_TRIANGLE {
-            let (i, j, k) = (id % nx, (id / nx) % ny, id / (nx * ny));
-            *s = if exact.contains(at(i, j, k)) {
-                Side::NearInside
-            } else {
-                Side::NearOutside
-            };
-        }
-    }
-    let mut stack: Vec<usize> = Vec::new();
-    for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                let boundary =
-                    i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
-                if boundary {
-                    stack.push(index(i, j, k));
-                }
-            }
-        }
-    }
-    while let Some(id) = stack.pop() {
-        match side.get(id) {
-            Some(Side::Unknown) | Some(Side::NearOutside) => {}
-            _ => continue,
-        }
-        if let Some(s) = side.get_mut(id) {
-            *s = Side::Outside;
-        }
-        let (i, j, k) = (id % nx, (id / nx) % ny, id / (nx * ny));
-        if i > 0 {
-            stack.push(id - 1);
-        }
-        if i + 1 < nx {
-            stack.push(id + 1);
-        }
-        if j > 0 {
-            stack.push(id - nx);
-        }
-        if j + 1 < ny {
-            stack.push(id + nx);
-        }
-        if k > 0 {
-            stack.push(id - nx * ny);
-        }
-        if k + 1 < nz {
-            stack.push(id + nx * ny);
-        }
-    }
-    dist.iter()
-        .zip(&side)
-        .map(|(&d, s)| {
-            let d = if d.is_finite() { d } else { 0.0 };
-            match s {
-                Side::Outside | Side::NearOutside => d,
-                Side::NearInside | Side::Unknown => -d,
-            }
-        })
-        .collect()
+    tri
 }

@@ -14,7 +14,7 @@ mod topology;
 mod transform;
 
 pub use error::GeometryError;
-pub use grid_sdf::{COARSE_PAD, FINE_PAD, GridSample, GridSdf};
+pub use grid_sdf::{GRID_PAD, GridSample, GridSdf};
 pub use mesh::{Aabb, MAX_TRIANGLES, MAX_VERTICES, TriMesh};
 pub use sampling::{SurfaceSample, stratified_surface_samples};
 pub use sdf::{MeshSdf, PointProjection};

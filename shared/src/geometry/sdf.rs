@@ -143,6 +143,47 @@ impl MeshSdf {
         self.project(point).is_inside
     }
 
+    /// Every (non-degenerate) triangle with the unit pseudo-normals that sign queries near it:
+    /// `(corners [a, b, c], face, edges [ab, bc, ca], vertices [a, b, c])`.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn triangles_with_pseudo_normals(
+        &self,
+    ) -> Vec<([Vec3; 3], Vec3, [Vec3; 3], [Vec3; 3])> {
+        let pn = self.mesh.pseudo_normals();
+        let vertices = self.mesh.vertices();
+        self.mesh
+            .indices()
+            .iter()
+            .enumerate()
+            .map(|(t, idx)| {
+                let corner = |i: usize| {
+                    idx.get(i)
+                        .and_then(|&v| vertices.get(v as usize).copied())
+                        .unwrap_or(Vec3::ZERO)
+                };
+                let corners = [corner(0), corner(1), corner(2)];
+                let face = (corners[1] - corners[0])
+                    .cross(corners[2] - corners[0])
+                    .try_normalize()
+                    .unwrap_or(Vec3::Y);
+                let unit = |n: Option<Vec3>| n.and_then(|n| n.try_normalize()).unwrap_or(face);
+                let edges =
+                    [0, 1, 2].map(|i| {
+                        unit(pn.and_then(|p| {
+                            p.edges_pseudo_normal.get(t).and_then(|e| e.get(i).copied())
+                        }))
+                    });
+                let verts = [0, 1, 2].map(|i| {
+                    unit(pn.and_then(|p| {
+                        idx.get(i)
+                            .and_then(|&v| p.vertices_pseudo_normal.get(v as usize).copied())
+                    }))
+                });
+                (corners, face, edges, verts)
+            })
+            .collect()
+    }
+
     /// The unit pseudo-normal of the feature (face, edge or vertex) a query landed on.
     fn feature_normal(&self, tri: u32, location: TrianglePointLocation) -> Vec3 {
         let face = self.mesh.triangle(tri).normal().unwrap_or(Vec3::Y);

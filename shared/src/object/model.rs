@@ -9,7 +9,8 @@ use thiserror::Error;
 use super::asset::{AssetError, decode_asset};
 use super::catalogue::{CATEGORIES, ObjectClass, index_of};
 use crate::geometry::{
-    GeometryError, GridSdf, MeshSdf, SurfaceSample, TriMesh, stratified_surface_samples,
+    GeometryError, GridSdf, MeshSdf, PointProjection, SurfaceSample, TriMesh,
+    stratified_surface_samples,
 };
 use crate::rng::Rng;
 
@@ -123,13 +124,35 @@ impl ObjectModel {
         self.mesh.aabb().size()
     }
 
-    /// The precomputed grid SDF of the mesh (object frame), built on the first call (about
-    /// 0.2-1.4 s native). Covers [`crate::geometry::COARSE_PAD`] around the bounding box.
-    /// Not yet the hot path: on categories whose exact sign is wrong at a few near-surface
-    /// points, its flood-fill sign can leak (see the issue 4 report); use `sdf` for answers.
+    /// The fast grid SDF of the mesh (object frame), built on the first call (about 0.1-0.4 s
+    /// native, a few MB). It answers exactly like `sdf` (distance to the nearest of its candidate
+    /// triangles, signed by pseudo-normals) within [`crate::geometry::GRID_PAD`] of the bounding
+    /// box, about ten times faster; [`Self::project`] falls back to `sdf` farther out.
     pub fn grid(&self) -> &GridSdf {
         self.grid
             .get_or_init(|| GridSdf::new(&self.mesh, &self.sdf))
+    }
+
+    /// The closest surface point, outward normal and signed distance of `point_in_object`: from
+    /// the grid where it covers the point, else from the exact SDF.
+    pub fn project(&self, point_in_object: Vec3) -> PointProjection {
+        match self.grid().sample(point_in_object) {
+            Some(s) => PointProjection {
+                point: s.closest,
+                normal: s.gradient,
+                distance: s.distance,
+                is_inside: s.distance < 0.0,
+            },
+            None => self.sdf.project(point_in_object),
+        }
+    }
+
+    /// The signed distance of `point_in_object` (metres, negative inside); see [`Self::project`].
+    pub fn signed_distance(&self, point_in_object: Vec3) -> f32 {
+        match self.grid().signed_distance(point_in_object) {
+            Some(d) => d,
+            None => self.sdf.signed_distance(point_in_object),
+        }
     }
 
     /// Surface sample points only (object frame).
