@@ -64,7 +64,8 @@ pub(crate) fn side_grip_height(object: &ObjectSpec) -> f32 {
     let h = object.size().y;
     match object.class {
         ObjectClass::Sittable if h > 0.7 => seat_height(object),
-        ObjectClass::Pushable => (h - 0.03).max(0.5 * h),
+        // Stools and tables: by the top edges.
+        ObjectClass::Sittable | ObjectClass::Pushable => (h - 0.03).max(0.5 * h),
         _ => 0.5 * h,
     }
 }
