@@ -290,3 +290,31 @@ fn grid_sdf_meets_the_exact_sdf_bars_on_every_category() {
         );
     }
 }
+
+/// Chairs face +Z (their backrest is behind the seat), which the motion synthesiser relies on to
+/// sit down facing away from the backrest.
+#[test]
+fn chairs_face_forward_with_the_backrest_behind() {
+    for c in CATEGORIES
+        .iter()
+        .filter(|c| c.class == interdreamer_core::object::ObjectClass::Sittable && c.size[1] > 0.7)
+    {
+        let m = load(c.id);
+        let bb = m.mesh.aabb();
+        let top: Vec<Vec3> = m
+            .mesh
+            .positions()
+            .iter()
+            .copied()
+            .filter(|p| p.y > bb.min.y + 0.75 * bb.size().y)
+            .collect();
+        assert!(!top.is_empty(), "{}", c.id);
+        let mean_z = top.iter().map(|p| p.z).sum::<f32>() / top.len() as f32;
+        let centre_z = bb.center().z;
+        assert!(
+            mean_z < centre_z - 0.1 * bb.size().z,
+            "{}: the top of the chair (its backrest) is not behind the seat: mean z {mean_z} vs centre {centre_z}",
+            c.id
+        );
+    }
+}
