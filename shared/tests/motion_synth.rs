@@ -326,3 +326,43 @@ fn metrics_catch_skating_sinking_limits_and_failed_steps() {
     );
     assert!(!checks[0].passed, "{checks:?}");
 }
+
+/// Planner and synthesiser together: every prompt of the planner development set and of the
+/// extra planner prompts plans, then synthesises motion that meets the same thresholds and step checks as the scripted suite.
+#[test]
+fn every_planner_prompt_becomes_clean_motion() {
+    let dev = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/eval/planner_dev.jsonl"
+    );
+    let extra = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/planner_extra.jsonl"
+    );
+    let text = std::fs::read_to_string(dev)
+        .expect("the planner development set beside the project")
+        + &std::fs::read_to_string(extra).expect("the extra planner prompts");
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let mut prompts = 0;
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        let prompt = value["text"].as_str().expect("a text field");
+        let plan = interdreamer_core::plan::plan_builtin(prompt).expect("plans");
+        let object = spec(&plan.object);
+        let motion = synthesize(&plan, &rig, &object, 1).expect("synthesises");
+        let m = motion_metrics(&rig, Some(&body), &motion);
+        assert!(
+            m.foot_skating_ratio <= 0.02,
+            "{prompt}: skating {}",
+            m.foot_skating_ratio
+        );
+        assert_eq!(m.frames_foot_below_1cm, 0, "{prompt}");
+        assert_eq!(m.joint_limit_violations, 0, "{prompt}");
+        for check in check_steps(&rig, &plan, &object, &motion) {
+            assert!(check.passed, "{prompt} / {}: {}", check.kind, check.detail);
+        }
+        prompts += 1;
+    }
+    assert!(prompts >= 160, "{prompts} prompts");
+}

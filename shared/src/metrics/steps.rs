@@ -340,11 +340,13 @@ fn check_one(
             )
         }
         Action::LeanOn { .. } => {
-            let h = ctx.heading(a);
-            let back = max_over(&|f| -(ctx.joint(f, 9) - ctx.joint(a, 9)).dot(forward(h)));
+            // The chest goes behind the pelvis (it is slightly in front when standing).
+            let back = max_over(&|f| {
+                -(ctx.joint(f, 9) - ctx.joint(f, PELVIS)).dot(forward(ctx.heading(f)))
+            });
             (
                 back >= 0.03,
-                format!("chest moved back {back:.2} m (expected ≥ 0.03)"),
+                format!("chest at most {back:.2} m behind the pelvis (expected ≥ 0.03)"),
             )
         }
         Action::PickUp { .. } => {

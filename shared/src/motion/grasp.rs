@@ -209,7 +209,7 @@ pub(crate) fn carry_pose(
             RigidTransform::new(q, bottom - q * bottom_now)
         }
         GraspStyle::Pole => {
-            let bottom = Vec3::new(0.0, 0.04, 0.35);
+            let bottom = Vec3::new(0.0, 0.15, 0.35);
             RigidTransform::new(rotation, bottom - rotation * bottom_now)
         }
     }

@@ -111,9 +111,9 @@ impl Builder<'_> {
         );
         let fwd = forward(self.cur.heading);
         let squat = self.style.squat_preference;
-        for di in 0..=9 {
+        for di in 0..=10 {
             let drop = di as f32 * 0.05;
-            for bi in 0..=10 {
+            for bi in 0..=13 {
                 let bend = 0.04 + bi as f32 * 0.1;
                 let back = 0.35 * drop + 0.08 * bend;
                 let mut f = self.cur;
