@@ -11,3 +11,4 @@ pub mod motion;
 pub mod object;
 pub mod plan;
 pub mod rng;
+pub mod sequence;

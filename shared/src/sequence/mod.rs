@@ -1,0 +1,303 @@
+//! `Sequence`: the result of the pipeline, as a versioned JSON document that the share store, the
+//! exports and the tests all use. The schema is described in `docs/sequence.md`.
+//!
+//! Numbers are quantised to [`QUANTUM`] (1e-5: 10 µm, 1e-5 of a quaternion component) when a
+//! sequence is built, so that the last-bit differences between native and wasm arithmetic vanish,
+//! and f32 values are written in their shortest round-tripping form: parsing and writing a
+//! sequence again gives the same bytes.
+
+use glam::{Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::body::{JOINT_COUNT, Pose};
+use crate::geometry::RigidTransform;
+use crate::motion::{FPS, HumanMotion, MAX_FRAMES};
+use crate::plan::Plan;
+
+/// The schema version this build writes and reads.
+pub const SEQUENCE_VERSION: u32 = 1;
+/// The largest sequence document accepted, in bytes.
+pub const MAX_SEQUENCE_BYTES: usize = 4 << 20;
+/// The quantisation step of every stored number.
+pub const QUANTUM: f32 = 1e-5;
+/// The largest seed: integers above 2^53 − 1 do not survive JavaScript's numbers.
+pub const MAX_SEED: u64 = (1 << 53) - 1;
+/// Most contact indices stored for one frame (each of humans and objects).
+pub const MAX_CONTACTS_PER_FRAME: usize = 4096;
+/// Longest prompt and identifier strings, in characters.
+pub const MAX_TEXT_CHARS: usize = 2000;
+
+/// Errors reading or checking a sequence.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SequenceError {
+    #[error("sequence is {0} bytes; the limit is {MAX_SEQUENCE_BYTES}")]
+    TooLarge(usize),
+    #[error("not a sequence document: {0}")]
+    Json(String),
+    #[error("sequence version {0} is not supported (this build reads {SEQUENCE_VERSION})")]
+    Version(u32),
+    #[error("invalid sequence: {0}")]
+    Invalid(String),
+}
+
+/// Who made the sequence, so that a link can say which build regenerates it exactly.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generator {
+    /// The program, e.g. `interdreamer`.
+    pub name: String,
+    /// Its version (the model version of share links).
+    pub version: String,
+    /// How the object motion was made: `intended` (the motion's kinematic guess, before the world
+    /// model exists in the pipeline), `world_model`, `physics` or `captured`.
+    pub object_motion: String,
+}
+
+/// A human pose: 24 local joint rotations (quaternions `[x, y, z, w]`, SMPL order) and the root
+/// translation (metres, world frame), as [`Pose`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanFrame {
+    pub rotations: Vec<[f32; 4]>,
+    pub root_translation: [f32; 3],
+}
+
+/// The object's pose in one frame: `world_from_object`, rotation `[x, y, z, w]` then translation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectFrame {
+    pub rotation: [f32; 4],
+    pub translation: [f32; 3],
+}
+
+/// What touches in one frame: contact-mesh vertex ids of the body and surface-sample ids of the
+/// object that are within 2 cm of the other, ascending.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameContacts {
+    pub human_vertices: Vec<u32>,
+    pub object_points: Vec<u32>,
+}
+
+/// A generated (or loaded) human–object interaction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sequence {
+    /// [`SEQUENCE_VERSION`].
+    pub version: u32,
+    pub generator: Generator,
+    /// The text the user typed.
+    pub prompt: String,
+    /// The seed every random choice came from (at most [`MAX_SEED`]).
+    pub seed: u64,
+    /// The planner's answer.
+    pub plan: Plan,
+    /// Frames per second ([`FPS`]).
+    pub fps: u32,
+    /// The body model's id (e.g. `makehuman-cc0 anny 0.6.2`).
+    pub body: String,
+    /// The object category id (or a custom object's name).
+    pub object: String,
+    /// One pose per frame.
+    pub human: Vec<HumanFrame>,
+    /// One object pose per frame.
+    pub object_poses: Vec<ObjectFrame>,
+    /// One entry per frame (may be empty lists).
+    pub contacts: Vec<FrameContacts>,
+}
+
+/// Rounds to the quantum (exact for |v| < 167, which every stored number is).
+pub fn quantise(v: f32) -> f32 {
+    let q = (v * 1e5).round() / 1e5;
+    // Avoid writing "-0.0".
+    if q == 0.0 { 0.0 } else { q }
+}
+
+fn q3(v: Vec3) -> [f32; 3] {
+    v.to_array().map(quantise)
+}
+
+fn q4(q: Quat) -> [f32; 4] {
+    let q = if q.w < 0.0 { -q } else { q };
+    q.to_array().map(quantise)
+}
+
+impl Sequence {
+    /// A sequence from a motion: the human poses, the object poses the motion intends, and no
+    /// contact labels (the pipeline fills them in once the world model runs).
+    pub fn from_motion(
+        prompt: &str,
+        seed: u64,
+        plan: &Plan,
+        motion: &HumanMotion,
+        body: &str,
+        generator: Generator,
+    ) -> Result<Sequence, SequenceError> {
+        let seq = Sequence {
+            version: SEQUENCE_VERSION,
+            generator,
+            prompt: prompt.to_string(),
+            seed,
+            plan: plan.clone(),
+            fps: FPS,
+            body: body.to_string(),
+            object: plan.object.clone(),
+            human: motion
+                .poses
+                .iter()
+                .map(|p| HumanFrame {
+                    rotations: p.local_rotations.iter().map(|&q| q4(q)).collect(),
+                    root_translation: q3(p.root_translation),
+                })
+                .collect(),
+            object_poses: motion
+                .intended_world_from_object
+                .iter()
+                .map(|t| ObjectFrame {
+                    rotation: q4(t.rotation),
+                    translation: q3(t.translation),
+                })
+                .collect(),
+            contacts: vec![FrameContacts::default(); motion.poses.len()],
+        };
+        seq.validate()?;
+        Ok(seq)
+    }
+
+    /// Number of frames.
+    pub fn frame_count(&self) -> usize {
+        self.human.len()
+    }
+
+    /// The human pose of frame `f`.
+    pub fn pose(&self, f: usize) -> Option<Pose> {
+        let h = self.human.get(f)?;
+        let mut pose = Pose::rest();
+        for (slot, q) in pose.local_rotations.iter_mut().zip(&h.rotations) {
+            *slot = Quat::from_array(*q);
+        }
+        pose.root_translation = Vec3::from_array(h.root_translation);
+        Some(pose)
+    }
+
+    /// The object pose of frame `f`.
+    pub fn world_from_object(&self, f: usize) -> Option<RigidTransform> {
+        let o = self.object_poses.get(f)?;
+        Some(RigidTransform::new(
+            Quat::from_array(o.rotation),
+            Vec3::from_array(o.translation),
+        ))
+    }
+
+    /// The JSON document (compact; the same sequence always gives the same bytes).
+    pub fn to_json(&self) -> String {
+        // Plain structs of numbers and strings: serialising cannot fail.
+        serde_json::to_string(self).unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// Reads and checks a sequence document.
+    pub fn from_json(json: &str) -> Result<Sequence, SequenceError> {
+        if json.len() > MAX_SEQUENCE_BYTES {
+            return Err(SequenceError::TooLarge(json.len()));
+        }
+        // Read the version first, so an old or new document gets a clear error.
+        #[derive(Deserialize)]
+        struct Head {
+            version: u32,
+        }
+        let head: Head =
+            serde_json::from_str(json).map_err(|e| SequenceError::Json(e.to_string()))?;
+        if head.version != SEQUENCE_VERSION {
+            return Err(SequenceError::Version(head.version));
+        }
+        let seq: Sequence =
+            serde_json::from_str(json).map_err(|e| SequenceError::Json(e.to_string()))?;
+        seq.validate()?;
+        Ok(seq)
+    }
+
+    /// Checks counts, numbers, limits and the plan.
+    pub fn validate(&self) -> Result<(), SequenceError> {
+        let bad = |m: String| Err(SequenceError::Invalid(m));
+        if self.version != SEQUENCE_VERSION {
+            return Err(SequenceError::Version(self.version));
+        }
+        if self.fps != FPS {
+            return bad(format!("fps is {}, expected {FPS}", self.fps));
+        }
+        if self.seed > MAX_SEED {
+            return bad(format!("seed {} is above {MAX_SEED}", self.seed));
+        }
+        for (name, text) in [
+            ("prompt", &self.prompt),
+            ("body", &self.body),
+            ("object", &self.object),
+            ("generator name", &self.generator.name),
+            ("generator version", &self.generator.version),
+            ("generator object_motion", &self.generator.object_motion),
+        ] {
+            if text.chars().count() > MAX_TEXT_CHARS {
+                return bad(format!("{name} is longer than {MAX_TEXT_CHARS} characters"));
+            }
+        }
+        let n = self.human.len();
+        if n == 0 {
+            return bad("no frames".into());
+        }
+        if n > MAX_FRAMES {
+            return bad(format!("{n} frames; the limit is {MAX_FRAMES}"));
+        }
+        if self.object_poses.len() != n || self.contacts.len() != n {
+            return bad(format!(
+                "{n} human frames but {} object poses and {} contact frames",
+                self.object_poses.len(),
+                self.contacts.len()
+            ));
+        }
+        let unit = |q: &[f32; 4]| {
+            let len2: f32 = q.iter().map(|v| v * v).sum();
+            q.iter().all(|v| v.is_finite()) && (len2 - 1.0).abs() < 1e-3
+        };
+        let place = |t: &[f32; 3]| t.iter().all(|v| v.is_finite() && v.abs() <= 150.0);
+        for (f, h) in self.human.iter().enumerate() {
+            if h.rotations.len() != JOINT_COUNT {
+                return bad(format!(
+                    "frame {f}: {} rotations, expected {JOINT_COUNT}",
+                    h.rotations.len()
+                ));
+            }
+            if !h.rotations.iter().all(unit) {
+                return bad(format!(
+                    "frame {f}: a joint rotation is not a unit quaternion"
+                ));
+            }
+            if !place(&h.root_translation) {
+                return bad(format!("frame {f}: root translation out of range"));
+            }
+        }
+        for (f, o) in self.object_poses.iter().enumerate() {
+            if !unit(&o.rotation) || !place(&o.translation) {
+                return bad(format!("frame {f}: invalid object pose"));
+            }
+        }
+        for (f, c) in self.contacts.iter().enumerate() {
+            for (name, ids) in [
+                ("human_vertices", &c.human_vertices),
+                ("object_points", &c.object_points),
+            ] {
+                if ids.len() > MAX_CONTACTS_PER_FRAME {
+                    return bad(format!(
+                        "frame {f}: more than {MAX_CONTACTS_PER_FRAME} {name}"
+                    ));
+                }
+                if !ids.windows(2).all(|w| w[0] < w[1]) {
+                    return bad(format!("frame {f}: {name} are not strictly ascending"));
+                }
+            }
+        }
+        self.plan
+            .validate()
+            .map_err(|e| SequenceError::Invalid(format!("plan: {e}")))?;
+        Ok(())
+    }
+}
