@@ -101,6 +101,11 @@ impl Builder<'_> {
     /// Searches the crouch that lets the shoulders reach `targets` (world grip points) with the
     /// least effort, in this person's style.
     pub(super) fn crouch_for(&self, targets: &[(usize, Vec3)]) -> Crouch {
+        self.crouch_within(targets, 0.5)
+    }
+
+    /// [`Self::crouch_for`] dropping the pelvis at most `max_drop` metres (walking postures).
+    pub(super) fn crouch_within(&self, targets: &[(usize, Vec3)], max_drop: f32) -> Crouch {
         let mut best = (
             f32::INFINITY,
             Crouch {
@@ -113,6 +118,9 @@ impl Builder<'_> {
         let squat = self.style.squat_preference;
         for di in 0..=10 {
             let drop = di as f32 * 0.05;
+            if drop > max_drop + 1e-6 {
+                break;
+            }
             for bi in 0..=13 {
                 let bend = 0.04 + bi as f32 * 0.1;
                 let back = 0.35 * drop + 0.08 * bend;
@@ -503,8 +511,11 @@ impl Builder<'_> {
                 for k in 1..=n {
                     let x = k as f32 / n as f32;
                     let mut f = start;
-                    let y = smooth(((x - 0.25) / 0.75).clamp(0.0, 1.0));
-                    let mut p = seat_pelvis.lerp(stand_pelvis, smooth(x));
+                    // Lean forward over the feet first; then rise and come forward together, so
+                    // the seat is not dragged.
+                    let rise = ((x - 0.3) / 0.7).clamp(0.0, 1.0);
+                    let y = smooth(rise);
+                    let mut p = seat_pelvis.lerp(stand_pelvis, smooth(rise.max(0.0)));
                     p.y = lerp(seat_pelvis.y, stand_pelvis.y, y);
                     f.pelvis = p;
                     f.bend =
@@ -722,7 +733,7 @@ impl Builder<'_> {
             pitch: 0.8,
         };
         let strike = FootTarget {
-            ground: Vec3::new(centre.x, 0.055, centre.z) - fwd * (r + 0.17),
+            ground: Vec3::new(centre.x, 0.08, centre.z) - fwd * (r + 0.17),
             yaw: h,
             pitch: 0.6,
         };
@@ -733,7 +744,7 @@ impl Builder<'_> {
         };
         let n_shift = n * 22 / 100;
         let n_wind = n * 24 / 100;
-        let n_strike = (n * 12 / 100).max(3);
+        let n_strike = (n * 20 / 100).max(5);
         let n_back = n.saturating_sub(n_shift + n_wind + n_strike).max(6);
         let p0 = self.cur.pelvis;
         let shift = -lft * (side * 0.06);
@@ -745,7 +756,7 @@ impl Builder<'_> {
         });
         self.animate(n_wind, |_, x, st| {
             let mut f = *st;
-            f.feet[s] = swing_foot(&plant, &windup, x, 0.03, 0.0, windup.pitch);
+            f.feet[s] = swing_foot(&plant, &windup, x, 0.09, 0.0, windup.pitch);
             f.bend = lerp(st.bend, 0.12, smooth(x));
             f
         });
@@ -806,7 +817,7 @@ impl Builder<'_> {
         let settled = self.upright(&end, 1.0, 0.0).pelvis;
         self.animate(n_back, |_, x, st| {
             let mut f = *st;
-            f.feet[s] = swing_foot(&last, &home, x, 0.04, last.pitch, 0.0);
+            f.feet[s] = swing_foot(&last, &home, x, 0.09, last.pitch, 0.0);
             f.pelvis = st.pelvis.lerp(settled, smooth(x));
             f.pelvis_tilt.z = lerp(st.pelvis_tilt.z, 0.0, smooth(x));
             f.bend = lerp(st.bend, 0.04, smooth(x));

@@ -1,0 +1,386 @@
+//! The dataset generator: `interdreamer-train gen --out DIR --sequences N --seed S`.
+//!
+//! Sequence `i` draws everything from `Rng::new(seed).fork("seq/<i>")`: its (category, action)
+//! combination, the prompt's parameters and the synthesiser's seed. So the output does not depend
+//! on the number of threads or on the order in which workers finish. Workers take the next index
+//! from a shared counter (`std::thread::scope`); the statistics are folded in index order.
+//!
+//! Split: each combination is held out whole, by a hash of its ids, for `test` (1 in 8) or `val`
+//! (1 in 8); in the remaining combinations each sequence is held out for `test` (1 in 10) or `val`
+//! (1 in 10) by a hash of the seed and index (unseen seeds of seen combinations). `info.json`
+//! records the split and the reason (`combo`, `seed`, `none`).
+
+pub mod grammar;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use interdreamer_core::body::BodyModel;
+use interdreamer_core::motion::{MotionSource, ObjectSpec, Rig, synthesize};
+use interdreamer_core::object::{CATEGORIES, ObjectModel};
+use interdreamer_core::plan::{PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_core::rng::Rng;
+use serde::Serialize;
+
+use crate::labels::{CONTACT_THRESHOLD_M, Labeller};
+use crate::sequence::{FORMAT, HoiSequence, SequenceInfo, Source};
+use crate::sim::{BodyColliders, ObjectPhysics, SimConfig, simulate};
+use grammar::{ActionKind, combos, make};
+
+/// Generator settings.
+#[derive(Debug, Clone)]
+pub struct GenConfig {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Number of sequences.
+    pub sequences: usize,
+    /// Base seed.
+    pub seed: u64,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// Longest sequence kept, frames (longer motions are cut).
+    pub max_frames: usize,
+    /// Simulation settings.
+    pub sim: SimConfig,
+}
+
+/// What one generated sequence contributes to the statistics.
+#[derive(Debug, Clone, Serialize)]
+struct SeqStats {
+    id: String,
+    category: String,
+    action: String,
+    split: String,
+    holdout: String,
+    frames: usize,
+    grasps: usize,
+    object_travel_m: f32,
+    contact_frames: usize,
+}
+
+#[derive(Debug, Default, Clone, Serialize)]
+struct Group {
+    sequences: usize,
+    frames: usize,
+    grasps: usize,
+    contact_frames: usize,
+    mean_object_travel_m: f32,
+}
+
+impl Group {
+    fn add(&mut self, s: &SeqStats) {
+        let n = self.sequences as f32;
+        self.mean_object_travel_m = (self.mean_object_travel_m * n + s.object_travel_m) / (n + 1.0);
+        self.sequences += 1;
+        self.frames += s.frames;
+        self.grasps += s.grasps;
+        self.contact_frames += s.contact_frames;
+    }
+}
+
+/// `stats.json`.
+#[derive(Debug, Default, Serialize)]
+struct Stats {
+    format: &'static str,
+    seed: u64,
+    sequences: usize,
+    failed: usize,
+    frames: usize,
+    mean_duration_s: f32,
+    combos: usize,
+    held_out_combos: Vec<String>,
+    per_category: BTreeMap<String, Group>,
+    per_action: BTreeMap<String, Group>,
+    per_split: BTreeMap<String, Group>,
+}
+
+fn hash(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The split of a combination held out whole, if it is: `Some("test")`, `Some("val")`, `None`.
+pub fn combo_split(category: &str, action: &str) -> Option<&'static str> {
+    match hash(&format!("{category}x{action}")) % 8 {
+        0 => Some("test"),
+        1 => Some("val"),
+        _ => None,
+    }
+}
+
+/// (split, holdout reason) of sequence `index`.
+pub fn split_of(
+    category: &str,
+    action: &str,
+    seed: u64,
+    index: usize,
+) -> (&'static str, &'static str) {
+    if let Some(s) = combo_split(category, action) {
+        return (s, "combo");
+    }
+    match hash(&format!("{seed}/{index}")) % 10 {
+        0 => ("test", "seed"),
+        1 => ("val", "seed"),
+        _ => ("train", "none"),
+    }
+}
+
+struct Shared<'a> {
+    body: &'a BodyModel,
+    rig: Rig,
+    colliders: BodyColliders,
+    objects: Vec<(ObjectModel, ObjectPhysics)>,
+    combos: Vec<(usize, ActionKind)>,
+}
+
+fn one(
+    shared: &Shared<'_>,
+    cfg: &GenConfig,
+    index: usize,
+) -> anyhow::Result<(HoiSequence, SeqStats)> {
+    let base = Rng::new(cfg.seed).fork(&format!("seq/{index}"));
+    let mut last_err = None;
+    for attempt in 0..4 {
+        let mut rng = base.fork(&format!("attempt/{attempt}"));
+        let pick = rng.below(shared.combos.len());
+        let Some(&(ci, kind)) = shared.combos.get(pick) else {
+            anyhow::bail!("no combinations");
+        };
+        let (Some(category), Some((model, physics))) = (CATEGORIES.get(ci), shared.objects.get(ci))
+        else {
+            anyhow::bail!("category {ci} missing");
+        };
+        let (prompt, actions) = make(kind, category, &mut rng);
+        let plan = Plan {
+            version: PLAN_VERSION,
+            object: category.id.to_string(),
+            body_parts: Vec::new(),
+            rewritten: prompt.clone(),
+            actions,
+            reasoning: Vec::new(),
+            planner: PlannerInfo::Builtin {
+                fallback_reason: None,
+            },
+        };
+        let motion_seed = rng.next_u64();
+        let mut motion = match synthesize(
+            &plan,
+            &shared.rig,
+            &ObjectSpec::from_model(model),
+            motion_seed,
+        ) {
+            Ok(m) => m,
+            Err(e) => {
+                last_err = Some(anyhow::anyhow!("{}: {e}", plan.rewritten));
+                continue;
+            }
+        };
+        motion.poses.truncate(cfg.max_frames);
+        motion.intended_world_from_object.truncate(cfg.max_frames);
+        motion.source = MotionSource::Builtin { seed: motion_seed };
+        let out = match simulate(
+            shared.body,
+            &shared.colliders,
+            model,
+            physics,
+            &motion,
+            &cfg.sim,
+        ) {
+            Ok(o) => o,
+            Err(e) => {
+                last_err = Some(anyhow::anyhow!("{}: {e}", plan.rewritten));
+                continue;
+            }
+        };
+        let mut labeller = Labeller::new(shared.body, model);
+        let mut human_contacts = Vec::with_capacity(motion.poses.len());
+        let mut object_contacts = Vec::with_capacity(motion.poses.len());
+        for (pose, w) in motion.poses.iter().zip(&out.world_from_object) {
+            let (h, o) = labeller.label_frame(pose, w);
+            human_contacts.push(h);
+            object_contacts.push(o);
+        }
+        let (split, holdout) = split_of(category.id, kind.id(), cfg.seed, index);
+        let id = format!("{index:06}");
+        let frames = motion.poses.len();
+        let travel = match (out.world_from_object.first(), out.world_from_object.last()) {
+            (Some(a), Some(b)) => a.translation.distance(b.translation),
+            _ => 0.0,
+        };
+        let stats = SeqStats {
+            id: id.clone(),
+            category: category.id.to_string(),
+            action: kind.id().to_string(),
+            split: split.to_string(),
+            holdout: holdout.to_string(),
+            frames,
+            grasps: out.grasps.len(),
+            object_travel_m: travel,
+            contact_frames: human_contacts.iter().filter(|c| !c.is_empty()).count(),
+        };
+        let plan_json: serde_json::Value =
+            serde_json::from_str(&plan.to_json(false)).unwrap_or(serde_json::Value::Null);
+        let seq = HoiSequence {
+            info: SequenceInfo {
+                format: FORMAT.to_string(),
+                id,
+                prompt,
+                plan: plan_json,
+                category: category.id.to_string(),
+                action: kind.id().to_string(),
+                seed: motion_seed,
+                split: split.to_string(),
+                holdout: holdout.to_string(),
+                fps: 30,
+                frames,
+                source: Source::Simulated,
+                contact_threshold_m: CONTACT_THRESHOLD_M,
+            },
+            poses: motion.poses,
+            world_from_object: out.world_from_object,
+            human_contacts,
+            object_contacts,
+        };
+        return Ok((seq, stats));
+    }
+    Err(last_err.unwrap_or_else(|| anyhow::anyhow!("sequence {index} failed")))
+}
+
+/// Generates the dataset into `cfg.out`: one folder per sequence (see [`crate::sequence`]),
+/// `index.jsonl` (one line per sequence) and `stats.json`. Progress goes to stderr. Returns the
+/// number of sequences written.
+pub fn generate(assets: &Path, cfg: &GenConfig) -> anyhow::Result<usize> {
+    let started = Instant::now();
+    let body = crate::assets::load_body(assets)?;
+    let rig = Rig::new(&body.skeleton).context("building the rig")?;
+    let colliders = BodyColliders::new(&body)?;
+    let mut objects = Vec::with_capacity(CATEGORIES.len());
+    for c in CATEGORIES.iter() {
+        let model = crate::assets::load_object(assets, c.id)?;
+        let physics = ObjectPhysics::new(&model)?;
+        objects.push((model, physics));
+    }
+    let shared = Shared {
+        body: &body,
+        rig,
+        colliders,
+        objects,
+        combos: combos(),
+    };
+    eprintln!(
+        "gen: {} combinations, assets ready in {:.1} s",
+        shared.combos.len(),
+        started.elapsed().as_secs_f32()
+    );
+    std::fs::create_dir_all(&cfg.out).with_context(|| format!("creating {}", cfg.out.display()))?;
+    let threads = if cfg.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        cfg.threads
+    };
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<SeqStats>>> = Mutex::new(vec![None; cfg.sequences]);
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let last_report = Mutex::new(Instant::now());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= cfg.sequences {
+                        break;
+                    }
+                    let outcome = one(&shared, cfg, i).and_then(|(seq, stats)| {
+                        seq.write_dir(&cfg.out.join(&seq.info.id))?;
+                        Ok(stats)
+                    });
+                    match outcome {
+                        Ok(stats) => {
+                            if let Ok(mut r) = results.lock()
+                                && let Some(slot) = r.get_mut(i)
+                            {
+                                *slot = Some(stats);
+                            }
+                        }
+                        Err(e) => {
+                            if let Ok(mut errs) = errors.lock() {
+                                errs.push(format!("sequence {i}: {e:#}"));
+                            }
+                        }
+                    }
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Ok(mut last) = last_report.lock()
+                        && (last.elapsed().as_secs_f32() >= 2.0 || n == cfg.sequences)
+                    {
+                        *last = Instant::now();
+                        let t = started.elapsed().as_secs_f32();
+                        let rate = n as f32 / t.max(1e-3);
+                        eprintln!(
+                            "gen: {n}/{} ({:.1}%), {rate:.1} seq/s, elapsed {t:.0} s, eta {:.0} s",
+                            cfg.sequences,
+                            100.0 * n as f32 / cfg.sequences.max(1) as f32,
+                            (cfg.sequences - n) as f32 / rate.max(1e-3)
+                        );
+                    }
+                }
+            });
+        }
+    });
+    let results = results.into_inner().unwrap_or_default();
+    let errors = errors.into_inner().unwrap_or_default();
+    for e in errors.iter().take(10) {
+        eprintln!("gen: failed: {e}");
+    }
+    let mut stats = Stats {
+        format: FORMAT,
+        seed: cfg.seed,
+        combos: shared.combos.len(),
+        ..Stats::default()
+    };
+    stats.held_out_combos = shared
+        .combos
+        .iter()
+        .filter_map(|(ci, k)| {
+            let c = CATEGORIES.get(*ci)?;
+            combo_split(c.id, k.id()).map(|s| format!("{}x{} ({s})", c.id, k.id()))
+        })
+        .collect();
+    let mut index = String::new();
+    for s in results.iter().flatten() {
+        stats.sequences += 1;
+        stats.frames += s.frames;
+        stats
+            .per_category
+            .entry(s.category.clone())
+            .or_default()
+            .add(s);
+        stats.per_action.entry(s.action.clone()).or_default().add(s);
+        stats.per_split.entry(s.split.clone()).or_default().add(s);
+        index.push_str(&serde_json::to_string(s)?);
+        index.push('\n');
+    }
+    stats.failed = cfg.sequences - stats.sequences;
+    stats.mean_duration_s = stats.frames as f32 / 30.0 / stats.sequences.max(1) as f32;
+    std::fs::write(cfg.out.join("index.jsonl"), index)?;
+    std::fs::write(
+        cfg.out.join("stats.json"),
+        serde_json::to_string_pretty(&stats)?,
+    )?;
+    eprintln!(
+        "gen: wrote {} sequences ({} failed, mean {:.1} s) in {:.1} s with {threads} threads",
+        stats.sequences,
+        stats.failed,
+        stats.mean_duration_s,
+        started.elapsed().as_secs_f32()
+    );
+    Ok(stats.sequences)
+}

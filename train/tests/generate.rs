@@ -1,0 +1,132 @@
+//! The generator: deterministic per seed whatever the thread count, a combination-level split,
+//! statistics per category and action, and files that read back.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use interdreamer_train::assets::default_assets_dir;
+use interdreamer_train::generate::grammar::{ActionKind, combos};
+use interdreamer_train::generate::{GenConfig, combo_split, generate, split_of};
+use interdreamer_train::sequence::HoiSequence;
+use interdreamer_train::sim::SimConfig;
+
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+fn config(out: &Path, threads: usize) -> GenConfig {
+    GenConfig {
+        out: out.to_path_buf(),
+        sequences: 5,
+        seed: 42,
+        threads,
+        max_frames: 120,
+        sim: SimConfig::default(),
+    }
+}
+
+#[test]
+fn output_is_identical_with_one_or_two_threads_and_reads_back() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    let assets = default_assets_dir();
+    assert_eq!(generate(&assets, &config(a.path(), 1)).unwrap(), 5);
+    assert_eq!(generate(&assets, &config(b.path(), 2)).unwrap(), 5);
+    let fa = files(a.path());
+    let fb = files(b.path());
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (k, v) in &fa {
+        assert!(fb[k] == *v, "{k} differs between 1 and 2 threads");
+    }
+    // 5 folders × 4 files + index.jsonl + stats.json.
+    assert_eq!(fa.len(), 5 * 4 + 2);
+
+    let stats: serde_json::Value = serde_json::from_slice(&fa["stats.json"]).unwrap();
+    assert_eq!(stats["sequences"], 5);
+    let per_cat: u64 = stats["per_category"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|g| g["sequences"].as_u64().unwrap())
+        .sum();
+    let per_action: u64 = stats["per_action"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|g| g["sequences"].as_u64().unwrap())
+        .sum();
+    assert_eq!((per_cat, per_action), (5, 5));
+
+    // Every sequence reads back with consistent shapes; the object is simulated (frame 0 is the
+    // rest pose, and contacts refer to existing frames).
+    for i in 0..5 {
+        let seq = HoiSequence::read_dir(&a.path().join(format!("{i:06}"))).unwrap();
+        assert_eq!(seq.poses.len(), seq.info.frames);
+        assert_eq!(seq.world_from_object.len(), seq.info.frames);
+        assert!(seq.info.frames > 30 && seq.info.frames <= 120);
+        assert!(!seq.info.prompt.is_empty());
+        assert_eq!(seq.info.plan["object"], seq.info.category.as_str());
+        let (split, holdout) = split_of(&seq.info.category, &seq.info.action, 42, i);
+        assert_eq!(
+            (seq.info.split.as_str(), seq.info.holdout.as_str()),
+            (split, holdout)
+        );
+        for ids in &seq.human_contacts {
+            assert!(ids.windows(2).all(|w| w[0] < w[1]));
+            assert!(ids.iter().all(|&v| v < 1500));
+        }
+        for ids in &seq.object_contacts {
+            assert!(ids.iter().all(|&v| v < 1024));
+        }
+    }
+}
+
+#[test]
+fn the_grammar_crosses_categories_with_every_action_and_holds_out_whole_combinations() {
+    let all = combos();
+    assert!(all.len() > 150, "only {} combinations", all.len());
+    for k in ActionKind::ALL {
+        assert!(
+            all.iter().any(|(_, a)| *a == k),
+            "no category takes {}",
+            k.id()
+        );
+    }
+    let cats = &interdreamer_core::object::CATEGORIES;
+    let held: Vec<_> = all
+        .iter()
+        .filter_map(|(c, k)| combo_split(cats[*c].id, k.id()).map(|s| (cats[*c].id, k.id(), s)))
+        .collect();
+    assert!(held.iter().any(|h| h.2 == "test") && held.iter().any(|h| h.2 == "val"));
+    assert!(held.len() < all.len() / 2);
+    // A held-out combination is never in train, whatever the seed or index.
+    for (c, k, s) in &held {
+        for seed in 0..3 {
+            for i in 0..50 {
+                assert_eq!(split_of(c, k, seed, i), (*s, "combo"));
+            }
+        }
+    }
+    // A seen combination sends some sequences to each split (held-out seeds).
+    let seen = all
+        .iter()
+        .find(|(c, k)| combo_split(cats[*c].id, k.id()).is_none())
+        .unwrap();
+    let splits: std::collections::BTreeSet<_> = (0..200)
+        .map(|i| split_of(cats[seen.0].id, seen.1.id(), 7, i).0)
+        .collect();
+    assert_eq!(splits.len(), 3);
+}

@@ -1,0 +1,316 @@
+//! The issue's physics sanity tests, on motions synthesised by the core.
+
+use glam::Vec3;
+use interdreamer_core::body::{BodyModel, BodyPart};
+use interdreamer_core::motion::{ContactKind, HumanMotion, ObjectSpec, Rig, synthesize};
+use interdreamer_core::object::ObjectModel;
+use interdreamer_core::plan::{Action, PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_train::assets::{default_assets_dir, load_body, load_object};
+use interdreamer_train::sim::{BodyColliders, ObjectPhysics, SimConfig, SimOutput, simulate};
+
+struct Case {
+    body: BodyModel,
+    object: ObjectModel,
+    motion: HumanMotion,
+    out: SimOutput,
+}
+
+fn plan(object: &str, actions: Vec<Action>) -> Plan {
+    Plan {
+        version: PLAN_VERSION,
+        object: object.into(),
+        body_parts: Vec::new(),
+        rewritten: String::new(),
+        actions,
+        reasoning: Vec::new(),
+        planner: PlannerInfo::Builtin {
+            fallback_reason: None,
+        },
+    }
+}
+
+fn motion_for(body: &BodyModel, object: &ObjectModel, actions: &str) -> HumanMotion {
+    let actions: Vec<Action> = serde_json::from_str(actions).unwrap();
+    let rig = Rig::new(&body.skeleton).unwrap();
+    synthesize(
+        &plan(&object.id, actions),
+        &rig,
+        &ObjectSpec::from_model(object),
+        7,
+    )
+    .unwrap()
+}
+
+fn run(object_id: &str, actions: &str, edit: impl FnOnce(&mut HumanMotion)) -> Case {
+    let dir = default_assets_dir();
+    let body = load_body(&dir).unwrap();
+    let object = load_object(&dir, object_id).unwrap();
+    let mut motion = motion_for(&body, &object, actions);
+    edit(&mut motion);
+    let colliders = BodyColliders::new(&body).unwrap();
+    let physics = ObjectPhysics::new(&object).unwrap();
+    let out = simulate(
+        &body,
+        &colliders,
+        &object,
+        &physics,
+        &motion,
+        &SimConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(out.world_from_object.len(), motion.frame_count());
+    Case {
+        body,
+        object,
+        motion,
+        out,
+    }
+}
+
+/// Lowest point of the object's mesh in the world at frame `f`.
+fn lowest_y(case: &Case, f: usize) -> f32 {
+    let t = case.out.world_from_object[f];
+    case.object
+        .mesh
+        .positions()
+        .iter()
+        .map(|p| t.transform_point(*p).y)
+        .fold(f32::INFINITY, f32::min)
+}
+
+/// Deepest penetration (metres, >= 0) of the contact mesh into the object at frame `f`.
+fn penetration(case: &Case, f: usize) -> f32 {
+    let joints = case.body.forward_kinematics(&case.motion.poses[f]);
+    let mut skinned = vec![Vec3::ZERO; case.body.contact.vertex_count()];
+    case.body
+        .contact
+        .skin_positions_into(&joints, &mut skinned)
+        .unwrap();
+    let object_from_world = case.out.world_from_object[f].inverse();
+    skinned
+        .iter()
+        .map(|p| {
+            -case
+                .object
+                .sdf
+                .signed_distance(object_from_world.transform_point(*p))
+        })
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn released_box_falls_and_rests_on_the_ground_within_a_second() {
+    // The box is let go 0.8 m up, tilted, while the person stands still 1 m away.
+    let tilt = glam::Quat::from_euler(glam::EulerRot::XYZ, 0.5, 0.3, 0.2);
+    let case = run("boxmedium", r#"[{"type":"idle","duration_s":2.0}]"#, |m| {
+        m.world_from_object_rest.translation += Vec3::new(0.0, 0.8, 1.0);
+        m.world_from_object_rest.rotation = tilt * m.world_from_object_rest.rotation;
+    });
+    assert!(case.motion.frame_count() >= 45);
+    assert!(lowest_y(&case, 0) > 0.5, "it starts in the air");
+    let one_s = 30;
+    for f in one_s..case.motion.frame_count() {
+        let low = lowest_y(&case, f);
+        assert!(low.abs() < 0.01, "frame {f}: lowest point at y = {low}");
+        let moved = case.out.world_from_object[f]
+            .translation
+            .distance(case.out.world_from_object[f - 1].translation);
+        assert!(moved < 0.002, "frame {f}: still moving ({moved} m/frame)");
+    }
+    // Upright or on a face: one of the box's axes points straight up.
+    let last = case.out.world_from_object[case.motion.frame_count() - 1];
+    let up = [Vec3::X, Vec3::Y, Vec3::Z]
+        .iter()
+        .map(|a| last.transform_vector(*a).y.abs())
+        .fold(0.0, f32::max);
+    assert!(up > 0.99, "resting on an edge or corner (best axis {up})");
+}
+
+#[test]
+fn held_box_stays_with_the_grasp_while_carried() {
+    let case = run(
+        "boxsmall",
+        r#"[{"type":"pick_up","hands":"both"},
+            {"type":"carry","hands":"both","direction":"forward","distance_m":2.0},
+            {"type":"put_down"}]"#,
+        |_| {},
+    );
+    let holds: Vec<_> = case
+        .motion
+        .contacts
+        .iter()
+        .filter(|c| c.kind == ContactKind::Hold)
+        .collect();
+    assert!(!holds.is_empty(), "the motion holds the box");
+    assert!(
+        case.out.grasps.len() >= 2,
+        "both hands grip: {:?}",
+        case.out.grasps
+    );
+    for g in &case.out.grasps {
+        assert!(g.distance_m <= 0.02, "grip made too far away: {g:?}");
+        assert!(g.max_error_m < 0.01, "grip slipped: {g:?}");
+    }
+    let start = case.out.world_from_object[0].translation;
+    let carried = case
+        .out
+        .world_from_object
+        .iter()
+        .map(|t| (t.translation - start).z)
+        .fold(f32::MIN, f32::max);
+    assert!(carried > 1.5, "the box travelled only {carried} m forward");
+    let lifted = case
+        .out
+        .world_from_object
+        .iter()
+        .map(|t| t.translation.y - start.y)
+        .fold(f32::MIN, f32::max);
+    assert!(lifted > 0.3, "the box was lifted only {lifted} m");
+}
+
+/// The core's push motion keeps walking but lets the hands rise above a box lower than the
+/// hands' standing height, and it presses at the box's top edge (which, with this friction, tips a
+/// box over, as it would in the world). So this test keeps the synthesised approach and reach,
+/// then lowers the body so that the palms press the middle of the box's back face, and glides it,
+/// frozen in that pose, 0.8 m forward (eased in and out over 2 s): the physics, not the
+/// synthesiser, is under test.
+#[test]
+fn pushed_box_moves_with_the_hands_without_deep_penetration() {
+    let mut press_frame = 0;
+    let glide = 60usize;
+    let distance = 0.8f32;
+    let case = run(
+        "boxlarge",
+        r#"[{"type":"approach"},
+            {"type":"push","hands":"both","direction":"forward","distance_m":1.0}]"#,
+        |m| {
+            let press = m
+                .contacts
+                .iter()
+                .find(|c| c.kind == ContactKind::Press)
+                .cloned()
+                .expect("a press interval");
+            let s = press.start_frame + 3;
+            let mut base = m.poses[s];
+            let body = load_body(&default_assets_dir()).unwrap();
+            let joints = body.forward_kinematics(&base);
+            let palms_y = 0.5 * (joints.world_positions[22].y + joints.world_positions[23].y);
+            let half_height = 0.5 * 0.46;
+            base.root_translation.y -= palms_y - half_height;
+            let to_box = m.world_from_object_rest.translation - base.root_translation;
+            let dir = Vec3::new(to_box.x, 0.0, to_box.z).normalize();
+            m.poses.truncate(s);
+            // Ease the body down onto the middle of the face over 10 frames, then glide.
+            let mut from = m.poses[s - 1];
+            from.root_translation.y = base.root_translation.y;
+            for i in 0..10 {
+                let mut p = base;
+                let u = i as f32 / 10.0;
+                p.root_translation =
+                    from.root_translation.lerp(base.root_translation, u) - dir * (0.05 * (1.0 - u));
+                m.poses.push(p);
+            }
+            press_frame = m.poses.len();
+            m.poses.push(base);
+            for i in 1..=glide + 20 {
+                let u = (i.min(glide) as f32) / glide as f32;
+                let eased = u * u * (3.0 - 2.0 * u);
+                let mut p = base;
+                p.root_translation += dir * (distance * eased);
+                m.poses.push(p);
+            }
+            m.contacts = vec![interdreamer_core::motion::ContactInterval {
+                parts: vec![BodyPart::LeftHand, BodyPart::RightHand],
+                start_frame: press.start_frame,
+                end_frame: m.poses.len(),
+                kind: ContactKind::Press,
+            }];
+            m.intended_world_from_object.truncate(m.poses.len());
+            while m.intended_world_from_object.len() < m.poses.len() {
+                let last = *m.intended_world_from_object.last().unwrap();
+                m.intended_world_from_object.push(last);
+            }
+        },
+    );
+    let s = press_frame;
+    let e = case.motion.frame_count() - 1;
+    let hand = |f: usize| {
+        let joints = case.body.forward_kinematics(&case.motion.poses[f]);
+        (joints.world_positions[22] + joints.world_positions[23]) * 0.5
+    };
+    let hands_moved = hand(e) - hand(s);
+    let box_moved =
+        case.out.world_from_object[e].translation - case.out.world_from_object[s].translation;
+    let flat = Vec3::new(hands_moved.x, 0.0, hands_moved.z);
+    let along_hands = flat.length();
+    let along_box = box_moved.dot(flat.normalize());
+    assert!(along_hands > 0.7, "the hands moved only {along_hands} m");
+    assert!(
+        (along_box - along_hands).abs() < 0.15 * along_hands,
+        "box moved {along_box} m while the hands moved {along_hands} m"
+    );
+    // Still upright: it slid, it did not tip over.
+    let up = case.out.world_from_object[e].transform_vector(Vec3::Y).y;
+    assert!(up > 0.95, "the box tipped (up.y = {up})");
+    let deepest = (0..case.motion.frame_count())
+        .map(|f| penetration(&case, f))
+        .fold(0.0, f32::max);
+    assert!(deepest < 0.01, "body penetrates the box by {deepest} m");
+}
+
+#[test]
+fn kicked_ball_travels_in_the_kick_direction() {
+    let case = run(
+        "basketball",
+        r#"[{"type":"approach"},{"type":"kick","foot":"right"},{"type":"idle","duration_s":1.5}]"#,
+        |_| {},
+    );
+    let strike = case
+        .motion
+        .contacts
+        .iter()
+        .find(|c| c.kind == ContactKind::Strike)
+        .expect("a strike interval");
+    let s = strike.start_frame;
+    let joints = case.body.forward_kinematics(&case.motion.poses[s]);
+    let ball = case.out.world_from_object[s].translation;
+    let kicker = joints.world_positions[0];
+    let kick_dir = Vec3::new(ball.x - kicker.x, 0.0, ball.z - kicker.z).normalize();
+    let before = case.out.world_from_object[s].translation;
+    let after = case.out.world_from_object[case.motion.frame_count() - 1].translation;
+    let travel = Vec3::new(after.x - before.x, 0.0, after.z - before.z);
+    assert!(
+        travel.length() > 0.5,
+        "the ball rolled only {} m",
+        travel.length()
+    );
+    let cos = travel.normalize().dot(kick_dir);
+    assert!(
+        cos > 0.8,
+        "the ball went off at cos {cos} from the kick direction"
+    );
+}
+
+#[test]
+fn stool_under_a_sitter_stays_put() {
+    let case = run(
+        "stool",
+        r#"[{"type":"approach"},{"type":"sit_on"},{"type":"idle","duration_s":2.0}]"#,
+        |_| {},
+    );
+    assert!(
+        case.motion
+            .contacts
+            .iter()
+            .any(|c| c.kind == ContactKind::Support),
+        "the motion sits"
+    );
+    let rest = case.out.world_from_object[0].translation;
+    let worst = case
+        .out
+        .world_from_object
+        .iter()
+        .map(|t| t.translation.distance(rest))
+        .fold(0.0, f32::max);
+    assert!(worst < 0.02, "the stool moved {worst} m");
+}
