@@ -36,6 +36,13 @@ const MIN_PITCH: f32 = -0.2;
 pub const MOTION_VIEW_YAW: f32 = -1.3;
 /// Pitch of the view that frames a motion: slightly from above.
 pub const MOTION_VIEW_PITCH: f32 = 0.25;
+/// Time constant of the follow camera's smoothing, seconds: after this long the target has
+/// covered about 63% of the way to the pelvis.
+pub const FOLLOW_TIME_CONSTANT_S: f32 = 0.2;
+/// Longest time step one [`OrbitCamera::follow`] call smooths over, seconds.
+pub const FOLLOW_MAX_STEP_S: f32 = 0.25;
+/// Farthest orbit distance in follow mode, metres.
+pub const FOLLOW_DISTANCE: f32 = 3.6;
 /// Share of the half field of view, in each direction, that a framed box may fill.
 const FRAMING_FILL: f32 = 0.85;
 
@@ -127,6 +134,34 @@ impl OrbitCamera {
         }
     }
 
+    /// Follow mode: moves the target towards `goal` (world frame, e.g. the pelvis) by
+    /// exponential smoothing with time constant [`FOLLOW_TIME_CONSTANT_S`] over `dt_s` seconds
+    /// (clamped to `0..=`[`FOLLOW_MAX_STEP_S`]). Angles and distance stay, so orbiting and
+    /// zooming still work while following. A non-finite goal leaves the camera as it is.
+    pub fn follow(&mut self, goal: Vec3, dt_s: f32) {
+        if !goal.is_finite() {
+            return;
+        }
+        let dt = if dt_s.is_finite() {
+            dt_s.clamp(0.0, FOLLOW_MAX_STEP_S)
+        } else {
+            0.0
+        };
+        let blend = 1.0 - (-dt / FOLLOW_TIME_CONSTANT_S).exp();
+        self.target += (goal - self.target) * blend;
+    }
+
+    /// This camera turned into a follow camera aimed at `goal`: no farther than
+    /// [`FOLLOW_DISTANCE`], so that the person fills more of the view than in a framing of the
+    /// whole motion.
+    pub fn following(mut self, goal: Vec3) -> Self {
+        if goal.is_finite() {
+            self.target = goal;
+        }
+        self.distance = self.distance.min(FOLLOW_DISTANCE);
+        self
+    }
+
     /// Back to the default view.
     pub fn reset(&mut self) {
         *self = Self::default();
@@ -216,5 +251,57 @@ mod tests {
     fn degenerate_aspect_gives_a_finite_matrix() {
         let m = OrbitCamera::default().clip_from_world(0.0);
         assert!(m.to_cols_array().iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn following_moves_smoothly_towards_the_goal_and_converges() {
+        let mut cam = OrbitCamera::default().following(Vec3::ZERO);
+        assert_eq!(cam.target, Vec3::ZERO);
+        let goal = Vec3::new(1.0, 0.9, 2.0);
+        // One time constant covers about 63% of the way, never overshooting.
+        cam.follow(goal, FOLLOW_TIME_CONSTANT_S);
+        let covered = cam.target.length() / goal.length();
+        assert!((covered - 0.632).abs() < 0.01, "{covered}");
+        // Ten small steps make the same progress as one big one.
+        let mut a = OrbitCamera::default().following(Vec3::ZERO);
+        for _ in 0..10 {
+            a.follow(goal, 0.01);
+        }
+        let mut b = OrbitCamera::default().following(Vec3::ZERO);
+        b.follow(goal, 0.1);
+        assert!(a.target.distance(b.target) < 1e-5);
+        for _ in 0..80 {
+            cam.follow(goal, 1.0 / 60.0);
+        }
+        assert!(cam.target.distance(goal) < 0.01, "{}", cam.target);
+        // No time, a bad time or a bad goal: no move. A long gap moves by at most the step limit.
+        let before = cam;
+        cam.follow(Vec3::ZERO, 0.0);
+        cam.follow(Vec3::ZERO, f32::NAN);
+        cam.follow(Vec3::NAN, 0.1);
+        assert_eq!(cam, before);
+        let mut far = OrbitCamera::default().following(Vec3::ZERO);
+        far.follow(Vec3::X, 100.0);
+        let limit = 1.0 - (-FOLLOW_MAX_STEP_S / FOLLOW_TIME_CONSTANT_S).exp();
+        assert!((far.target.x - limit).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_follow_camera_keeps_its_angles_and_comes_closer() {
+        let framed =
+            OrbitCamera::framing(Vec3::new(-0.6, 0.0, -0.6), Vec3::new(0.6, 1.9, 6.0), 1.6);
+        assert!(framed.distance > FOLLOW_DISTANCE);
+        let pelvis = Vec3::new(0.0, 0.95, 3.0);
+        let cam = framed.following(pelvis);
+        assert_eq!((cam.yaw, cam.pitch), (framed.yaw, framed.pitch));
+        assert_eq!(cam.distance, FOLLOW_DISTANCE);
+        // The pelvis is at the centre of the view.
+        let p = ndc(&cam, 1.6, pelvis);
+        assert!(p.x.abs() < 1e-5 && p.y.abs() < 1e-5, "{p}");
+        let near = OrbitCamera {
+            distance: 2.0,
+            ..OrbitCamera::default()
+        };
+        assert_eq!(near.following(pelvis).distance, 2.0);
     }
 }

@@ -9,6 +9,8 @@ pub mod motion_view;
 pub mod plan_view;
 pub mod playback;
 pub mod scene;
+pub mod seed;
+pub mod stages;
 
 #[cfg(target_arch = "wasm32")]
 mod web;

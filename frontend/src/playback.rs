@@ -6,6 +6,13 @@
 /// tab, a debugger pause) moves the motion on by this much instead of skipping ahead.
 pub const MAX_STEP_S: f64 = 0.25;
 
+/// Playback speeds the timeline offers, as multiples of real time.
+pub const SPEEDS: [f64; 4] = [0.25, 0.5, 1.0, 2.0];
+
+/// Slowest and fastest speed [`Playback::set_speed`] accepts.
+const MIN_SPEED: f64 = 0.05;
+const MAX_SPEED: f64 = 8.0;
+
 /// Fraction of a frame by which a position may fall short of a frame boundary and still count
 /// as that frame.
 const FRAME_TOLERANCE: f64 = 1e-6;
@@ -17,6 +24,8 @@ pub struct Playback {
     fps: f64,
     playing: bool,
     looping: bool,
+    /// Multiple of real time the clip plays at (1 = 30 fps at 30 fps).
+    speed: f64,
     /// Position in frames from the start of the clip, in `[0, frame_count)`.
     position_frames: f64,
     /// The clock reading of the last [`Self::advance`], seconds; `None` before the first.
@@ -36,6 +45,7 @@ impl Playback {
             },
             playing: false,
             looping: true,
+            speed: 1.0,
             position_frames: 0.0,
             last_clock_s: None,
         }
@@ -83,6 +93,26 @@ impl Playback {
         self.looping = looping;
     }
 
+    /// Whether playback wraps to frame 0 at the end.
+    pub fn is_looping(&self) -> bool {
+        self.looping
+    }
+
+    /// Sets the speed, a multiple of real time, clamped to `0.05..=8`; a non-finite or
+    /// non-positive value is taken as 1.
+    pub fn set_speed(&mut self, speed: f64) {
+        self.speed = if speed.is_finite() && speed > 0.0 {
+            speed.clamp(MIN_SPEED, MAX_SPEED)
+        } else {
+            1.0
+        };
+    }
+
+    /// The speed, a multiple of real time.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
     /// The frame to show: `0..frame_count` (0 for an empty clip).
     pub fn frame(&self) -> usize {
         let last = self.frame_count.saturating_sub(1);
@@ -103,6 +133,24 @@ impl Playback {
         self.frame()
     }
 
+    /// Pauses and moves `delta` frames from the frame shown, clamped to the clip (no wrapping).
+    /// Returns the frame.
+    pub fn step(&mut self, delta: i64) -> usize {
+        self.pause();
+        let here = i64::try_from(self.frame()).unwrap_or(i64::MAX);
+        self.seek(here.saturating_add(delta))
+    }
+
+    /// Moves to the first frame; playing or paused stays as it was.
+    pub fn first(&mut self) -> usize {
+        self.seek(0)
+    }
+
+    /// Moves to the last frame; playing or paused stays as it was.
+    pub fn last(&mut self) -> usize {
+        self.seek(i64::MAX)
+    }
+
     /// Reads the clock (`now_s`, seconds, any origin, non-decreasing) and returns the frame to
     /// show. While paused the clock is only noted, so resuming does not jump.
     pub fn advance(&mut self, now_s: f64) -> usize {
@@ -115,7 +163,7 @@ impl Playback {
         }
         if self.playing && self.frame_count > 0 {
             let count = self.frame_count as f64;
-            let next = self.position_frames + step * self.fps;
+            let next = self.position_frames + step * self.fps * self.speed;
             if next < count {
                 self.position_frames = next;
             } else if self.looping {
@@ -126,6 +174,53 @@ impl Playback {
             }
         }
         self.frame()
+    }
+}
+
+/// What a key press does on the timeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimelineKey {
+    /// Space: play or pause.
+    TogglePlay,
+    /// Left arrow: one frame back (pauses).
+    StepBack,
+    /// Right arrow: one frame on (pauses).
+    StepForward,
+    /// Home: the first frame.
+    First,
+    /// End: the last frame.
+    Last,
+}
+
+impl TimelineKey {
+    /// The action of a `KeyboardEvent.key` value, or `None` for keys the timeline ignores.
+    /// Presses with Ctrl, Alt or Meta held are left to the browser.
+    pub fn from_key(key: &str, with_modifier: bool) -> Option<Self> {
+        if with_modifier {
+            return None;
+        }
+        match key {
+            " " | "Spacebar" => Some(Self::TogglePlay),
+            "ArrowLeft" | "Left" => Some(Self::StepBack),
+            "ArrowRight" | "Right" => Some(Self::StepForward),
+            "Home" => Some(Self::First),
+            "End" => Some(Self::Last),
+            _ => None,
+        }
+    }
+
+    /// Applies the action to `playback`; returns the frame to show.
+    pub fn apply(self, playback: &mut Playback) -> usize {
+        match self {
+            Self::TogglePlay => {
+                playback.toggle();
+                playback.frame()
+            }
+            Self::StepBack => playback.step(-1),
+            Self::StepForward => playback.step(1),
+            Self::First => playback.first(),
+            Self::Last => playback.last(),
+        }
     }
 }
 
@@ -228,5 +323,110 @@ mod tests {
         p.advance(1.0);
         assert_eq!(p.advance(2.0), 0);
         assert_eq!(Playback::new(3, f64::NAN).duration_s(), 0.1);
+    }
+
+    #[test]
+    fn speed_scales_the_clock_and_bad_speeds_fall_back() {
+        for (speed, frames_in_a_second) in [(0.25, 7), (0.5, 15), (1.0, 30), (2.0, 60)] {
+            let mut p = playing(300);
+            p.set_speed(speed);
+            assert_eq!(p.speed(), speed);
+            // Ten steps of 0.1 s: one second of clock.
+            let mut frame = 0;
+            for i in 1..=10 {
+                frame = p.advance(100.0 + f64::from(i) * 0.1);
+            }
+            assert_eq!(frame, frames_in_a_second, "speed {speed}");
+        }
+        let mut p = Playback::new(10, FPS);
+        p.set_speed(f64::NAN);
+        assert_eq!(p.speed(), 1.0);
+        p.set_speed(-2.0);
+        assert_eq!(p.speed(), 1.0);
+        p.set_speed(100.0);
+        assert_eq!(p.speed(), 8.0);
+        p.set_speed(1e-6);
+        assert_eq!(p.speed(), 0.05);
+    }
+
+    #[test]
+    fn at_double_speed_a_clip_without_looping_stops_on_its_last_frame_in_half_the_time() {
+        let mut p = playing(60);
+        p.set_looping(false);
+        p.set_speed(2.0);
+        assert!(!p.is_looping());
+        // 60 frames at 2x take one second.
+        assert_eq!(p.advance(100.2), 12);
+        assert_eq!(p.advance(100.4), 24);
+        assert_eq!(p.advance(100.6), 36);
+        assert_eq!(p.advance(100.8), 48);
+        assert!(p.is_playing());
+        assert_eq!(p.advance(101.0), 59);
+        assert!(!p.is_playing());
+        assert_eq!(p.advance(101.2), 59);
+    }
+
+    #[test]
+    fn stepping_pauses_and_clamps_to_the_clip() {
+        let mut p = playing(10);
+        assert_eq!(p.advance(100.1), 3);
+        assert_eq!(p.step(1), 4);
+        assert!(!p.is_playing());
+        assert_eq!(p.step(-1), 3);
+        assert_eq!(p.step(-10), 0);
+        assert_eq!(p.step(-1), 0);
+        assert_eq!(p.step(100), 9);
+        assert_eq!(p.step(1), 9);
+        assert_eq!(p.step(i64::MAX), 9);
+        assert_eq!(p.step(i64::MIN), 0);
+        // Paused after stepping: the clock does not move it.
+        assert_eq!(p.advance(101.0), 0);
+        assert_eq!(Playback::new(0, FPS).step(1), 0);
+    }
+
+    #[test]
+    fn first_and_last_keep_playing_or_paused() {
+        let mut p = playing(10);
+        assert_eq!(p.last(), 9);
+        assert!(p.is_playing());
+        assert_eq!(p.first(), 0);
+        assert!(p.is_playing());
+        p.pause();
+        assert_eq!(p.last(), 9);
+        assert!(!p.is_playing());
+    }
+
+    #[test]
+    fn keys_map_to_timeline_actions() {
+        assert_eq!(
+            TimelineKey::from_key(" ", false),
+            Some(TimelineKey::TogglePlay)
+        );
+        assert_eq!(
+            TimelineKey::from_key("ArrowLeft", false),
+            Some(TimelineKey::StepBack)
+        );
+        assert_eq!(
+            TimelineKey::from_key("ArrowRight", false),
+            Some(TimelineKey::StepForward)
+        );
+        assert_eq!(
+            TimelineKey::from_key("Home", false),
+            Some(TimelineKey::First)
+        );
+        assert_eq!(TimelineKey::from_key("End", false), Some(TimelineKey::Last));
+        assert_eq!(TimelineKey::from_key("ArrowRight", true), None);
+        assert_eq!(TimelineKey::from_key("a", false), None);
+        assert_eq!(TimelineKey::from_key("ArrowUp", false), None);
+
+        let mut p = Playback::new(20, FPS);
+        assert_eq!(TimelineKey::Last.apply(&mut p), 19);
+        assert_eq!(TimelineKey::StepBack.apply(&mut p), 18);
+        assert_eq!(TimelineKey::First.apply(&mut p), 0);
+        assert_eq!(TimelineKey::StepForward.apply(&mut p), 1);
+        assert_eq!(TimelineKey::TogglePlay.apply(&mut p), 1);
+        assert!(p.is_playing());
+        TimelineKey::TogglePlay.apply(&mut p);
+        assert!(!p.is_playing());
     }
 }

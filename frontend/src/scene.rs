@@ -1,7 +1,7 @@
 //! Scene geometry the renderer draws: indexed, lit triangle meshes with per-vertex colour.
 
 use glam::Vec3;
-use interdreamer_core::body::{BodyError, BodyModel, JOINT_COUNT, Pose};
+use interdreamer_core::body::{BodyError, BodyModel, JOINT_COUNT, PARENTS, Pose};
 use interdreamer_core::geometry::{RigidTransform, TriMesh};
 
 /// A vertex as the GPU sees it: position, normal and linear RGB colour.
@@ -230,6 +230,127 @@ pub fn object_mesh(
     ObjectShape::new(mesh, color).mesh_at(world_from_object)
 }
 
+/// Linear RGB of the skeleton overlay (drawn unlit, over the body).
+pub const SKELETON_COLOR: [f32; 3] = [0.05, 0.85, 0.15];
+/// Linear RGB of the pelvis trajectory strip on the ground.
+pub const TRAJECTORY_COLOR: [f32; 3] = [0.95, 0.75, 0.05];
+/// Half the edge of the cube drawn at each joint, metres.
+const JOINT_HALF_SIZE: f32 = 0.022;
+/// Half the thickness of the bar drawn along each bone, metres.
+const BONE_HALF_WIDTH: f32 = 0.009;
+/// Vertices of one box of [`oriented_box`] (four per face, flat normals).
+const BOX_VERTICES: usize = 24;
+
+/// Appends a box of square cross-section `2 * half_width` whose axis runs from `a` to `b`
+/// (world frame), flat shaded in `color`. A zero-length axis gives a box along y.
+fn oriented_box(mesh: &mut MeshData, a: Vec3, b: Vec3, half_width: f32, color: [f32; 3]) {
+    let axis = (b - a).try_normalize().unwrap_or(Vec3::Y);
+    let helper = if axis.y.abs() < 0.9 { Vec3::Y } else { Vec3::X };
+    let u = axis.cross(helper).try_normalize().unwrap_or(Vec3::X) * half_width;
+    let v = axis.cross(u).try_normalize().unwrap_or(Vec3::Z) * half_width;
+    // Corner k: bit 0 picks the end (a or b), bit 1 the sign of u, bit 2 the sign of v.
+    let corner = |k: u32| {
+        let end = if k & 1 == 0 { a } else { b };
+        let su = if k & 2 == 0 { -1.0 } else { 1.0 };
+        let sv = if k & 4 == 0 { -1.0 } else { 1.0 };
+        end + su * u + sv * v
+    };
+    let unit = |w: Vec3| w.try_normalize().unwrap_or(Vec3::Y);
+    // Each face: its four corners in order around it, and its outward normal.
+    let faces: [([u32; 4], Vec3); 6] = [
+        ([0, 4, 6, 2], -axis),
+        ([1, 3, 7, 5], axis),
+        ([0, 1, 5, 4], unit(-u)),
+        ([2, 6, 7, 3], unit(u)),
+        ([0, 2, 3, 1], unit(-v)),
+        ([4, 5, 7, 6], unit(v)),
+    ];
+    for (corners, normal) in faces {
+        let base = mesh.vertices.len() as u32;
+        for k in corners {
+            mesh.vertices.push(Vertex {
+                position: corner(k).to_array(),
+                normal: normal.to_array(),
+                color,
+            });
+        }
+        mesh.indices
+            .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+}
+
+/// The skeleton overlay for world-frame joint positions: a small cube at each of the 24 joints
+/// and a thin bar along each of the 23 bones. The vertex count never changes, so the page can
+/// move it with a buffer write each frame.
+pub fn skeleton_mesh(joints_in_world: &[Vec3; JOINT_COUNT], color: [f32; 3]) -> MeshData {
+    let mut mesh = MeshData::default();
+    for p in joints_in_world {
+        let h = Vec3::Y * JOINT_HALF_SIZE;
+        oriented_box(&mut mesh, *p - h, *p + h, JOINT_HALF_SIZE, color);
+    }
+    for (child, parent) in PARENTS.iter().enumerate() {
+        if let (Some(parent), Some(c)) = (parent, joints_in_world.get(child))
+            && let Some(p) = joints_in_world.get(*parent)
+        {
+            oriented_box(&mut mesh, *p, *c, BONE_HALF_WIDTH, color);
+        }
+    }
+    mesh
+}
+
+/// Number of vertices of every [`skeleton_mesh`].
+pub const SKELETON_VERTEX_COUNT: usize = (2 * JOINT_COUNT - 1) * BOX_VERTICES;
+
+/// Points closer than this to the last kept one are dropped from a trajectory, metres.
+const TRAJECTORY_MIN_SPACING: f32 = 0.01;
+
+/// A flat strip `width` wide on the ground (at height `lift`) along the ground projection of
+/// `path_in_world` (e.g. the pelvis in each frame). Standing still adds nothing; fewer than
+/// two distinct ground points give an empty mesh.
+pub fn trajectory_strip(
+    path_in_world: &[Vec3],
+    width: f32,
+    lift: f32,
+    color: [f32; 3],
+) -> MeshData {
+    let mut points: Vec<Vec3> = Vec::new();
+    for p in path_in_world.iter().filter(|p| p.is_finite()) {
+        let ground = Vec3::new(p.x, lift, p.z);
+        if points
+            .last()
+            .is_none_or(|last| last.distance(ground) >= TRAJECTORY_MIN_SPACING)
+        {
+            points.push(ground);
+        }
+    }
+    let mut mesh = MeshData::default();
+    if points.len() < 2 {
+        return mesh;
+    }
+    let half = 0.5 * width.abs();
+    let mut side = Vec3::X;
+    for (i, p) in points.iter().enumerate() {
+        let before = points.get(i.wrapping_sub(1)).unwrap_or(p);
+        let after = points.get(i + 1).unwrap_or(p);
+        if let Some(dir) = (*after - *before).try_normalize() {
+            side = Vec3::new(-dir.z, 0.0, dir.x);
+        }
+        for s in [-1.0, 1.0] {
+            mesh.vertices.push(Vertex {
+                position: (*p + s * half * side).to_array(),
+                normal: Vec3::Y.to_array(),
+                color,
+            });
+        }
+    }
+    for i in 0..points.len() as u32 - 1 {
+        let a = 2 * i;
+        mesh.indices
+            .extend_from_slice(&[a, a + 1, a + 2, a + 1, a + 3, a + 2]);
+    }
+    mesh
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -348,5 +469,106 @@ mod tests {
             assert!(((p - c).length() - 0.5).abs() < 1e-5);
             assert!((p - c).normalize().dot(n) > 0.999);
         }
+    }
+
+    #[test]
+    fn the_skeleton_has_a_box_per_joint_and_bone_around_the_joints() {
+        let model = body();
+        let joints = model.forward_kinematics(&Pose::rest()).world_positions;
+        let mesh = skeleton_mesh(&joints, SKELETON_COLOR);
+        assert_eq!(mesh.vertices.len(), SKELETON_VERTEX_COUNT);
+        assert_eq!(mesh.indices.len(), (2 * JOINT_COUNT - 1) * 36);
+        assert!(
+            mesh.indices
+                .iter()
+                .all(|&i| (i as usize) < mesh.vertices.len())
+        );
+        let (lo, hi) = mesh.bounds().unwrap();
+        for j in &joints {
+            assert!(
+                j.cmpge(lo).all() && j.cmple(hi).all(),
+                "{j} outside {lo}..{hi}"
+            );
+        }
+        // Every vertex is within a box's reach of some joint or bone: nothing is flung away.
+        let reach = JOINT_HALF_SIZE * 2.0;
+        for v in &mesh.vertices {
+            let p = Vec3::from(v.position);
+            let near = PARENTS.iter().enumerate().any(|(c, parent)| {
+                let a = joints[parent.unwrap_or(c)];
+                let b = joints[c];
+                let t = ((p - a).dot(b - a) / (b - a).length_squared().max(1e-12)).clamp(0.0, 1.0);
+                (a + t * (b - a)).distance(p) < reach
+            });
+            assert!(near, "{p}");
+            assert!((Vec3::from(v.normal).length() - 1.0).abs() < 1e-4);
+        }
+        // Moving the body moves the skeleton with it; the vertex count stays.
+        let mut moved = Pose::rest();
+        moved.root_translation = Vec3::new(1.0, 0.0, 2.0);
+        let joints2 = model.forward_kinematics(&moved).world_positions;
+        let mesh2 = skeleton_mesh(&joints2, SKELETON_COLOR);
+        assert_eq!(mesh2.vertices.len(), mesh.vertices.len());
+        let d = Vec3::from(mesh2.vertices[0].position) - Vec3::from(mesh.vertices[0].position);
+        assert!((d - Vec3::new(1.0, 0.0, 2.0)).length() < 1e-4, "{d}");
+    }
+
+    #[test]
+    fn a_box_faces_point_outwards() {
+        let mut mesh = MeshData::default();
+        let (a, b) = (Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0));
+        oriented_box(&mut mesh, a, b, 0.1, [1.0; 3]);
+        assert_eq!(mesh.vertices.len(), BOX_VERTICES);
+        let centre = 0.5 * (a + b);
+        for tri in mesh.indices.chunks(3) {
+            let [p0, p1, p2] =
+                [0, 1, 2].map(|k| Vec3::from(mesh.vertices[tri[k] as usize].position));
+            let n = Vec3::from(mesh.vertices[tri[0] as usize].normal);
+            assert!(n.dot((p0 + p1 + p2) / 3.0 - centre) > 0.0);
+            // Winding agrees with the normal (counter-clockwise seen from outside).
+            assert!((p1 - p0).cross(p2 - p0).dot(n) > 0.0, "{tri:?}");
+        }
+    }
+
+    #[test]
+    fn the_trajectory_strip_lies_on_the_ground_along_the_path() {
+        let path: Vec<Vec3> = (0..50)
+            .map(|i| Vec3::new(0.0, 0.9, (i.min(40) as f32) * 0.05))
+            .collect();
+        let strip = trajectory_strip(&path, 0.04, 0.01, TRAJECTORY_COLOR);
+        // Standing still at the end adds no points: 41 distinct points, 2 vertices each.
+        assert_eq!(strip.vertices.len(), 82);
+        assert_eq!(strip.indices.len(), 40 * 6);
+        assert!(
+            strip
+                .indices
+                .iter()
+                .all(|&i| (i as usize) < strip.vertices.len())
+        );
+        for pair in strip.vertices.chunks(2) {
+            let (a, b) = (Vec3::from(pair[0].position), Vec3::from(pair[1].position));
+            assert!((a.y - 0.01).abs() < 1e-6 && (b.y - 0.01).abs() < 1e-6);
+            assert!((a.distance(b) - 0.04).abs() < 1e-5);
+            // Across the walk (along z): the strip's width is along x, centred on the path.
+            assert!((a.x + b.x).abs() < 1e-6 && (a.z - b.z).abs() < 1e-6);
+        }
+        let (lo, hi) = strip.bounds().unwrap();
+        assert!(lo.z.abs() < 1e-6 && (hi.z - 2.0).abs() < 1e-5, "{lo} {hi}");
+        // Upward faces, so the ground-lit shader shows them.
+        for tri in strip.indices.chunks(3) {
+            let [p0, p1, p2] =
+                [0, 1, 2].map(|k| Vec3::from(strip.vertices[tri[k] as usize].position));
+            assert!((p1 - p0).cross(p2 - p0).y > 0.0, "{tri:?}");
+        }
+        assert!(
+            trajectory_strip(&[Vec3::ONE; 10], 0.04, 0.0, TRAJECTORY_COLOR)
+                .vertices
+                .is_empty()
+        );
+        assert!(
+            trajectory_strip(&[Vec3::NAN, Vec3::ZERO], 0.04, 0.0, TRAJECTORY_COLOR)
+                .vertices
+                .is_empty()
+        );
     }
 }

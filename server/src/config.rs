@@ -15,6 +15,13 @@ pub struct ServeConfig {
     /// Log format: `text` for people, `json` for machines.
     #[arg(long, env = "INTERDREAMER_LOG_FORMAT", default_value = "text")]
     pub log_format: LogFormat,
+    /// The share store: an SQLite file (`sqlite://PATH` or a path), created on first run.
+    #[arg(
+        long,
+        env = "INTERDREAMER_DATABASE_URL",
+        default_value = "sqlite://data/shares.db"
+    )]
+    pub database_url: String,
     #[command(flatten)]
     pub llm: crate::planning::LlmConfig,
     #[command(flatten)]

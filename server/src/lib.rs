@@ -6,6 +6,7 @@
 pub mod config;
 pub mod error;
 pub mod planning;
+pub mod share;
 pub mod t2m;
 pub mod web;
 
@@ -36,6 +37,7 @@ struct StateInner {
     web_root: PathBuf,
     planner: Planner,
     t2m: Option<t2m::T2mService>,
+    share: Option<share::ShareStore>,
 }
 
 impl AppState {
@@ -55,13 +57,29 @@ impl AppState {
         planner: Planner,
         t2m: Option<t2m::T2mService>,
     ) -> Self {
+        Self::with_all(web_root, planner, t2m, None)
+    }
+
+    /// State with every service: planner, optional text-to-motion and optional share store.
+    pub fn with_all(
+        web_root: impl Into<PathBuf>,
+        planner: Planner,
+        t2m: Option<t2m::T2mService>,
+        share: Option<share::ShareStore>,
+    ) -> Self {
         Self {
             inner: Arc::new(StateInner {
                 web_root: web_root.into(),
                 planner,
                 t2m,
+                share,
             }),
         }
+    }
+
+    /// The share store, when one is configured.
+    pub fn share_store(&self) -> Option<&share::ShareStore> {
+        self.inner.share.as_ref()
     }
 
     /// The text-to-motion service, when one is configured.
@@ -161,6 +179,11 @@ fn api_routes() -> Router<AppState> {
                 t2m::MAX_T2M_REQUEST_BYTES,
             )),
         )
+        .route(
+            "/share",
+            post(share::create).layer(axum::extract::DefaultBodyLimit::max(share::MAX_SHARE_BYTES)),
+        )
+        .route("/share/{id}", get(share::fetch))
         .fallback(api_not_found)
 }
 

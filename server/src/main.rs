@@ -78,6 +78,9 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
     }
     let planner = Planner::new(&config.llm)?;
     let t2m = T2mService::new(&config.t2m)?;
+    let db_path = interdreamer_server::share::database_path(&config.database_url);
+    let shares = interdreamer_server::share::ShareStore::open(&db_path)
+        .with_context(|| format!("cannot open the share store {}", db_path.display()))?;
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .with_context(|| format!("cannot listen on {}", config.addr))?;
@@ -91,7 +94,12 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         t2m = t2m.is_some(),
         "serving"
     );
-    let app = app(AppState::with_services(config.web_root, planner, t2m));
+    let app = app(AppState::with_all(
+        config.web_root,
+        planner,
+        t2m,
+        Some(shares),
+    ));
     axum::serve(listener, app)
         .with_graceful_shutdown(async {
             let _ = tokio::signal::ctrl_c().await;

@@ -53,6 +53,12 @@ fn mesh_fs(f: MeshOut) -> @location(0) vec4<f32> {
     return encode_output(lit);
 }
 
+// Marks drawn in their own colour, unlit: the trajectory on the ground and the skeleton overlay.
+@fragment
+fn flat_fs(f: MeshOut) -> @location(0) vec4<f32> {
+    return encode_output(f.color);
+}
+
 struct GroundOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,

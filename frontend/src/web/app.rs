@@ -5,10 +5,10 @@ use std::rc::Rc;
 
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
-use web_sys::{HtmlCanvasElement, PointerEvent, WheelEvent};
+use web_sys::{HtmlCanvasElement, KeyboardEvent, PointerEvent, WheelEvent};
 
 use glam::Vec3;
-use interdreamer_core::body::{BodyModel, Pose};
+use interdreamer_core::body::{BodyModel, JOINT_COUNT, Pose};
 use interdreamer_core::geometry::{RigidTransform, TriMesh};
 use interdreamer_core::motion::{self, FPS, HumanMotion, ObjectSpec, Rig};
 use interdreamer_core::object::{self, ObjectModel};
@@ -18,11 +18,16 @@ use super::dom;
 use super::fetch;
 use super::gpu::{self, Tier};
 use super::plan_card;
-use super::renderer::Renderer;
+use super::renderer::{Layer, Renderer};
 use crate::camera::OrbitCamera;
 use crate::motion_view;
-use crate::playback::Playback;
-use crate::scene::{BodyColoring, BodySkinner, MeshData, ObjectShape, Vertex};
+use crate::playback::{Playback, TimelineKey};
+use crate::scene::{
+    self, BodyColoring, BodySkinner, MeshData, ObjectShape, SKELETON_COLOR, TRAJECTORY_COLOR,
+    Vertex,
+};
+use crate::seed;
+use crate::stages::StageTimes;
 
 /// Where the object picker puts the object: beside the body, on its left.
 const OBJECT_PLACEMENT: Vec3 = Vec3::new(0.95, 0.0, 0.25);
@@ -36,13 +41,23 @@ const FRAMES_BEFORE_DRAWN_SIGNAL: u32 = 3;
 /// Seed of the motion synthesiser unless the page URL gives `?seed=`.
 const DEFAULT_MOTION_SEED: u64 = 1;
 
-/// Mesh slot of the body in the renderer; the object, when shown, is in the next one.
+/// Mesh slots in the renderer: the body, the object (empty when none), the skeleton overlay
+/// and the pelvis trajectory (each empty while its toggle is off).
 const BODY_SLOT: usize = 0;
 const OBJECT_SLOT: usize = 1;
+const SKELETON_SLOT: usize = 2;
+const TRAJECTORY_SLOT: usize = 3;
+
+/// Width of the trajectory strip on the ground, metres.
+const TRAJECTORY_WIDTH: f32 = 0.05;
+/// Height of the trajectory strip above the ground, metres (clear of the grid's depth).
+const TRAJECTORY_LIFT: f32 = 0.006;
 
 /// A synthesised motion being played.
 struct MotionPlayer {
     motion: HumanMotion,
+    /// World position of the pelvis in each frame (the follow camera's goal, the trajectory).
+    pelvis_path: Vec<Vec3>,
     playback: Playback,
     /// The frame whose body and object are in the GPU buffers.
     uploaded: Option<usize>,
@@ -51,15 +66,28 @@ struct MotionPlayer {
 /// The timeline controls under the viewport.
 struct Timeline {
     play: web_sys::HtmlButtonElement,
+    step_back: web_sys::HtmlButtonElement,
+    step_forward: web_sys::HtmlButtonElement,
     scrub: web_sys::HtmlInputElement,
+    speed: web_sys::HtmlSelectElement,
+    looping: web_sys::HtmlInputElement,
 }
 
 impl Timeline {
     fn find() -> Result<Self, String> {
         Ok(Self {
             play: dom::element("play-pause")?,
+            step_back: dom::element("step-back")?,
+            step_forward: dom::element("step-forward")?,
             scrub: dom::element("scrub")?,
+            speed: dom::element("speed")?,
+            looping: dom::element("loop")?,
         })
+    }
+
+    /// The speed chosen in the speed menu (1 when it cannot be read).
+    fn chosen_speed(&self) -> f64 {
+        self.speed.value().parse::<f64>().unwrap_or(1.0)
     }
 
     /// Shows `player`'s state: the play button's label, the slider range and position, the
@@ -67,6 +95,8 @@ impl Timeline {
     fn show(&self, player: &MotionPlayer, frame: usize) {
         let playing = player.playback.is_playing();
         self.play.set_disabled(false);
+        self.step_back.set_disabled(false);
+        self.step_forward.set_disabled(false);
         self.play
             .set_text_content(Some(if playing { "Pause" } else { "Play" }));
         let last = player.playback.frame_count().saturating_sub(1);
@@ -81,6 +111,8 @@ impl Timeline {
     /// Disables the controls: there is no motion to play.
     fn clear(&self, readout: &str) {
         self.play.set_disabled(true);
+        self.step_back.set_disabled(true);
+        self.step_forward.set_disabled(true);
         self.play.set_text_content(Some("Play"));
         self.scrub.set_disabled(true);
         self.scrub.set_max("0");
@@ -113,6 +145,15 @@ struct Viewer {
     signal_after_frame: Option<(&'static str, String)>,
     /// The motion frame to report in `data-motion-frame` once the next frame is presented.
     motion_frame_after_present: Option<usize>,
+    /// Follow mode: the camera target follows the pelvis (else the fixed framing).
+    follow: bool,
+    /// Put the follow camera straight on the pelvis next tick (after a seek), not smoothly.
+    follow_snap: bool,
+    /// Whether the skeleton overlay and the pelvis trajectory are drawn.
+    show_skeleton: bool,
+    show_trajectory: bool,
+    /// The page clock at the last tick, seconds.
+    last_tick_s: f64,
 }
 
 impl Viewer {
@@ -140,17 +181,75 @@ impl Viewer {
             .unwrap_or_else(|| RigidTransform::from_translation(OBJECT_PLACEMENT))
     }
 
-    /// Re-uploads the drawn meshes after the body colouring, the object or the motion changed.
+    /// World positions of the 24 joints in the pose drawn.
+    fn current_joints(&self) -> [Vec3; JOINT_COUNT] {
+        self.body
+            .forward_kinematics(&self.current_pose())
+            .world_positions
+    }
+
+    /// Where the follow camera aims: the pelvis in the frame shown.
+    fn follow_goal(&self) -> Vec3 {
+        self.motion
+            .as_ref()
+            .and_then(|p| p.pelvis_path.get(p.playback.frame()))
+            .copied()
+            .unwrap_or_else(|| self.current_joints()[0])
+    }
+
+    /// Switches between the follow camera and the fixed framing.
+    fn set_follow(&mut self, follow: bool) {
+        self.follow = follow;
+        self.camera = if follow {
+            self.home_camera.following(self.follow_goal())
+        } else {
+            self.home_camera
+        };
+        self.dirty = true;
+    }
+
+    /// Re-uploads the drawn meshes after the body colouring, the object, the motion or a view
+    /// toggle changed.
     fn rebuild_scene(&mut self) -> Result<(), String> {
         let pose = self.current_pose();
+        let joints = self.current_joints();
         let body = self
             .skinner
             .skin(&self.body, &pose)
             .map_err(|e| format!("cannot pose the body: {e}"))?;
-        let mut meshes = vec![scene_mesh(body, self.body.render.indices())];
-        if let Some((_, shape)) = &self.object {
-            meshes.push(shape.mesh_at(&self.current_world_from_object()));
-        }
+        let mut meshes = vec![
+            (scene_mesh(body, self.body.render.indices()), Layer::Lit),
+            (
+                self.object
+                    .as_ref()
+                    .map_or_else(MeshData::default, |(_, shape)| {
+                        shape.mesh_at(&self.current_world_from_object())
+                    }),
+                Layer::Lit,
+            ),
+        ];
+        meshes.push((
+            if self.show_skeleton {
+                scene::skeleton_mesh(&joints, SKELETON_COLOR)
+            } else {
+                MeshData::default()
+            },
+            Layer::Overlay,
+        ));
+        meshes.push((
+            match (&self.motion, self.show_trajectory) {
+                (Some(player), true) => scene::trajectory_strip(
+                    &player.pelvis_path,
+                    TRAJECTORY_WIDTH,
+                    TRAJECTORY_LIFT,
+                    TRAJECTORY_COLOR,
+                ),
+                _ => MeshData::default(),
+            },
+            Layer::Flat,
+        ));
+        debug_assert_eq!(meshes.len(), TRAJECTORY_SLOT + 1);
+        debug_assert_eq!(meshes.get(SKELETON_SLOT).map(|m| m.1), Some(Layer::Overlay));
         self.renderer.set_meshes(&meshes);
         self.dirty = true;
         let frame = self.motion_frame();
@@ -170,11 +269,17 @@ impl Viewer {
         let Some(pose) = player.motion.poses.get(frame) else {
             return Err(format!("the motion has no frame {frame}"));
         };
+        let joints = self.body.forward_kinematics(pose).world_positions;
         let body = self
             .skinner
             .skin(&self.body, pose)
             .map_err(|e| format!("cannot pose the body: {e}"))?;
         self.renderer.update_vertices(BODY_SLOT, body)?;
+        if self.show_skeleton {
+            let skeleton = scene::skeleton_mesh(&joints, SKELETON_COLOR);
+            self.renderer
+                .update_vertices(SKELETON_SLOT, &skeleton.vertices)?;
+        }
         if let (Some((_, shape)), Some(world_from_object)) = (
             &self.object,
             player.motion.intended_world_from_object.get(frame),
@@ -199,6 +304,8 @@ impl Viewer {
         autoplay: bool,
     ) -> Result<(), String> {
         let mut playback = Playback::new(motion.frame_count(), f64::from(FPS));
+        playback.set_speed(self.timeline.chosen_speed());
+        playback.set_looping(self.timeline.looping.checked());
         if autoplay {
             playback.play();
         }
@@ -208,6 +315,11 @@ impl Viewer {
             self.home_camera = OrbitCamera::framing(lo, hi, w as f32 / h.max(1) as f32);
             self.camera = self.home_camera;
         }
+        let pelvis_path = motion
+            .poses
+            .iter()
+            .map(|pose| self.body.forward_kinematics(pose).world_positions[0])
+            .collect();
         dom::set_body_data("motionFrames", &motion.frame_count().to_string());
         dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
         dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
@@ -218,19 +330,25 @@ impl Viewer {
         ));
         self.motion = Some(MotionPlayer {
             motion,
+            pelvis_path,
             playback,
             uploaded: None,
         });
+        if self.follow {
+            self.set_follow(true);
+        }
         self.rebuild_scene()
     }
 
-    /// Synthesises the motion of `plan` with `object` and plays it. Returns a status line.
+    /// Synthesises the motion of `plan` with `object` and plays it, recording the synthesis
+    /// time in `stages`. Returns a status line.
     fn synthesize_and_install(
         &mut self,
         plan: &Plan,
         object: &ObjectModel,
         seed: u64,
         autoplay: bool,
+        stages: &mut StageTimes,
     ) -> Result<String, String> {
         let rig = match self.rig.take() {
             Some(rig) => rig,
@@ -242,6 +360,8 @@ impl Viewer {
         let result = motion::synthesize(plan, &rig, &spec, seed);
         let elapsed_ms = (dom::now_s() - started) * 1000.0;
         self.rig = Some(rig);
+        stages.record("motion", elapsed_ms);
+        show_stages(stages, None);
         let motion = result.map_err(|e| e.to_string())?;
         if motion.poses.is_empty() {
             return Err("the synthesised motion has no frames".to_string());
@@ -342,12 +462,21 @@ pub async fn run() -> Result<(), String> {
         timeline: Timeline::find()?,
         signal_after_frame: None,
         motion_frame_after_present: None,
+        follow: false,
+        follow_snap: false,
+        show_skeleton: false,
+        show_trajectory: false,
+        last_tick_s: dom::now_s(),
     }));
     viewer.borrow_mut().rebuild_scene()?;
     install_input(&viewer)?;
     install_prompt(&viewer)?;
+    install_seed(&viewer)?;
+    install_examples(&viewer)?;
     install_debug_controls(&viewer)?;
     install_timeline(&viewer)?;
+    install_view_toggles(&viewer)?;
+    install_keyboard(&viewer)?;
     start_render_loop(viewer)?;
     Ok(())
 }
@@ -426,11 +555,24 @@ fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
         return;
     };
     let text = text_box.value();
-    let shown = match interdreamer_core::plan::plan_builtin(&text) {
+    let seed = match read_seed() {
+        Ok(seed) => seed,
+        Err(message) => {
+            dom::set_text("status", &message);
+            return;
+        }
+    };
+    dom::remove_body_data("stageTimes");
+    let mut stages = StageTimes::new();
+    let started = dom::now_s();
+    let planned = interdreamer_core::plan::plan_builtin(&text);
+    stages.record("plan", (dom::now_s() - started) * 1000.0);
+    show_stages(&stages, planned.is_ok().then_some("object"));
+    let shown = match planned {
         Ok(plan) => {
             dom::set_body_data("planObject", &plan.object);
             let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
-            start_motion(viewer, plan);
+            start_motion(viewer, plan, seed, stages);
             shown
         }
         Err(error) => {
@@ -443,12 +585,13 @@ fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
     }
 }
 
-/// Loads the plan's object, synthesises the motion (seed from `?seed=`, else
-/// [`DEFAULT_MOTION_SEED`]) and plays it, looping; `?autoplay=0` leaves it paused on frame 0.
+/// Loads the plan's object, synthesises the motion with `seed` and plays it, looping;
+/// `?autoplay=0` leaves it paused on frame 0. `stages` (planning so far) gains the object load
+/// and the synthesis, shown in the progress line and `data-stage-times`.
 /// Sets `data-motion-frames`, `data-motion-steps` and `data-motion-spans` on `<body>` when it
 /// is ready (and `data-motion-frame` each time a frame of it is presented), or
 /// `data-motion-error` when it fails.
-fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan) {
+fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan, seed: u64, mut stages: StageTimes) {
     let ticket = {
         let mut v = viewer.borrow_mut();
         v.motion_request = v.motion_request.wrapping_add(1);
@@ -468,18 +611,20 @@ fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan) {
         dom::remove_body_data(key);
     }
     dom::set_text("status", "Synthesising the motion…");
-    let seed = dom::query_param("seed")
-        .and_then(|s| s.parse::<u64>().ok())
-        .unwrap_or(DEFAULT_MOTION_SEED);
     let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
     let viewer = viewer.clone();
     wasm_bindgen_futures::spawn_local(async move {
+        let started = dom::now_s();
         let loaded = load_object_model(&plan.object).await;
         let mut v = viewer.borrow_mut();
         if v.motion_request != ticket {
             return;
         }
-        match loaded.and_then(|object| v.synthesize_and_install(&plan, &object, seed, autoplay)) {
+        stages.record("object", (dom::now_s() - started) * 1000.0);
+        show_stages(&stages, loaded.is_ok().then_some("motion"));
+        match loaded.and_then(|object| {
+            v.synthesize_and_install(&plan, &object, seed, autoplay, &mut stages)
+        }) {
             Ok(summary) => dom::set_text("status", &summary),
             Err(message) => {
                 let message = format!("cannot synthesise the motion: {message}");
@@ -535,9 +680,222 @@ fn install_timeline(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
             player.playback.seek(value.round() as i64);
             let frame = player.playback.frame();
             viewer.timeline.show(player, frame);
+            viewer.follow_snap = true;
             viewer.dirty = true;
         }
+    })?;
+    let (step_back, step_forward, speed, looping) = {
+        let v = viewer.borrow();
+        (
+            v.timeline.step_back.clone(),
+            v.timeline.step_forward.clone(),
+            v.timeline.speed.clone(),
+            v.timeline.looping.clone(),
+        )
+    };
+    for (button, key) in [
+        (step_back, TimelineKey::StepBack),
+        (step_forward, TimelineKey::StepForward),
+    ] {
+        let v = viewer.clone();
+        listen(
+            &button.into(),
+            "click",
+            true,
+            move |_: web_sys::MouseEvent| apply_timeline_key(&v, key),
+        )?;
+    }
+    let v = viewer.clone();
+    listen(&speed.into(), "change", true, move |_: web_sys::Event| {
+        let mut guard = v.borrow_mut();
+        let viewer = &mut *guard;
+        let speed = viewer.timeline.chosen_speed();
+        if let Some(player) = viewer.motion.as_mut() {
+            player.playback.set_speed(speed);
+        }
+        dom::set_body_data("playbackSpeed", &speed.to_string());
+    })?;
+    let v = viewer.clone();
+    listen(&looping.into(), "change", true, move |_: web_sys::Event| {
+        let mut guard = v.borrow_mut();
+        let viewer = &mut *guard;
+        let looping = viewer.timeline.looping.checked();
+        if let Some(player) = viewer.motion.as_mut() {
+            player.playback.set_looping(looping);
+        }
     })
+}
+
+/// Applies a timeline action (a key or a step button) to the motion being played.
+fn apply_timeline_key(viewer: &Rc<RefCell<Viewer>>, key: TimelineKey) {
+    let mut guard = viewer.borrow_mut();
+    let viewer = &mut *guard;
+    if let Some(player) = viewer.motion.as_mut() {
+        let frame = key.apply(&mut player.playback);
+        player.playback.advance(dom::now_s());
+        viewer.timeline.show(player, frame);
+        if key != TimelineKey::TogglePlay {
+            viewer.follow_snap = true;
+        }
+        viewer.dirty = true;
+    }
+}
+
+/// Whether a key press aimed at `target` belongs to that element rather than the timeline:
+/// every key while typing (text boxes, the seed field, menus), the arrows, Home and End on the
+/// slider (which moves itself with them), and Space on buttons and checkboxes (which it presses).
+fn key_belongs_to_target(target: Option<web_sys::EventTarget>, key: TimelineKey) -> bool {
+    let Some(element) = target.and_then(|t| t.dyn_into::<web_sys::Element>().ok()) else {
+        return false;
+    };
+    if element
+        .dyn_ref::<web_sys::HtmlElement>()
+        .is_some_and(|e| e.is_content_editable())
+    {
+        return true;
+    }
+    match element.tag_name().to_ascii_uppercase().as_str() {
+        "TEXTAREA" | "SELECT" => true,
+        "INPUT" => {
+            let kind = element
+                .get_attribute("type")
+                .unwrap_or_default()
+                .to_ascii_lowercase();
+            match kind.as_str() {
+                "checkbox" | "radio" | "button" | "submit" | "reset" => {
+                    key == TimelineKey::TogglePlay
+                }
+                // The slider moves itself with the arrows, Home and End; Space plays.
+                "range" => key != TimelineKey::TogglePlay,
+                _ => true,
+            }
+        }
+        "BUTTON" => key == TimelineKey::TogglePlay,
+        _ => false,
+    }
+}
+
+/// Space plays or pauses, Left/Right step a frame, Home/End go to the first/last frame;
+/// ignored while typing.
+fn install_keyboard(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let window: web_sys::EventTarget = dom::window()?.into();
+    let v = viewer.clone();
+    listen(&window, "keydown", false, move |e: KeyboardEvent| {
+        let modifier = e.ctrl_key() || e.alt_key() || e.meta_key();
+        let Some(key) = TimelineKey::from_key(&e.key(), modifier) else {
+            return;
+        };
+        if key_belongs_to_target(e.target(), key) || v.borrow().motion.is_none() {
+            return;
+        }
+        // Keep Space and the arrows from scrolling the page.
+        e.prevent_default();
+        apply_timeline_key(&v, key);
+    })
+}
+
+/// The seed in the seed field.
+fn read_seed() -> Result<u64, String> {
+    let field: web_sys::HtmlInputElement = dom::element("seed")?;
+    seed::parse_seed(&field.value())
+}
+
+/// The seed field (starting from `?seed=`, else [`DEFAULT_MOTION_SEED`]) and the "new seed"
+/// button, which draws the next seed from the current one and generates again.
+fn install_seed(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let field: web_sys::HtmlInputElement = dom::element("seed")?;
+    let initial = dom::query_param("seed")
+        .and_then(|s| seed::parse_seed(&s).ok())
+        .unwrap_or(DEFAULT_MOTION_SEED);
+    field.set_value(&initial.to_string());
+    let button: web_sys::HtmlButtonElement = dom::element("new-seed")?;
+    let v = viewer.clone();
+    listen(
+        &button.into(),
+        "click",
+        true,
+        move |_: web_sys::MouseEvent| {
+            let previous = seed::parse_seed(&field.value()).unwrap_or(DEFAULT_MOTION_SEED);
+            field.set_value(&seed::next_seed(previous).to_string());
+            let has_prompt = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text")
+                .is_ok_and(|t| !t.value().trim().is_empty());
+            if has_prompt {
+                generate_from_prompt(&v);
+            }
+        },
+    )
+}
+
+/// The example prompt buttons: each fills the prompt box with its `data-prompt` and generates.
+fn install_examples(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let group: web_sys::Element = dom::element("examples")?;
+    let mut next = group.first_element_child();
+    while let Some(button) = next {
+        next = button.next_element_sibling();
+        let Some(prompt) = button.get_attribute("data-prompt") else {
+            continue;
+        };
+        let v = viewer.clone();
+        listen(
+            &button.into(),
+            "click",
+            true,
+            move |_: web_sys::MouseEvent| {
+                if let Ok(text) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
+                    text.set_value(&prompt);
+                }
+                generate_from_prompt(&v);
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// The view toggles: follow camera, skeleton overlay, pelvis trajectory. Each sets
+/// `data-view-follow`, `data-view-skeleton` or `data-view-trajectory` (`1` or `0`) on `<body>`
+/// once a frame showing the change is presented.
+fn install_view_toggles(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    for (id, key) in [
+        ("follow-camera", "viewFollow"),
+        ("show-skeleton", "viewSkeleton"),
+        ("show-trajectory", "viewTrajectory"),
+    ] {
+        let toggle: web_sys::HtmlInputElement = dom::element(id)?;
+        toggle.set_checked(false);
+        let v = viewer.clone();
+        let t = toggle.clone();
+        listen(&toggle.into(), "change", true, move |_: web_sys::Event| {
+            let mut v = v.borrow_mut();
+            let on = t.checked();
+            let rebuilt = match key {
+                "viewFollow" => {
+                    v.set_follow(on);
+                    Ok(())
+                }
+                "viewSkeleton" => {
+                    v.show_skeleton = on;
+                    v.rebuild_scene()
+                }
+                _ => {
+                    v.show_trajectory = on;
+                    v.rebuild_scene()
+                }
+            };
+            if let Err(message) = rebuilt {
+                dom::show_fatal(&message);
+            }
+            v.dirty = true;
+            v.signal_after_frame = Some((key, if on { "1" } else { "0" }.to_string()));
+        })?;
+    }
+    Ok(())
+}
+
+/// Shows the stages run so far (and the one under way) in the progress line, and sets
+/// `data-stage-times` on `<body>`.
+fn show_stages(stages: &StageTimes, running: Option<&str>) {
+    dom::set_text("progress", &stages.line(running));
+    dom::set_body_data("stageTimes", &stages.signal());
 }
 
 fn canvas_pixel_size(canvas: &HtmlCanvasElement) -> Result<(u32, u32), String> {
@@ -602,8 +960,8 @@ fn install_input(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     let v = viewer.clone();
     listen(&canvas, "dblclick", true, move |_: web_sys::MouseEvent| {
         let mut v = v.borrow_mut();
-        v.camera = v.home_camera;
-        v.dirty = true;
+        let follow = v.follow;
+        v.set_follow(follow);
     })?;
     let window: web_sys::EventTarget = dom::window()?.into();
     let v = viewer.clone();
@@ -646,8 +1004,16 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         v.dirty = true;
     }
     let now = dom::now_s();
-    let pending = v.motion.as_mut().and_then(|player| {
+    let dt = (now - v.last_tick_s) as f32;
+    v.last_tick_s = now;
+    let viewer_state = &mut *v;
+    let pending = viewer_state.motion.as_mut().and_then(|player| {
+        let was_playing = player.playback.is_playing();
         let frame = player.playback.advance(now);
+        if player.playback.is_playing() != was_playing {
+            // Stopped on the last frame without looping: the button says Play again.
+            viewer_state.timeline.show(player, frame);
+        }
         (player.uploaded != Some(frame)).then_some(frame)
     });
     if let Some(frame) = pending
@@ -657,6 +1023,18 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         v.timeline.clear("no motion");
         dom::set_body_data("motionError", &message);
         dom::set_text("status", &message);
+    }
+    if v.follow {
+        let goal = v.follow_goal();
+        let before = v.camera.target;
+        if std::mem::take(&mut v.follow_snap) {
+            v.camera.target = goal;
+        } else {
+            v.camera.follow(goal, dt);
+        }
+        if v.camera.target.distance(before) > 1e-5 {
+            v.dirty = true;
+        }
     }
     // Keep drawing until the drawn signal is out, then only when something changed.
     if !v.dirty && v.frames_presented >= FRAMES_BEFORE_DRAWN_SIGNAL {

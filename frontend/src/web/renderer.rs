@@ -34,7 +34,19 @@ impl From<&Vertex> for GpuVertex {
     }
 }
 
+/// How a mesh slot is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layer {
+    /// Lit and depth tested: the body and the object.
+    Lit,
+    /// Unlit, in its own colour, depth tested: marks on the ground (the trajectory).
+    Flat,
+    /// Unlit, drawn last over everything (no depth test): the skeleton.
+    Overlay,
+}
+
 struct GpuMesh {
+    layer: Layer,
     vertices: wgpu::Buffer,
     vertex_count: usize,
     indices: wgpu::Buffer,
@@ -51,6 +63,8 @@ pub struct Renderer {
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
     mesh_pipeline: wgpu::RenderPipeline,
+    flat_pipeline: wgpu::RenderPipeline,
+    overlay_pipeline: wgpu::RenderPipeline,
     ground_pipeline: wgpu::RenderPipeline,
     ground: wgpu::Buffer,
     depth: wgpu::TextureView,
@@ -137,7 +151,8 @@ impl Renderer {
                              vs: &str,
                              fs: &str,
                              buffer: wgpu::VertexBufferLayout<'_>,
-                             cull: Option<wgpu::Face>| {
+                             cull: Option<wgpu::Face>,
+                             depth_tested: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&pipeline_layout),
@@ -153,8 +168,12 @@ impl Renderer {
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    depth_write_enabled: Some(depth_tested),
+                    depth_compare: Some(if depth_tested {
+                        wgpu::CompareFunction::Less
+                    } else {
+                        wgpu::CompareFunction::Always
+                    }),
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
@@ -169,17 +188,15 @@ impl Renderer {
                 cache: None,
             })
         };
-        let mesh_pipeline = make_pipeline(
-            "mesh",
-            "mesh_vs",
-            "mesh_fs",
-            wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<GpuVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &mesh_attributes,
-            },
-            None,
-        );
+        let mesh_layout = || wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<GpuVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &mesh_attributes,
+        };
+        let mesh_pipeline = make_pipeline("mesh", "mesh_vs", "mesh_fs", mesh_layout(), None, true);
+        let flat_pipeline = make_pipeline("flat", "mesh_vs", "flat_fs", mesh_layout(), None, true);
+        let overlay_pipeline =
+            make_pipeline("overlay", "mesh_vs", "flat_fs", mesh_layout(), None, false);
         let ground_pipeline = make_pipeline(
             "ground",
             "ground_vs",
@@ -190,6 +207,7 @@ impl Renderer {
                 attributes: &ground_attributes,
             },
             None,
+            true,
         );
         let s = GROUND_HALF_SIZE;
         let ground_vertices: [[f32; 3]; 6] = [
@@ -213,6 +231,8 @@ impl Renderer {
             frame_buffer,
             frame_bind_group,
             mesh_pipeline,
+            flat_pipeline,
+            overlay_pipeline,
             ground_pipeline,
             ground,
             depth,
@@ -225,17 +245,18 @@ impl Renderer {
         &self.gpu.canvas
     }
 
-    /// Replaces the drawn meshes. Slot `i` holds `meshes[i]` (nothing is drawn for an empty
-    /// one) and can be moved later with [`Self::update_vertices`].
-    pub fn set_meshes(&mut self, meshes: &[MeshData]) {
+    /// Replaces the drawn meshes. Slot `i` holds `meshes[i]`, drawn in its layer (nothing is
+    /// drawn for an empty one), and can be moved later with [`Self::update_vertices`].
+    pub fn set_meshes(&mut self, meshes: &[(MeshData, Layer)]) {
         self.meshes = meshes
             .iter()
-            .map(|m| {
+            .map(|(m, layer)| {
                 if m.indices.is_empty() || m.vertices.is_empty() {
                     return None;
                 }
                 let vertices: Vec<GpuVertex> = m.vertices.iter().map(GpuVertex::from).collect();
                 Some(GpuMesh {
+                    layer: *layer,
                     vertices: self.gpu.device.create_buffer_init(
                         &wgpu::util::BufferInitDescriptor {
                             label: Some("mesh vertices"),
@@ -364,11 +385,18 @@ impl Renderer {
             pass.set_pipeline(&self.ground_pipeline);
             pass.set_vertex_buffer(0, self.ground.slice(..));
             pass.draw(0..6, 0..1);
-            pass.set_pipeline(&self.mesh_pipeline);
-            for mesh in self.meshes.iter().flatten() {
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            // Overlays last, so that they are over everything drawn before them.
+            for (layer, pipeline) in [
+                (Layer::Lit, &self.mesh_pipeline),
+                (Layer::Flat, &self.flat_pipeline),
+                (Layer::Overlay, &self.overlay_pipeline),
+            ] {
+                pass.set_pipeline(pipeline);
+                for mesh in self.meshes.iter().flatten().filter(|m| m.layer == layer) {
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+                }
             }
         }
         self.gpu.queue.submit([encoder.finish()]);

@@ -1,0 +1,215 @@
+//! The share store: sequences saved by users, in SQLite, under random ids.
+//!
+//! Writes are one transaction each, with `synchronous = FULL` in WAL mode, so a share whose id was
+//! returned survives a crash or `kill -9` right after. Ids are 128 random bits from the operating
+//! system, written as 26 base-32 characters: not guessable by counting. Documents are validated
+//! as [`Sequence`]s before they are stored, and stored byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::{Path as UrlPath, State};
+use axum::http::StatusCode;
+use interdreamer_core::sequence::Sequence;
+use rusqlite::{Connection, OptionalExtension, params};
+use serde::Serialize;
+
+use crate::{AppError, AppState};
+
+/// The largest sequence `POST /api/share` accepts, in bytes.
+pub const MAX_SHARE_BYTES: usize = 1 << 20;
+/// Characters in a share id.
+pub const ID_CHARS: usize = 26;
+const ALPHABET: &[u8; 32] = b"abcdefghijkmnpqrstuvwxyz23456789";
+
+/// Errors of the store.
+#[derive(Debug, thiserror::Error)]
+pub enum ShareError {
+    #[error("share database: {0}")]
+    Db(#[from] rusqlite::Error),
+    #[error("cannot create {path}: {source}")]
+    Dir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("no randomness from the operating system: {0}")]
+    Random(String),
+    #[error("the share store is unavailable (a writer panicked)")]
+    Poisoned,
+}
+
+/// The store (cheap to clone; one connection behind a mutex, used from blocking tasks).
+#[derive(Clone)]
+pub struct ShareStore {
+    conn: Arc<Mutex<Connection>>,
+}
+
+/// A database location from `--database-url`: `sqlite://PATH`, `sqlite:PATH` or a plain path.
+pub fn database_path(url: &str) -> PathBuf {
+    let path = url
+        .strip_prefix("sqlite://")
+        .or_else(|| url.strip_prefix("sqlite:"))
+        .unwrap_or(url);
+    PathBuf::from(path)
+}
+
+/// A new random share id.
+pub fn new_id() -> Result<String, ShareError> {
+    let mut bytes = [0u8; 17];
+    getrandom::fill(&mut bytes).map_err(|e| ShareError::Random(e.to_string()))?;
+    // 26 characters of 5 bits = 130 bits drawn; all of them random.
+    let mut bits: u128 = u128::from_le_bytes(bytes[..16].try_into().unwrap_or([0; 16]));
+    let extra = bytes[16];
+    let mut id = String::with_capacity(ID_CHARS);
+    for i in 0..ID_CHARS {
+        let v = if i < 25 {
+            let v = (bits & 31) as usize;
+            bits >>= 5;
+            v
+        } else {
+            (bits as usize | ((extra as usize) << 3)) & 31
+        };
+        id.push(ALPHABET[v] as char);
+    }
+    Ok(id)
+}
+
+/// Whether `id` looks like one of ours (checked before touching the database).
+pub fn is_valid_id(id: &str) -> bool {
+    id.len() == ID_CHARS && id.bytes().all(|b| ALPHABET.contains(&b))
+}
+
+impl ShareStore {
+    /// Opens (creating on first use) the database at `path`, and its folder.
+    pub fn open(path: &Path) -> Result<Self, ShareError> {
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir).map_err(|source| ShareError::Dir {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        let conn = Connection::open(path)?;
+        conn.pragma_update(None, "journal_mode", "WAL")?;
+        conn.pragma_update(None, "synchronous", "FULL")?;
+        conn.busy_timeout(std::time::Duration::from_secs(5))?;
+        conn.execute_batch(
+            "CREATE TABLE IF NOT EXISTS shares (
+                 id TEXT PRIMARY KEY NOT NULL,
+                 created_unix_s INTEGER NOT NULL,
+                 sequence TEXT NOT NULL
+             ) STRICT;",
+        )?;
+        Ok(Self {
+            conn: Arc::new(Mutex::new(conn)),
+        })
+    }
+
+    /// Stores a document (already validated) and returns its new id once it is durable.
+    pub fn insert(&self, json: &str) -> Result<String, ShareError> {
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs() as i64);
+        let mut conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        loop {
+            let id = new_id()?;
+            let tx = conn.transaction()?;
+            let inserted = tx.execute(
+                "INSERT OR IGNORE INTO shares (id, created_unix_s, sequence) VALUES (?1, ?2, ?3)",
+                params![id, now, json],
+            )?;
+            tx.commit()?;
+            if inserted == 1 {
+                return Ok(id);
+            }
+            // A collision of 128 random bits: draw again.
+        }
+    }
+
+    /// The document stored under `id`.
+    pub fn get(&self, id: &str) -> Result<Option<String>, ShareError> {
+        let conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        Ok(conn
+            .query_row(
+                "SELECT sequence FROM shares WHERE id = ?1",
+                params![id],
+                |r| r.get::<_, String>(0),
+            )
+            .optional()?)
+    }
+}
+
+impl From<ShareError> for AppError {
+    fn from(e: ShareError) -> Self {
+        AppError::Internal(anyhow::Error::new(e))
+    }
+}
+
+#[derive(Serialize)]
+pub struct Created {
+    pub id: String,
+    /// Where the app opens it.
+    pub url: String,
+}
+
+fn store(state: &AppState) -> Result<ShareStore, AppError> {
+    state
+        .share_store()
+        .cloned()
+        .ok_or_else(|| AppError::NotFound("sharing is not configured on this server".into()))
+}
+
+/// `POST /api/share`: validates and stores a sequence; `201 {"id", "url"}`.
+pub async fn create(
+    State(state): State<AppState>,
+    body: Result<Bytes, axum::extract::rejection::BytesRejection>,
+) -> Result<(StatusCode, Json<Created>), AppError> {
+    let body = body.map_err(|r| {
+        if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            AppError::PayloadTooLarge {
+                limit_bytes: MAX_SHARE_BYTES,
+            }
+        } else {
+            AppError::BadRequest(format!("cannot read the body: {}", r.body_text()))
+        }
+    })?;
+    if body.len() > MAX_SHARE_BYTES {
+        return Err(AppError::PayloadTooLarge {
+            limit_bytes: MAX_SHARE_BYTES,
+        });
+    }
+    let text = std::str::from_utf8(&body)
+        .map_err(|_| AppError::BadRequest("the sequence is not UTF-8 text".into()))?;
+    Sequence::from_json(text).map_err(|e| AppError::BadRequest(e.to_string()))?;
+    let store = store(&state)?;
+    let json = text.to_string();
+    let id = tokio::task::spawn_blocking(move || store.insert(&json))
+        .await
+        .map_err(|e| AppError::Internal(anyhow::anyhow!("share writer: {e}")))??;
+    let url = format!("/s/{id}");
+    Ok((StatusCode::CREATED, Json(Created { id, url })))
+}
+
+/// `GET /api/share/{id}`: the stored sequence, byte for byte.
+pub async fn fetch(
+    State(state): State<AppState>,
+    UrlPath(id): UrlPath<String>,
+) -> Result<([(axum::http::HeaderName, &'static str); 1], String), AppError> {
+    if !is_valid_id(&id) {
+        return Err(AppError::NotFound("no such share".into()));
+    }
+    let store = store(&state)?;
+    let found = tokio::task::spawn_blocking(move || store.get(&id))
+        .await
+        .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))??;
+    match found {
+        Some(json) => Ok((
+            [(axum::http::header::CONTENT_TYPE, "application/json")],
+            json,
+        )),
+        None => Err(AppError::NotFound("no such share".into())),
+    }
+}

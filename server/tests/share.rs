@@ -1,0 +1,184 @@
+//! The share store and its routes: validated sequences stored under random ids, fetched back
+//! byte for byte, size limits, persistence across reopening, and concurrent writers.
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use http_body_util::BodyExt;
+use interdreamer_core::body::BodyModel;
+use interdreamer_core::motion::{ObjectSpec, Rig, synthesize};
+use interdreamer_core::object::by_id;
+use interdreamer_core::plan::plan_builtin;
+use interdreamer_core::sequence::{Generator, Sequence};
+use interdreamer_server::planning::Planner;
+use interdreamer_server::share::{self, ID_CHARS, MAX_SHARE_BYTES, ShareStore};
+use interdreamer_server::{AppState, app};
+use tower::ServiceExt;
+
+const BODY: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/body.bin"
+));
+
+fn sequence_json(prompt: &str, seed: u64) -> String {
+    let body = BodyModel::from_bytes(BODY).unwrap();
+    let rig = Rig::new(&body.skeleton).unwrap();
+    let plan = plan_builtin(prompt).unwrap();
+    let spec = ObjectSpec::from_category(by_id(&plan.object).unwrap());
+    let motion = synthesize(&plan, &rig, &spec, seed).unwrap();
+    let generator = Generator {
+        name: "interdreamer".into(),
+        version: "test".into(),
+        object_motion: "intended".into(),
+    };
+    Sequence::from_motion(prompt, seed, &plan, &motion, &body.name, generator)
+        .unwrap()
+        .to_json()
+}
+
+fn state(dir: &std::path::Path) -> AppState {
+    std::fs::write(
+        dir.join("index.html"),
+        "<!doctype html><title>InterDreamer</title>",
+    )
+    .unwrap();
+    let store = ShareStore::open(&dir.join("data/shares.db")).unwrap();
+    AppState::with_all(dir, Planner::builtin_only(), None, Some(store))
+}
+
+async fn send(state: &AppState, request: Request<Body>) -> (StatusCode, Vec<u8>) {
+    let response = app(state.clone()).oneshot(request).await.unwrap();
+    let status = response.status();
+    (
+        status,
+        response
+            .into_body()
+            .collect()
+            .await
+            .unwrap()
+            .to_bytes()
+            .to_vec(),
+    )
+}
+
+fn post(body: impl Into<Body>) -> Request<Body> {
+    Request::post("/api/share")
+        .header(header::CONTENT_TYPE, "application/json")
+        .body(body.into())
+        .unwrap()
+}
+
+fn get(uri: &str) -> Request<Body> {
+    Request::get(uri).body(Body::empty()).unwrap()
+}
+
+#[tokio::test]
+async fn a_shared_sequence_comes_back_byte_for_byte_under_a_random_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = state(dir.path());
+    let json = sequence_json("a person walks forward 2 meters and sits on the chair", 1);
+    let (status, body) = send(&state, post(json.clone())).await;
+    assert_eq!(
+        status,
+        StatusCode::CREATED,
+        "{}",
+        String::from_utf8_lossy(&body)
+    );
+    let created: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    let id = created["id"].as_str().unwrap().to_string();
+    assert_eq!(id.len(), ID_CHARS);
+    assert!(share::is_valid_id(&id));
+    assert_eq!(created["url"], format!("/s/{id}"));
+    let (status, back) = send(&state, get(&format!("/api/share/{id}"))).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(back, json.as_bytes());
+    // The same document shared twice gets two different ids.
+    let (_, again) = send(&state, post(json.clone())).await;
+    let again: serde_json::Value = serde_json::from_slice(&again).unwrap();
+    assert_ne!(again["id"], created["id"]);
+    // The app page opens for the share link.
+    let (status, page) = send(&state, get(&format!("/s/{id}"))).await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(String::from_utf8_lossy(&page).contains("InterDreamer"));
+}
+
+#[tokio::test]
+async fn bad_shares_get_clear_json_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = state(dir.path());
+    let check = |status: StatusCode, body: &[u8], want: StatusCode| {
+        assert_eq!(status, want, "{}", String::from_utf8_lossy(body));
+        let v: serde_json::Value = serde_json::from_slice(body).expect("a JSON error");
+        assert!(v["error"]["message"].is_string());
+    };
+    let (s, b) = send(&state, post("not json")).await;
+    check(s, &b, StatusCode::BAD_REQUEST);
+    let (s, b) = send(&state, post(r#"{"version":1}"#)).await;
+    check(s, &b, StatusCode::BAD_REQUEST);
+    let mut wrong: serde_json::Value =
+        serde_json::from_str(&sequence_json("a person kicks the ball", 2)).unwrap();
+    wrong["human"][0]["rotations"][0] = serde_json::json!([0.0, 0.0, 0.0, 3.0]);
+    let (s, b) = send(&state, post(wrong.to_string())).await;
+    check(s, &b, StatusCode::BAD_REQUEST);
+    let (s, b) = send(&state, post(vec![b' '; MAX_SHARE_BYTES + 1])).await;
+    check(s, &b, StatusCode::PAYLOAD_TOO_LARGE);
+    for uri in [
+        "/api/share/abc",
+        "/api/share/aaaaaaaaaaaaaaaaaaaaaaaaaa",
+        "/api/share/..%2F..%2Fetc%2Fpasswd",
+    ] {
+        let (s, b) = send(&state, get(uri)).await;
+        check(s, &b, StatusCode::NOT_FOUND);
+    }
+    // Without a store the routes say so.
+    let bare = AppState::new(dir.path());
+    let (s, b) = send(&bare, post(sequence_json("a person kicks the ball", 2))).await;
+    check(s, &b, StatusCode::NOT_FOUND);
+}
+
+#[test]
+fn shares_survive_reopening_and_concurrent_writers() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nested/dir/shares.db");
+    let json = sequence_json(
+        "a person picks up the small box and carries it to the left",
+        3,
+    );
+    let mut ids = Vec::new();
+    {
+        let store = ShareStore::open(&path).unwrap();
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..6)
+                .map(|_| {
+                    let store = store.clone();
+                    let json = &json;
+                    scope.spawn(move || {
+                        (0..10)
+                            .map(|_| store.insert(json).unwrap())
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            for h in handles {
+                ids.extend(h.join().unwrap());
+            }
+        });
+    }
+    assert_eq!(ids.len(), 60);
+    let mut unique = ids.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), 60, "ids repeat");
+    let reopened = ShareStore::open(&path).unwrap();
+    for id in &ids {
+        assert_eq!(reopened.get(id).unwrap().as_deref(), Some(json.as_str()));
+    }
+    assert_eq!(reopened.get("zzzzzzzzzzzzzzzzzzzzzzzzzz").unwrap(), None);
+    assert_eq!(
+        share::database_path("sqlite://data/x.db"),
+        std::path::PathBuf::from("data/x.db")
+    );
+    assert_eq!(
+        share::database_path("/tmp/y.db"),
+        std::path::PathBuf::from("/tmp/y.db")
+    );
+}
