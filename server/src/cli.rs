@@ -250,6 +250,9 @@ pub struct MotionArgs {
     /// The folder of the object assets (`<id>.idob`).
     #[arg(long, default_value = "static/assets/objects")]
     pub objects: PathBuf,
+    /// Also write the result as a `Sequence` JSON document (docs/sequence.md) to this file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// The description to animate (planned by the built-in planner).
     pub text: String,
 }
@@ -277,6 +280,18 @@ pub fn motion(args: MotionArgs) -> anyhow::Result<()> {
     let body = BodyModel::from_bytes(DEFAULT_BODY).context("the built-in body asset")?;
     let rig = Rig::new(&body.skeleton)?;
     let motion = synthesize(&plan, &rig, &ObjectSpec::from_model(&object), args.seed)?;
+    if let Some(out) = &args.out {
+        use interdreamer_core::sequence::{Generator, Sequence};
+        let generator = Generator {
+            name: "interdreamer".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            object_motion: "intended".into(),
+        };
+        let sequence =
+            Sequence::from_motion(&args.text, args.seed, &plan, &motion, &body.name, generator)?;
+        std::fs::write(out, sequence.to_json())
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
     let line = MotionLine {
         object: plan.object.clone(),
         steps: motion.steps.iter().map(|s| s.kind).collect(),

@@ -68,6 +68,18 @@ fn a_sequence_round_trips_exactly_and_byte_for_byte() {
                 < 1e-5
         );
     }
+    // Played back, it is the motion again (within the quantum).
+    let played = back.to_motion();
+    assert_eq!(played.frame_count(), motion.frame_count());
+    assert_eq!(
+        played.intended_world_from_object.len(),
+        motion.frame_count()
+    );
+    assert!(played.steps.is_empty());
+    for f in 0..motion.frame_count() {
+        let d = played.poses[f].root_translation - motion.poses[f].root_translation;
+        assert!(d.abs().max_element() < 1e-5, "frame {f}");
+    }
     // The same inputs give the same document; another seed another.
     assert_eq!(sequence(3).0.to_json(), json);
     assert_ne!(sequence(4).0.to_json(), json);

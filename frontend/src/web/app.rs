@@ -13,6 +13,7 @@ use interdreamer_core::geometry::{RigidTransform, TriMesh};
 use interdreamer_core::motion::{self, FPS, HumanMotion, ObjectSpec, Rig};
 use interdreamer_core::object::{self, ObjectModel};
 use interdreamer_core::plan::Plan;
+use interdreamer_core::sequence::Sequence;
 
 use super::dom;
 use super::fetch;
@@ -477,6 +478,7 @@ pub async fn run() -> Result<(), String> {
     install_timeline(&viewer)?;
     install_view_toggles(&viewer)?;
     install_keyboard(&viewer)?;
+    open_shared_link(&viewer);
     start_render_loop(viewer)?;
     Ok(())
 }
@@ -634,6 +636,71 @@ fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan, seed: u64, mut stages:
             }
         }
     });
+}
+
+/// On a share link (`/s/{id}`), loads the shared sequence and plays it: its prompt and seed fill
+/// the form (as text, never as HTML) and its plan fills the card. Sets `data-shared-sequence` to
+/// the id once it plays, or `data-motion-error` when it cannot be loaded.
+fn open_shared_link(viewer: &Rc<RefCell<Viewer>>) {
+    let path = dom::window()
+        .ok()
+        .and_then(|w| w.location().pathname().ok())
+        .unwrap_or_default();
+    let Some(id) = path
+        .strip_prefix("/s/")
+        .map(|s| s.trim_end_matches('/').to_string())
+    else {
+        return;
+    };
+    if id.is_empty() || !id.bytes().all(|b| b.is_ascii_alphanumeric()) {
+        let message = "this share link is not valid".to_string();
+        dom::set_text("status", &message);
+        dom::set_body_data("motionError", &message);
+        return;
+    }
+    dom::set_text("status", "Loading the shared sequence…");
+    let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
+    let viewer = viewer.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let loaded = load_shared(&id).await;
+        let mut v = viewer.borrow_mut();
+        let result = loaded.and_then(|(sequence, object)| {
+            if let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
+                text_box.set_value(&sequence.prompt);
+            }
+            if let Ok(seed) = dom::element::<web_sys::HtmlInputElement>("seed") {
+                seed.set_value(&sequence.seed.to_string());
+            }
+            dom::set_body_data("planObject", &sequence.plan.object);
+            plan_card::show(&crate::plan_view::PlanView::new(&sequence.plan))?;
+            v.motion_request = v.motion_request.wrapping_add(1);
+            let spec = ObjectSpec::from_model(&object);
+            v.install_motion(&object, &spec, sequence.to_motion(), autoplay)?;
+            Ok(sequence.frame_count())
+        });
+        match result {
+            Ok(frames) => {
+                dom::set_body_data("sharedSequence", &id);
+                dom::set_text("status", &format!("Shared sequence: {frames} frames."));
+            }
+            Err(message) => {
+                let message = format!("cannot open the shared sequence: {message}");
+                v.timeline.clear("no motion");
+                dom::set_text("status", &message);
+                dom::set_body_data("motionError", &message);
+            }
+        }
+    });
+}
+
+/// Fetches and checks a shared sequence and its object.
+async fn load_shared(id: &str) -> Result<(Sequence, ObjectModel), String> {
+    let bytes = fetch::bytes(&format!("/api/share/{id}")).await?;
+    let text =
+        String::from_utf8(bytes).map_err(|_| "the sequence is not UTF-8 text".to_string())?;
+    let sequence = Sequence::from_json(&text).map_err(|e| e.to_string())?;
+    let object = load_object_model(&sequence.object).await?;
+    Ok((sequence, object))
 }
 
 fn install_prompt(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {

@@ -161,6 +161,8 @@ pub enum MotionSource {
     HumanMl3d,
     /// A BVH file.
     Bvh,
+    /// A stored [`crate::sequence::Sequence`] (a shared link, a generated or captured dataset).
+    Sequence,
 }
 
 /// A human motion: one pose per frame at [`FPS`], plus what each part of it is meant to do.

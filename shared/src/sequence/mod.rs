@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::{JOINT_COUNT, Pose};
 use crate::geometry::RigidTransform;
-use crate::motion::{FPS, HumanMotion, MAX_FRAMES};
+use crate::motion::{FPS, HumanMotion, MAX_FRAMES, MotionSource};
 use crate::plan::Plan;
 
 /// The schema version this build writes and reads.
@@ -162,6 +162,22 @@ impl Sequence {
         };
         seq.validate()?;
         Ok(seq)
+    }
+
+    /// The sequence as a motion to play: its poses, and its object poses as the object path
+    /// (the first one as the rest pose). Steps and contact intervals are not stored, so are empty.
+    pub fn to_motion(&self) -> HumanMotion {
+        let n = self.frame_count();
+        let poses: Vec<Pose> = (0..n).filter_map(|f| self.pose(f)).collect();
+        let path: Vec<RigidTransform> = (0..n).filter_map(|f| self.world_from_object(f)).collect();
+        HumanMotion {
+            world_from_object_rest: path.first().copied().unwrap_or_default(),
+            intended_world_from_object: path,
+            poses,
+            steps: Vec::new(),
+            contacts: Vec::new(),
+            source: MotionSource::Sequence,
+        }
     }
 
     /// Number of frames.
