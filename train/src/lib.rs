@@ -1,12 +1,14 @@
 //! InterDreamer training data: physics-simulated human-object interactions ([`sim`], rapier3d),
 //! the dataset generator ([`generate`]) and its per-sequence format ([`sequence`]), per-frame contact
-//! labels ([`labels`]), a BEHAVE loader ([`behave`]) and a text viewer ([`view`]).
+//! labels ([`labels`]), a BEHAVE loader ([`behave`]), a text viewer ([`view`]) and the export to the
+//! core's `Sequence` document ([`export`]), which the web app plays at a share link.
 //!
 //! This crate is a shell: it reads and writes files and uses threads, and its physics dependency
 //! stays out of the core, the server and the wasm build.
 
 pub mod assets;
 pub mod behave;
+pub mod export;
 pub mod generate;
 pub mod labels;
 pub mod npz;

@@ -43,6 +43,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write a sequence folder as a `Sequence` JSON document (docs/sequence.md); share it with
+    /// `curl -d @FILE http://127.0.0.1:8080/api/share` and open the returned `/s/{id}` link.
+    Export {
+        /// The sequence folder.
+        dir: PathBuf,
+        /// The JSON file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print a per-frame summary of a sequence folder.
     View {
         /// The sequence folder.
@@ -83,6 +92,19 @@ fn main() -> anyhow::Result<()> {
             eprintln!(
                 "behave: wrote {} frames to {}",
                 seq.info.frames,
+                out.display()
+            );
+        }
+        Command::Export { dir, out } => {
+            let seq = HoiSequence::read_dir(&dir)?;
+            let body = interdreamer_train::assets::load_body(&assets)?;
+            let doc = interdreamer_train::export::to_sequence(&seq, &body)
+                .with_context(|| format!("exporting {}", dir.display()))?;
+            std::fs::write(&out, doc.to_json())
+                .with_context(|| format!("cannot write {}", out.display()))?;
+            eprintln!(
+                "export: wrote {} frames to {}",
+                doc.frame_count(),
                 out.display()
             );
         }

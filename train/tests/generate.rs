@@ -70,6 +70,7 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         .sum();
     assert_eq!((per_cat, per_action), (5, 5));
 
+    let mut exported_count = 0;
     // Every sequence reads back with consistent shapes; the object is simulated (frame 0 is the
     // rest pose, and contacts refer to existing frames).
     for i in 0..5 {
@@ -79,6 +80,32 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         assert!(seq.info.frames > 30 && seq.info.frames <= 120);
         assert!(!seq.info.prompt.is_empty());
         assert_eq!(seq.info.plan["object"], seq.info.category.as_str());
+        // It exports as a valid core `Sequence` (what the web app plays at a share link) that
+        // keeps the simulated object poses and the contact labels.
+        let body = interdreamer_train::assets::load_body(&assets).unwrap();
+        let exported = interdreamer_train::export::to_sequence(&seq, &body);
+        let contact_free = seq.human_contacts.iter().all(|c| c.is_empty());
+        match exported {
+            Err(e) if contact_free || e.to_string().contains("none of the nine named") => {}
+            Err(e) => panic!("sequence {i} does not export: {e}"),
+            Ok(doc) => {
+                exported_count += 1;
+                let back =
+                    interdreamer_core::sequence::Sequence::from_json(&doc.to_json()).unwrap();
+                assert_eq!(back, doc);
+                assert_eq!(back.frame_count(), seq.info.frames);
+                assert_eq!(back.generator.object_motion, "physics");
+                assert_eq!(back.object, seq.info.category);
+                assert!(!back.plan.body_parts.is_empty());
+                let last = seq.info.frames - 1;
+                let moved = back.world_from_object(last).unwrap().translation;
+                let d = (moved - seq.world_from_object[last].translation).abs();
+                assert!(d.max_element() < 1e-4);
+                let labelled: usize = seq.human_contacts.iter().map(|c| c.len()).sum();
+                let kept: usize = back.contacts.iter().map(|c| c.human_vertices.len()).sum();
+                assert_eq!(kept, labelled);
+            }
+        }
         let (split, holdout) = split_of(&seq.info.category, &seq.info.action, 42, i);
         assert_eq!(
             (seq.info.split.as_str(), seq.info.holdout.as_str()),
@@ -92,6 +119,7 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
             assert!(ids.iter().all(|&v| v < 1024));
         }
     }
+    assert!(exported_count >= 1, "no generated sequence exported");
 }
 
 #[test]

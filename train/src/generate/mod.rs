@@ -170,7 +170,8 @@ fn one(
                 fallback_reason: None,
             },
         };
-        let motion_seed = rng.next_u64();
+        // Within 53 bits, so the seed survives JavaScript numbers in shared sequences.
+        let motion_seed = rng.next_u64() & interdreamer_core::sequence::MAX_SEED;
         let mut motion = match synthesize(
             &plan,
             &shared.rig,

@@ -1,0 +1,86 @@
+//! Export of a dataset sequence as the core's `Sequence` document (docs/sequence.md), so that it
+//! can be shared (`POST /api/share`) and played in the web app at `/s/{id}`.
+
+use interdreamer_core::body::{BodyModel, BodyPart};
+use interdreamer_core::motion::{HumanMotion, MotionSource};
+use interdreamer_core::plan::Plan;
+use interdreamer_core::sequence::{FrameContacts, Generator, Sequence, SequenceError};
+
+use crate::sequence::{HoiSequence, Source};
+
+/// The dataset sequence as a `Sequence`: its poses, the simulated (or captured) object poses,
+/// and its per-frame contact labels. A plan without first-contact parts (the generator's) gets
+/// the parts of the first labelled contact; a sequence with no contact at all cannot be exported.
+pub fn to_sequence(seq: &HoiSequence, body: &BodyModel) -> Result<Sequence, SequenceError> {
+    let mut plan: Plan = serde_json::from_value(seq.info.plan.clone())
+        .map_err(|e| SequenceError::Invalid(format!("the sequence's plan: {e}")))?;
+    if plan.body_parts.is_empty() {
+        let first = seq
+            .human_contacts
+            .iter()
+            .find(|c| !c.is_empty())
+            .ok_or_else(|| {
+                SequenceError::Invalid(
+                    "the sequence has no contact, so no first-contact body parts for its plan"
+                        .into(),
+                )
+            })?;
+        let masks = body.contact.coarse_masks();
+        plan.body_parts = BodyPart::ALL
+            .into_iter()
+            .filter(|p| {
+                first
+                    .iter()
+                    .any(|&v| masks.get(v as usize).is_some_and(|m| m & p.bit() != 0))
+            })
+            .collect();
+        if plan.body_parts.is_empty() {
+            return Err(SequenceError::Invalid(
+                "the first contact touches none of the nine named body parts".into(),
+            ));
+        }
+    }
+    let body_id = body.name.as_str();
+    let motion = HumanMotion {
+        poses: seq.poses.clone(),
+        steps: Vec::new(),
+        contacts: Vec::new(),
+        world_from_object_rest: seq.world_from_object.first().copied().unwrap_or_default(),
+        intended_world_from_object: seq.world_from_object.clone(),
+        source: MotionSource::Sequence,
+    };
+    let generator = Generator {
+        name: "interdreamer-train".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        object_motion: match seq.info.source {
+            Source::Simulated => "physics".into(),
+            Source::Behave => "captured".into(),
+        },
+    };
+    let mut out = Sequence::from_motion(
+        &seq.info.prompt,
+        seq.info.seed,
+        &plan,
+        &motion,
+        body_id,
+        generator,
+    )?;
+    out.object = seq.info.category.clone();
+    let n = out.frame_count();
+    out.contacts = (0..n)
+        .map(|f| {
+            let sorted = |v: Option<&Vec<u32>>| {
+                let mut v = v.cloned().unwrap_or_default();
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            FrameContacts {
+                human_vertices: sorted(seq.human_contacts.get(f)),
+                object_points: sorted(seq.object_contacts.get(f)),
+            }
+        })
+        .collect();
+    out.validate()?;
+    Ok(out)
+}
