@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::motion::{FPS, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::by_id;
-use interdreamer_core::plan::{Action, Direction, Hands, PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_core::plan::{Action, Direction, Hands, Plan};
 
 const ASSET: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -15,17 +15,7 @@ const ASSET: &[u8] = include_bytes!(concat!(
 ));
 
 fn plan(object: &str, actions: Vec<Action>) -> Plan {
-    Plan {
-        version: PLAN_VERSION,
-        object: object.into(),
-        body_parts: Vec::new(),
-        rewritten: String::new(),
-        actions,
-        reasoning: Vec::new(),
-        planner: PlannerInfo::Builtin {
-            fallback_reason: None,
-        },
-    }
+    Plan::scripted(object, actions)
 }
 
 fn bench(c: &mut Criterion) {

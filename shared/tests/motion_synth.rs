@@ -9,7 +9,7 @@ use interdreamer_core::motion::{
     HumanMotion, MotionError, MotionSource, ObjectSpec, Rig, synthesize,
 };
 use interdreamer_core::object::{ObjectClass, by_id};
-use interdreamer_core::plan::{Action, Direction, PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_core::plan::{Action, Direction, Plan};
 
 const ASSET: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -21,17 +21,7 @@ fn body() -> BodyModel {
 }
 
 fn plan(object: &str, actions: Vec<Action>) -> Plan {
-    Plan {
-        version: PLAN_VERSION,
-        object: object.into(),
-        body_parts: Vec::new(),
-        rewritten: String::new(),
-        actions,
-        reasoning: Vec::new(),
-        planner: PlannerInfo::Builtin {
-            fallback_reason: None,
-        },
-    }
+    Plan::scripted(object, actions)
 }
 
 fn spec(id: &str) -> ObjectSpec {
@@ -122,10 +112,9 @@ fn same_seed_same_motion_other_seed_other_motion() {
         }
     }
     assert!(
-        a.poses.len() != c.poses.len() || max_diff > 0.05,
-        "seeds 11 and 12 gave near-identical motion ({max_diff} m)"
+        max_diff > 0.05,
+        "seeds 11 and 12 gave near-identical motion: joint paths differ by only {max_diff} m"
     );
-    assert!(max_diff > 0.05, "joint paths differ by only {max_diff} m");
 }
 
 #[test]

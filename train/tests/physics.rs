@@ -4,7 +4,7 @@ use glam::Vec3;
 use interdreamer_core::body::{BodyModel, BodyPart};
 use interdreamer_core::motion::{ContactKind, HumanMotion, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::plan::{Action, PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_core::plan::{Action, Plan};
 use interdreamer_train::assets::{default_assets_dir, load_body, load_object};
 use interdreamer_train::sim::{BodyColliders, ObjectPhysics, SimConfig, SimOutput, simulate};
 
@@ -16,17 +16,7 @@ struct Case {
 }
 
 fn plan(object: &str, actions: Vec<Action>) -> Plan {
-    Plan {
-        version: PLAN_VERSION,
-        object: object.into(),
-        body_parts: Vec::new(),
-        rewritten: String::new(),
-        actions,
-        reasoning: Vec::new(),
-        planner: PlannerInfo::Builtin {
-            fallback_reason: None,
-        },
-    }
+    Plan::scripted(object, actions)
 }
 
 fn motion_for(body: &BodyModel, object: &ObjectModel, actions: &str) -> HumanMotion {

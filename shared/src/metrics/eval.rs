@@ -8,7 +8,7 @@ use super::{MotionMetrics, StepCheck, check_steps, motion_metrics};
 use crate::body::BodyModel;
 use crate::motion::{MotionError, ObjectSpec, Rig, synthesize};
 use crate::object::by_id;
-use crate::plan::{Action, PLAN_VERSION, Plan, PlannerInfo};
+use crate::plan::{Action, Plan};
 
 /// The built-in suite: one JSON object a line with `name`, `object` and `actions`.
 pub const MOTION_SUITE_JSONL: &str = include_str!("motion_eval.jsonl");
@@ -26,17 +26,9 @@ pub struct MotionCase {
 impl MotionCase {
     /// The case as a plan (as a planner would hand it to the synthesiser).
     pub fn plan(&self) -> Plan {
-        Plan {
-            version: PLAN_VERSION,
-            object: self.object.clone(),
-            body_parts: Vec::new(),
-            rewritten: self.name.clone(),
-            actions: self.actions.clone(),
-            reasoning: Vec::new(),
-            planner: PlannerInfo::Builtin {
-                fallback_reason: None,
-            },
-        }
+        let mut plan = Plan::scripted(&self.object, self.actions.clone());
+        plan.rewritten = self.name.clone();
+        plan
     }
 }
 

@@ -6,8 +6,9 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::body::JointTransforms;
+use crate::motion::targets::{forward, left, wrap_angle as wrap};
 use crate::motion::{FPS, HumanMotion, ObjectSpec, Rig};
-use crate::plan::{Action, Axis, Direction, Hands, Plan, Side};
+use crate::plan::{Action, Direction, Hands, Plan, Side};
 
 /// The result of checking one step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -112,21 +113,6 @@ impl Ctx<'_> {
     }
 }
 
-fn forward(h: f32) -> Vec3 {
-    Vec3::new(libm::sinf(h), 0.0, libm::cosf(h))
-}
-fn left(h: f32) -> Vec3 {
-    Vec3::new(libm::cosf(h), 0.0, -libm::sinf(h))
-}
-fn wrap(mut a: f32) -> f32 {
-    while a > core::f32::consts::PI {
-        a -= core::f32::consts::TAU;
-    }
-    while a <= -core::f32::consts::PI {
-        a += core::f32::consts::TAU;
-    }
-    a
-}
 fn dir_vec(d: Direction, h: f32) -> Vec3 {
     match d {
         Direction::Forward => forward(h),
@@ -466,9 +452,7 @@ fn check_one(
                 format!("each hand came within {near:.3} m of the object (wrist)"),
             )
         }
-        Action::Rotate {
-            angle_deg, axis, ..
-        } => {
+        Action::Rotate { angle_deg, .. } => {
             let rel = |f: usize| {
                 let w = ctx
                     .motion
@@ -487,7 +471,6 @@ fn check_one(
             let got = 2.0 * libm::acosf(d.w.abs().min(1.0)).to_degrees();
             let want = angle_deg.rem_euclid(360.0);
             let want = want.min(360.0 - want);
-            let _ = axis == Axis::Vertical;
             (
                 (got - want).abs() <= 15.0,
                 format!("object turned {got:.0}° relative to the body (expected {want:.0}°)"),

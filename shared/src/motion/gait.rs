@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use super::targets::{FootTarget, left};
+use super::targets::{FootTarget, left, wrap_angle};
 
 /// A root path: positions on the ground and headings, sampled uniformly in a progress parameter
 /// `u` in `[0, 1]`.
@@ -133,13 +133,7 @@ pub(crate) fn swing_foot(
     let lift = clearance * libm::powf(libm::sinf(core::f32::consts::PI * s).max(0.0), 0.6);
     let mut ground = a.ground.lerp(b.ground, e);
     ground.y = a.ground.y + (b.ground.y - a.ground.y) * smoother((s - 0.05) / 0.9) + lift;
-    let mut dyaw = b.yaw - a.yaw;
-    while dyaw > core::f32::consts::PI {
-        dyaw -= core::f32::consts::TAU;
-    }
-    while dyaw < -core::f32::consts::PI {
-        dyaw += core::f32::consts::TAU;
-    }
+    let dyaw = wrap_angle(b.yaw - a.yaw);
     FootTarget {
         ground,
         yaw: a.yaw + dyaw * e,

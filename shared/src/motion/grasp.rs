@@ -63,16 +63,11 @@ pub(crate) fn style(object: &ObjectSpec) -> GraspStyle {
 pub(crate) fn side_grip_height(object: &ObjectSpec) -> f32 {
     let h = object.size().y;
     match object.class {
-        ObjectClass::Sittable if h > 0.7 => seat_height(object),
+        ObjectClass::Sittable if h > 0.7 => object.seat_height(),
         // Stools and tables: by the top edges.
         ObjectClass::Sittable | ObjectClass::Pushable => (h - 0.03).max(0.5 * h),
         _ => 0.5 * h,
     }
-}
-
-/// The height of the surface one sits on (a chair's seat, a stool's or box's top).
-pub(crate) fn seat_height(object: &ObjectSpec) -> f32 {
-    object.seat_height()
 }
 
 /// The bottom centre of the object's bounding box, object frame.

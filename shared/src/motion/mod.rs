@@ -20,7 +20,7 @@ pub mod import;
 mod rig;
 mod solve;
 mod synth;
-mod targets;
+pub(crate) mod targets;
 
 use glam::Vec3;
 

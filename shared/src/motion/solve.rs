@@ -89,15 +89,12 @@ pub(crate) fn solve(rig: &Rig, t: &FrameTargets) -> Pose {
         &mut world,
     );
     pos[joint::PELVIS] = t.pelvis;
-    let mut prev = joint::PELVIS;
     for (k, &sj) in joint::SPINE.iter().enumerate() {
         let q = Quat::from_rotation_y(t.twist * SPINE_SHARE[k])
             * Quat::from_rotation_x(t.bend * SPINE_SHARE[k])
             * Quat::from_rotation_z(-t.side_bend * SPINE_SHARE[k]);
-        let _ = prev;
         set_local(sj, q, rig, &mut local, &mut world);
         place(sj, rest, &world, &mut pos);
-        prev = sj;
     }
     // Neck and head: keep the gaze near level, then look down by `look_down`.
     let chest_pitch = t.pelvis_tilt.x + t.bend;

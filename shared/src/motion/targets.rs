@@ -77,6 +77,17 @@ pub(crate) fn forward(heading: f32) -> Vec3 {
     Vec3::new(libm::sinf(heading), 0.0, libm::cosf(heading))
 }
 
+/// `a` wrapped to `(-π, π]`.
+pub(crate) fn wrap_angle(mut a: f32) -> f32 {
+    while a > core::f32::consts::PI {
+        a -= core::f32::consts::TAU;
+    }
+    while a <= -core::f32::consts::PI {
+        a += core::f32::consts::TAU;
+    }
+    a
+}
+
 /// The unit vector to the person's left for `heading`.
 pub(crate) fn left(heading: f32) -> Vec3 {
     Vec3::new(libm::cosf(heading), 0.0, -libm::sinf(heading))

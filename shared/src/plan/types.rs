@@ -509,6 +509,23 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// A plan from an action script alone (no first-contact parts, rewritten text or reasoning),
+    /// as the built-in planner's tag: for scripted motion, tests and benchmarks. It is not
+    /// [`Self::validate`]d (an empty `body_parts` does not pass).
+    pub fn scripted(object: &str, actions: Vec<Action>) -> Plan {
+        Plan {
+            version: PLAN_VERSION,
+            object: object.to_string(),
+            body_parts: Vec::new(),
+            rewritten: String::new(),
+            actions,
+            reasoning: Vec::new(),
+            planner: PlannerInfo::Builtin {
+                fallback_reason: None,
+            },
+        }
+    }
+
     /// Checks the plan against the catalogue, the part list and the action ranges.
     pub fn validate(&self) -> Result<(), PlanError> {
         if self.version != PLAN_VERSION {

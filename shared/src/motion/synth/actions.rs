@@ -213,7 +213,6 @@ impl Builder<'_> {
     /// Lets go with the hands that have weight, easing them back to hanging.
     fn release_hands(&mut self, n: usize, parts: &[BodyPart], rise_back: bool) {
         self.end_contact(parts);
-        let c = self.crouch_now();
         self.animate(n, move |b, x, s| {
             let e = smooth(x);
             let mut f = if rise_back { b.upright(s, e, 0.0) } else { *s };
@@ -223,16 +222,11 @@ impl Builder<'_> {
                     h.grip += Vec3::Y * (0.05 * e);
                 }
             }
-            let _ = c;
             f
         });
         for h in &mut self.cur.hands {
             *h = HandTarget::FREE;
         }
-    }
-
-    fn crouch_now(&self) -> f32 {
-        self.stand_height - self.cur.pelvis.y
     }
 
     /// Which hands grip, resolving one-handed objects with the person's handedness.
@@ -425,7 +419,7 @@ impl Builder<'_> {
     fn seat(&self) -> (Vec3, Vec3) {
         let w = &self.cur.world_from_object;
         let bottom = grasp::world_bottom_centre(self.object, w);
-        let top = bottom + Vec3::Y * grasp::seat_height(self.object);
+        let top = bottom + Vec3::Y * self.object.seat_height();
         let front = if self.object.class == ObjectClass::Sittable && self.object.size().y > 0.7 {
             w.transform_vector(Vec3::Z)
         } else {
@@ -461,8 +455,7 @@ impl Builder<'_> {
         let stand_pelvis = self.cur.pelvis;
         let seat_pelvis = Vec3::new(top.x, top.y + 0.10, top.z) + forward(self.cur.heading) * 0.03;
         let touch = (n as f32 * 0.8) as usize;
-        let down = move |b: &mut Builder, x: f32, s: &FrameTargets| -> FrameTargets {
-            let _ = b;
+        let down = move |x: f32, s: &FrameTargets| -> FrameTargets {
             let mut f = *s;
             let xz = smooth(x);
             let y = smooth((x * 1.15 - 0.1).clamp(0.0, 1.0));
@@ -476,7 +469,7 @@ impl Builder<'_> {
         let start = self.cur;
         for k in 1..=n {
             let x = k as f32 / n as f32;
-            let f = down(self, x, &start);
+            let f = down(x, &start);
             self.push(f);
             if k == touch {
                 self.begin_contact(&[BodyPart::Pelvis], ContactKind::Support);
@@ -1112,7 +1105,6 @@ impl Builder<'_> {
         let n_wind = n * 40 / 100;
         let n_throw = (n * 15 / 100).max(3);
         self.move_held(n_wind, wind, smooth);
-        let before = self.frames.len();
         self.move_held(n_throw, release, |x| x * x);
         // Launch: horizontal speed to land `distance` away, in a flight time that grows with it.
         let dist = distance_m.unwrap_or(2.5).max(0.3);
@@ -1122,7 +1114,6 @@ impl Builder<'_> {
         let t = 0.35 + 0.12 * dist;
         let vy = (0.5 * GRAVITY * t * t - bottom) / t;
         let v = fwd * ((dist - 0.45) / t).max(0.5) + Vec3::Y * vy;
-        let _ = before;
         self.flight = Some(Flight::Ballistic {
             start,
             v,

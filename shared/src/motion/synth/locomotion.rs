@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::super::gait::{self, GaitParams, Pattern, RootPath};
 use super::super::grasp;
 use super::super::solve::smooth;
-use super::super::targets::{forward, left};
+use super::super::targets::{forward, left, wrap_angle as wrap};
 use super::{Builder, Posture, lerp};
 use crate::object::ObjectClass;
 use crate::plan::Direction;
@@ -17,17 +17,6 @@ pub(super) enum Gait {
     Backward,
     Sideways,
     TurnOnSpot,
-}
-
-/// Wraps an angle to `(-π, π]`.
-pub(super) fn wrap(mut a: f32) -> f32 {
-    while a > core::f32::consts::PI {
-        a -= core::f32::consts::TAU;
-    }
-    while a <= -core::f32::consts::PI {
-        a += core::f32::consts::TAU;
-    }
-    a
 }
 
 impl Builder<'_> {
