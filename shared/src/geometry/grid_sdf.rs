@@ -27,17 +27,223 @@ const BAND_CELLS: f32 = 1.0;
 /// The most grid points (larger objects get larger cells).
 const MAX_POINTS: f32 = 600_000.0;
 
-/// A triangle with what its queries need: corners and the pseudo-normals of its face, edges
-/// (`ab`, `bc`, `ca`) and vertices (`a`, `b`, `c`).
+/// What every query reads of a candidate triangle, in one 64-byte cache line: its corners, unit
+/// face normal (also the face pseudo-normal) and a bounding sphere, to skip triangles that cannot
+/// beat the best so far.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
 struct Candidate {
-    corners: [Vec3; 3],
-    /// A bounding sphere, to skip triangles that cannot beat the best so far.
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+    face: Vec3,
     centre: Vec3,
     radius: f32,
-    face: Vec3,
-    edges: [Vec3; 3],
-    vertices: [Vec3; 3],
+}
+
+/// The pseudo-normals only the winning triangle needs: edges (`ab`, `bc`, `ca`), then vertices
+/// (`a`, `b`, `c`).
+type EdgeVertexNormals = [Vec3; 6];
+
+/// Triangle ids, narrow (`u16`) when every id fits so that the grid takes half the cache, with
+/// [`NO_TRIANGLE`] for none.
+#[derive(Clone)]
+enum TriangleIds {
+    Narrow(Vec<u16>),
+    Wide(Vec<u32>),
+}
+
+impl TriangleIds {
+    /// Narrow when there are fewer than `u16::MAX` triangles (`u16::MAX` then means none).
+    fn new(ids: Vec<u32>, triangles: usize) -> Self {
+        if triangles < usize::from(u16::MAX) {
+            Self::Narrow(
+                ids.into_iter()
+                    .map(|t| u16::try_from(t).unwrap_or(u16::MAX))
+                    .collect(),
+            )
+        } else {
+            Self::Wide(ids)
+        }
+    }
+
+    fn bytes(&self) -> usize {
+        match self {
+            Self::Narrow(v) => v.len() * core::mem::size_of::<u16>(),
+            Self::Wide(v) => v.len() * core::mem::size_of::<u32>(),
+        }
+    }
+
+    /// Calls `f` with each id in `range` (none past the end).
+    #[inline]
+    fn for_each(&self, range: core::ops::Range<usize>, mut f: impl FnMut(u32)) {
+        match self {
+            Self::Narrow(v) => v
+                .get(range)
+                .unwrap_or(&[])
+                .iter()
+                .for_each(|&t| f(widen(t))),
+            Self::Wide(v) => v.get(range).unwrap_or(&[]).iter().for_each(|&t| f(t)),
+        }
+    }
+}
+
+/// 32 grid points' ids: a brick of 4 × 4 × 2 points (x fastest, then y, then z), one 64-byte
+/// cache line for narrow ids, so that a cell's eight corners usually span two lines, not four.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Brick<T>([T; 32]);
+
+/// The local index in its brick of grid point `(i, j, k)`.
+#[inline]
+fn in_brick(i: usize, j: usize, k: usize) -> usize {
+    (i & 3) | (j & 3) << 2 | (k & 1) << 4
+}
+
+/// Bricks of ids, narrow (`u16`, `u16::MAX` for none) when every id fits.
+#[derive(Clone)]
+enum BrickIds {
+    Narrow(Vec<Brick<u16>>),
+    Wide(Vec<Brick<u32>>),
+}
+
+/// The nearest triangle of every grid point, stored in bricks.
+#[derive(Clone)]
+struct NearestGrid {
+    /// Bricks along x, and in each xy layer.
+    bricks_x: usize,
+    bricks_xy: usize,
+    ids: BrickIds,
+}
+
+impl NearestGrid {
+    /// Bricks the ids of a `dims` grid stored x fastest, then y, then z.
+    fn new(linear: &[u32], dims: [usize; 3], triangles: usize) -> Self {
+        let [nx, ny, nz] = dims;
+        let (bricks_x, bricks_y) = (nx.div_ceil(4), ny.div_ceil(4));
+        let bricks_xy = bricks_x * bricks_y;
+        let count = bricks_xy * nz.div_ceil(2);
+        fn fill<T: Copy>(
+            linear: &[u32],
+            dims: [usize; 3],
+            bricks: &mut [Brick<T>],
+            [bricks_x, bricks_xy]: [usize; 2],
+            narrow: impl Fn(u32) -> T,
+        ) {
+            let [nx, ny, nz] = dims;
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let brick = (i >> 2) + bricks_x * (j >> 2) + bricks_xy * (k >> 1);
+                        if let (Some(&t), Some(slot)) = (
+                            linear.get(i + nx * (j + ny * k)),
+                            bricks
+                                .get_mut(brick)
+                                .and_then(|b| b.0.get_mut(in_brick(i, j, k))),
+                        ) {
+                            *slot = narrow(t);
+                        }
+                    }
+                }
+            }
+        }
+        let shape = [bricks_x, bricks_xy];
+        let ids = if triangles < usize::from(u16::MAX) {
+            let mut bricks = vec![Brick([u16::MAX; 32]); count];
+            fill(linear, dims, &mut bricks, shape, |t| {
+                u16::try_from(t).unwrap_or(u16::MAX)
+            });
+            BrickIds::Narrow(bricks)
+        } else {
+            let mut bricks = vec![Brick([NO_TRIANGLE; 32]); count];
+            fill(linear, dims, &mut bricks, shape, |t| t);
+            BrickIds::Wide(bricks)
+        };
+        Self {
+            bricks_x,
+            bricks_xy,
+            ids,
+        }
+    }
+
+    fn bytes(&self) -> usize {
+        match &self.ids {
+            BrickIds::Narrow(v) => v.len() * core::mem::size_of::<Brick<u16>>(),
+            BrickIds::Wide(v) => v.len() * core::mem::size_of::<Brick<u32>>(),
+        }
+    }
+
+    /// The ids of the eight corners of the cell at grid point `(ix, iy, iz)` ([`NO_TRIANGLE`]
+    /// past the end): corner `c` is offset by bit 0 of `c` in x, bit 1 in y and bit 2 in z. All
+    /// are loaded before any is used, so that their cache misses overlap.
+    #[inline]
+    fn corners(&self, ix: usize, iy: usize, iz: usize) -> [u32; 8] {
+        let (bx0, bx1) = (ix >> 2, (ix + 1) >> 2);
+        let (lx0, lx1) = (ix & 3, (ix + 1) & 3);
+        let (by0, by1) = (self.bricks_x * (iy >> 2), self.bricks_x * ((iy + 1) >> 2));
+        let (ly0, ly1) = ((iy & 3) << 2, ((iy + 1) & 3) << 2);
+        let (bz0, bz1) = (self.bricks_xy * (iz >> 1), self.bricks_xy * ((iz + 1) >> 1));
+        let (lz0, lz1) = ((iz & 1) << 4, ((iz + 1) & 1) << 4);
+        let at = [
+            (bx0 + by0 + bz0, lx0 | ly0 | lz0),
+            (bx1 + by0 + bz0, lx1 | ly0 | lz0),
+            (bx0 + by1 + bz0, lx0 | ly1 | lz0),
+            (bx1 + by1 + bz0, lx1 | ly1 | lz0),
+            (bx0 + by0 + bz1, lx0 | ly0 | lz1),
+            (bx1 + by0 + bz1, lx1 | ly0 | lz1),
+            (bx0 + by1 + bz1, lx0 | ly1 | lz1),
+            (bx1 + by1 + bz1, lx1 | ly1 | lz1),
+        ];
+        match &self.ids {
+            BrickIds::Narrow(v) => {
+                let get = |(b, l): (usize, usize)| {
+                    v.get(b)
+                        .and_then(|b| b.0.get(l))
+                        .map_or(NO_TRIANGLE, |&t| widen(t))
+                };
+                let [c0, c1, c2, c3, c4, c5, c6, c7] = at;
+                [
+                    get(c0),
+                    get(c1),
+                    get(c2),
+                    get(c3),
+                    get(c4),
+                    get(c5),
+                    get(c6),
+                    get(c7),
+                ]
+            }
+            BrickIds::Wide(v) => {
+                let get = |(b, l): (usize, usize)| {
+                    v.get(b)
+                        .and_then(|b| b.0.get(l))
+                        .copied()
+                        .unwrap_or(NO_TRIANGLE)
+                };
+                let [c0, c1, c2, c3, c4, c5, c6, c7] = at;
+                [
+                    get(c0),
+                    get(c1),
+                    get(c2),
+                    get(c3),
+                    get(c4),
+                    get(c5),
+                    get(c6),
+                    get(c7),
+                ]
+            }
+        }
+    }
+}
+
+/// A narrow id as a wide one (`u16::MAX` is [`NO_TRIANGLE`]).
+#[inline]
+fn widen(t: u16) -> u32 {
+    if t == u16::MAX {
+        NO_TRIANGLE
+    } else {
+        u32::from(t)
+    }
 }
 
 /// The nearest-triangle grid of a closed mesh, in the mesh's frame; negative inside.
@@ -49,14 +255,16 @@ pub struct GridSdf {
     /// Points per axis (each at least 2).
     dims: [usize; 3],
     /// Nearest triangle per grid point, x fastest, then y, then z.
-    nearest: Vec<u32>,
+    nearest: NearestGrid,
     /// Distance from the surface within which a query also tries its cell's triangle list.
     band: f32,
     /// Per cell (x fastest), where its list starts in `cell_triangles` (one more entry at the end).
     cell_start: Vec<u32>,
     /// The triangles whose bounding box, grown by `band`, overlaps each cell.
-    cell_triangles: Vec<u32>,
+    cell_triangles: TriangleIds,
     triangles: Vec<Candidate>,
+    /// Per triangle, the edge and vertex pseudo-normals.
+    normals: Vec<EdgeVertexNormals>,
 }
 
 impl core::fmt::Debug for GridSdf {
@@ -88,6 +296,26 @@ impl GridSample {
     }
 }
 
+/// The nearest candidate of a query so far.
+#[derive(Clone, Copy)]
+struct Best {
+    /// Squared distance.
+    d2: f32,
+    closest: Vec3,
+    /// The triangle, [`NO_TRIANGLE`] before the first.
+    t: u32,
+    feature: Feature,
+}
+
+impl Best {
+    const NONE: Self = Self {
+        d2: f32::INFINITY,
+        closest: Vec3::ZERO,
+        t: NO_TRIANGLE,
+        feature: Feature::Face,
+    };
+}
+
 /// Which feature of a triangle a closest point lies on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Feature {
@@ -101,25 +329,31 @@ enum Feature {
 impl GridSdf {
     /// Builds the grid for `mesh` using the triangles and pseudo-normals of its exact SDF.
     pub fn new(mesh: &TriMesh, exact: &MeshSdf) -> Self {
-        let triangles: Vec<Candidate> = exact
+        let (triangles, normals): (Vec<Candidate>, Vec<EdgeVertexNormals>) = exact
             .triangles_with_pseudo_normals()
             .into_iter()
             .map(|(corners, face, edges, vertices)| {
-                let centre = (corners[0] + corners[1] + corners[2]) / 3.0;
+                let [a, b, c] = corners;
+                let centre = (a + b + c) / 3.0;
                 let radius = corners
                     .iter()
                     .map(|c| c.distance(centre))
                     .fold(0.0f32, f32::max);
-                Candidate {
-                    corners,
-                    centre,
-                    radius,
-                    face,
-                    edges,
-                    vertices,
-                }
+                let [e0, e1, e2] = edges;
+                let [v0, v1, v2] = vertices;
+                (
+                    Candidate {
+                        a,
+                        b,
+                        c,
+                        face,
+                        centre,
+                        radius,
+                    },
+                    [e0, e1, e2, v0, v1, v2],
+                )
             })
-            .collect();
+            .unzip();
         let bb = mesh.aabb();
         let size = bb.size() + Vec3::splat(2.0 * GRID_PAD);
         let cell = CELL.max(libm::cbrtf(size.x * size.y * size.z / MAX_POINTS));
@@ -127,12 +361,17 @@ impl GridSdf {
         let dims = [n(size.x), n(size.y), n(size.z)];
         let origin = bb.min - Vec3::splat(GRID_PAD);
         let features = Features {
-            corners: triangles.iter().map(|t| t.corners).collect(),
+            corners: triangles.iter().map(|t| [t.a, t.b, t.c]).collect(),
             face_normals: triangles.iter().map(|t| t.face).collect(),
         };
-        let nearest = nearest_triangles(&features, origin, cell, dims);
+        let nearest = NearestGrid::new(
+            &nearest_triangles(&features, origin, cell, dims),
+            dims,
+            triangles.len(),
+        );
         let band = BAND_CELLS * cell;
         let (cell_start, cell_triangles) = cell_lists(&triangles, origin, cell, dims, band);
+        let cell_triangles = TriangleIds::new(cell_triangles, triangles.len());
         Self {
             origin,
             cell,
@@ -143,6 +382,7 @@ impl GridSdf {
             cell_start,
             cell_triangles,
             triangles,
+            normals,
         }
     }
 
@@ -154,54 +394,67 @@ impl GridSdf {
         let [nx, ny, nz] = self.dims;
         let hi = Vec3::new((nx - 1) as f32, (ny - 1) as f32, (nz - 1) as f32);
         // Also refuses NaN.
-        if !(u.cmpge(Vec3::ZERO).all() && u.cmple(hi).all()) {
+        let inside =
+            u.x >= 0.0 && u.y >= 0.0 && u.z >= 0.0 && u.x <= hi.x && u.y <= hi.y && u.z <= hi.z;
+        if !inside {
             return None;
         }
         let ix = (u.x as usize).min(nx - 2);
         let iy = (u.y as usize).min(ny - 2);
         let iz = (u.z as usize).min(nz - 2);
-        let base = ix + nx * (iy + ny * iz);
-        let (sy, sz) = (nx, nx * ny);
-        let mut seen = [NO_TRIANGLE; 8];
-        let mut count = 0;
-        let mut best: Option<(f32, Vec3, usize, Feature)> = None;
         // The corner nearest the query first: its triangle is the likeliest answer, and the
         // bounds in `try_triangle` then skip most of the others.
         let f = u - Vec3::new(ix as f32, iy as f32, iz as f32);
         let near =
-            usize::from(f.x > 0.5) + sy * usize::from(f.y > 0.5) + sz * usize::from(f.z > 0.5);
-        let first = self
-            .nearest
-            .get(base + near)
-            .copied()
-            .unwrap_or(NO_TRIANGLE);
-        self.try_candidate(point, first, &mut seen, &mut count, &mut best);
-        for off in [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1] {
-            let t = self.nearest.get(base + off).copied().unwrap_or(NO_TRIANGLE);
-            self.try_candidate(point, t, &mut seen, &mut count, &mut best);
+            usize::from(f.x > 0.5) | usize::from(f.y > 0.5) << 1 | usize::from(f.z > 0.5) << 2;
+        let corners = self.nearest.corners(ix, iy, iz);
+        let mut best = Best::NONE;
+        let first = corners.get(near).copied().unwrap_or(NO_TRIANGLE);
+        if first != NO_TRIANGLE {
+            self.try_triangle(point, first, &mut best);
+        }
+        // Then each other distinct corner triangle, in corner order.
+        for i in 0..corners.len() {
+            let t = corners[i];
+            if t == NO_TRIANGLE || t == first {
+                continue;
+            }
+            let mut seen = false;
+            for &s in &corners[..i] {
+                seen |= s == t;
+            }
+            if !seen {
+                self.try_triangle(point, t, &mut best);
+            }
         }
         // Near the surface, small or thin parts can be nearest to the query without being the
-        // nearest triangle of any corner: try every triangle that comes within the band of the cell.
-        if best.is_some_and(|(d2, ..)| d2 < self.band * self.band) {
+        // nearest triangle of any corner: try every triangle that comes within the band of the
+        // cell. The corner triangles were tried already and cannot beat the best again.
+        if best.t != NO_TRIANGLE && best.d2 < self.band * self.band {
             let cell = ix + (nx - 1) * (iy + (ny - 1) * iz);
             if let (Some(&from), Some(&to)) =
                 (self.cell_start.get(cell), self.cell_start.get(cell + 1))
             {
-                for &t in self
-                    .cell_triangles
-                    .get(from as usize..to as usize)
-                    .unwrap_or(&[])
-                {
-                    self.try_triangle(point, t, &mut best);
-                }
+                self.cell_triangles
+                    .for_each(from as usize..to as usize, |t| {
+                        if !corners.contains(&t) {
+                            self.try_triangle(point, t, &mut best);
+                        }
+                    });
             }
         }
-        let (d2, closest, t, feature) = best?;
-        let tri = self.triangles.get(t)?;
+        let Best {
+            d2,
+            closest,
+            t,
+            feature,
+        } = best;
+        let face = self.triangles.get(t as usize)?.face;
+        let normals = self.normals.get(t as usize)?;
         let pseudo = match feature {
-            Feature::Face => tri.face,
-            Feature::Edge(i) => tri.edges.get(i).copied().unwrap_or(tri.face),
-            Feature::Vertex(i) => tri.vertices.get(i).copied().unwrap_or(tri.face),
+            Feature::Face => face,
+            Feature::Edge(i) => normals.get(i).copied().unwrap_or(face),
+            Feature::Vertex(i) => normals.get(3 + i).copied().unwrap_or(face),
         };
         let delta = point - closest;
         let inside = delta.dot(pseudo) < 0.0;
@@ -219,46 +472,34 @@ impl GridSdf {
         })
     }
 
-    /// [`Self::try_triangle`] once per distinct corner triangle.
-    #[inline]
-    fn try_candidate(
-        &self,
-        point: Vec3,
-        t: u32,
-        seen: &mut [u32; 8],
-        count: &mut usize,
-        best: &mut Option<(f32, Vec3, usize, Feature)>,
-    ) {
-        if t == NO_TRIANGLE || seen[..*count].contains(&t) {
-            return;
-        }
-        if let Some(slot) = seen.get_mut(*count) {
-            *slot = t;
-            *count += 1;
-        }
-        self.try_triangle(point, t, best);
-    }
-
     /// Projects `point` onto triangle `t` and keeps it when it is the nearest so far.
     #[inline]
-    fn try_triangle(&self, point: Vec3, t: u32, best: &mut Option<(f32, Vec3, usize, Feature)>) {
+    fn try_triangle(&self, point: Vec3, t: u32, best: &mut Best) {
         let Some(tri) = self.triangles.get(t as usize) else {
             return;
         };
-        if let Some((bd, ..)) = *best {
-            // Two lower bounds on the distance: to the bounding sphere and to the plane.
+        if best.t != NO_TRIANGLE {
+            let bd = best.d2;
+            // Two lower bounds on the distance: to the plane (the cheaper, first) and to the
+            // bounding sphere.
+            let plane = (point - tri.a).dot(tri.face).abs();
+            if plane * plane >= bd {
+                return;
+            }
             let sphere = point.distance(tri.centre) - tri.radius;
-            let plane = (point - tri.corners[0]).dot(tri.face).abs();
-            let lower = sphere.max(plane);
-            if lower * lower >= bd {
+            if sphere > 0.0 && sphere * sphere >= bd {
                 return;
             }
         }
-        let [a, b, c] = tri.corners;
-        let (q, feature) = closest_feature(point, a, b, c);
+        let (q, feature) = closest_feature(point, tri.a, tri.b, tri.c);
         let d2 = point.distance_squared(q);
-        if best.is_none_or(|(bd, ..)| d2 < bd) {
-            *best = Some((d2, q, t as usize, feature));
+        if best.t == NO_TRIANGLE || d2 < best.d2 {
+            *best = Best {
+                d2,
+                closest: q,
+                t,
+                feature,
+            };
         }
     }
 
@@ -282,9 +523,11 @@ impl GridSdf {
 
     /// Bytes held by the grid and its triangles.
     pub fn memory_bytes(&self) -> usize {
-        (self.nearest.len() + self.cell_start.len() + self.cell_triangles.len())
-            * core::mem::size_of::<u32>()
-            + self.triangles.len() * core::mem::size_of::<Candidate>()
+        self.nearest.bytes()
+            + self.cell_start.len() * core::mem::size_of::<u32>()
+            + self.cell_triangles.bytes()
+            + self.triangles.len()
+                * (core::mem::size_of::<Candidate>() + core::mem::size_of::<EdgeVertexNormals>())
     }
 }
 
@@ -300,7 +543,7 @@ fn cell_lists(
     let (cx, cy, cz) = (dims[0] - 1, dims[1] - 1, dims[2] - 1);
     let cells = cx * cy * cz;
     let range = |t: &Candidate| {
-        let [a, b, c] = t.corners;
+        let (a, b, c) = (t.a, t.b, t.c);
         let lo = (a.min(b).min(c) - Vec3::splat(band) - origin) / cell;
         let hi = (a.max(b).max(c) + Vec3::splat(band) - origin) / cell;
         let clamp = |x: f32, n: usize| (x.max(0.0) as usize).min(n - 1);
@@ -518,4 +761,40 @@ fn nearest_triangles(features: &Features, origin: Vec3, cell: f32, dims: [usize;
         }
     }
     tri
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bricked grid gives every cell the same eight corner ids as the plain x-fastest grid,
+    /// for narrow and wide ids, on dims that are not whole bricks.
+    #[test]
+    fn bricked_corners_match_the_linear_grid_for_narrow_and_wide_ids() {
+        let [nx, ny, nz] = [7, 6, 5];
+        let linear: Vec<u32> = (0..(nx * ny * nz) as u32)
+            .map(|i| {
+                if i % 11 == 3 {
+                    NO_TRIANGLE
+                } else {
+                    (i * 7919) % 1000
+                }
+            })
+            .collect();
+        for triangles in [1000, 70_000] {
+            let grid = NearestGrid::new(&linear, [nx, ny, nz], triangles);
+            assert_eq!(matches!(grid.ids, BrickIds::Narrow(_)), triangles < 65_535);
+            for iz in 0..nz - 1 {
+                for iy in 0..ny - 1 {
+                    for ix in 0..nx - 1 {
+                        let base = ix + nx * (iy + ny * iz);
+                        let (sy, sz) = (nx, nx * ny);
+                        let want = [0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1]
+                            .map(|o| linear[base + o]);
+                        assert_eq!(grid.corners(ix, iy, iz), want, "cell {ix} {iy} {iz}");
+                    }
+                }
+            }
+        }
+    }
 }
