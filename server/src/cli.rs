@@ -156,7 +156,7 @@ pub struct EvalMotionArgs {
 }
 
 /// The default body, compiled in.
-const DEFAULT_BODY: &[u8] = include_bytes!("../../static/assets/body.bin");
+pub const DEFAULT_BODY: &[u8] = include_bytes!("../../static/assets/body.bin");
 
 pub fn eval_motion(args: EvalMotionArgs) -> anyhow::Result<()> {
     use interdreamer_core::body::BodyModel;

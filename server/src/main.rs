@@ -1,6 +1,8 @@
 //! `interdreamer`: the server and the command-line tool.
 
+mod bench_world;
 mod cli;
+mod eval_world;
 mod import_body;
 
 use anyhow::Context;
@@ -34,6 +36,9 @@ enum Command {
     /// Evaluations.
     #[command(subcommand)]
     Eval(EvalCommand),
+    /// Benchmarks that need no browser (the browser's twins are in the e2e tests).
+    #[command(subcommand, hide = true)]
+    Bench(BenchCommand),
     /// Convert your own SMPL or SMPL-H model (`.npz` as distributed) into a body asset.
     ImportBody {
         /// The SMPL/SMPL-H `.npz` file.
@@ -54,6 +59,16 @@ enum EvalCommand {
     /// Run the motion synthesiser on a suite of action scripts and report motion quality (foot
     /// skating, ground penetration, joint limits, jerk) and per-step checks.
     Motion(cli::EvalMotionArgs),
+    /// Roll the object forward with each world-model variant on a dataset's test split and
+    /// report Trans. Err, Rot. Err and Pene. (the paper's interaction prediction, Table 1).
+    WorldModel(eval_world::EvalWorldArgs),
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Time one world-model rollout step (N = 64) on fixed inputs; print its median time and a
+    /// fingerprint of its output (compared with the browser's by the e2e test).
+    WorldStep(bench_world::WorldStepArgs),
 }
 
 fn init_logging(format: LogFormat) {
@@ -115,6 +130,11 @@ async fn main() -> anyhow::Result<()> {
         Command::Plan(args) => cli::plan(args).await,
         Command::Eval(EvalCommand::Planner(args)) => cli::eval_planner(args).await,
         Command::Eval(EvalCommand::Motion(args)) => cli::eval_motion(args),
+        Command::Eval(EvalCommand::WorldModel(args)) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            eval_world::eval_world_model(args, &body)
+        }
+        Command::Bench(BenchCommand::WorldStep(args)) => bench_world::world_step(args),
         Command::Motion(args) => cli::motion(args),
         Command::ImportBody { file, out, betas } => {
             if betas.is_empty() {

@@ -5,10 +5,14 @@
 //! returns values: no files, no network, no threads, no clocks. It builds for native and wasm32.
 
 pub mod body;
+pub mod dataset;
 pub mod geometry;
 pub mod metrics;
 pub mod motion;
+#[cfg(feature = "nn")]
+pub mod nn;
 pub mod object;
 pub mod plan;
 pub mod rng;
 pub mod sequence;
+pub mod world;

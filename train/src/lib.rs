@@ -15,3 +15,6 @@ pub mod npz;
 pub mod sequence;
 pub mod sim;
 pub mod view;
+pub mod world_data;
+pub mod world_job;
+pub mod world_model;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use interdreamer_train::generate::{GenConfig, generate};
-use interdreamer_train::sequence::HoiSequence;
+use interdreamer_train::sequence::{HoiSequence, SequenceDir};
 use interdreamer_train::sim::SimConfig;
 
 #[derive(Parser)]
@@ -52,6 +52,51 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Train one variant of the world model on a dataset's train split (early stopping on its
+    /// val split); writes `<out>/world_<variant>_h<H>f<F>.{onnx,json,mpk}`.
+    WorldModel {
+        /// Dataset folder (`gen` output or a BEHAVE conversion).
+        #[arg(long)]
+        data: PathBuf,
+        /// `no_action`, `markers`, `raw_motion` or `contact_vertices`.
+        #[arg(long, default_value = "contact_vertices")]
+        variant: String,
+        /// `initial` (H = 1, F = 15) or `rollout` (H = 4, F = 12).
+        #[arg(long, default_value = "rollout")]
+        model: String,
+        /// Output folder; defaults to the assets' `models/`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long, default_value_t = 40)]
+        epochs: usize,
+        #[arg(long, default_value_t = 64)]
+        batch_size: usize,
+        #[arg(long, default_value_t = 1e-3)]
+        learning_rate: f64,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Epochs without a better validation loss before stopping.
+        #[arg(long, default_value_t = 4)]
+        patience: usize,
+        /// Stop training after this many seconds.
+        #[arg(long)]
+        time_limit_s: Option<f64>,
+        /// One sample every this many frames.
+        #[arg(long, default_value_t = 3)]
+        stride: usize,
+        /// Fraction of static, untouched windows kept.
+        #[arg(long, default_value_t = 0.15)]
+        keep_static: f32,
+        /// Noise on past object poses (metres).
+        #[arg(long, default_value_t = 0.003)]
+        history_noise_m: f32,
+        /// Threads for building samples.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Read at most this many sequences per split.
+        #[arg(long)]
+        limit: Option<usize>,
+    },
     /// Print a per-frame summary of a sequence folder.
     View {
         /// The sequence folder.
@@ -84,6 +129,70 @@ fn main() -> anyhow::Result<()> {
                 sim: SimConfig::default(),
             };
             generate(&assets, &cfg)?;
+        }
+        Command::WorldModel {
+            data,
+            variant,
+            model,
+            out,
+            epochs,
+            batch_size,
+            learning_rate,
+            seed,
+            patience,
+            time_limit_s,
+            stride,
+            keep_static,
+            history_noise_m,
+            threads,
+            limit,
+        } => {
+            use interdreamer_core::world::{ActionVariant, MAX_CONTACT_VERTICES, ModelShape};
+            let variant = ActionVariant::from_id(&variant)
+                .with_context(|| format!("unknown variant `{variant}`"))?;
+            let shape = match model.as_str() {
+                "initial" => ModelShape::INITIAL,
+                "rollout" => ModelShape::ROLLOUT,
+                other => anyhow::bail!("unknown model `{other}` (initial or rollout)"),
+            };
+            let job = interdreamer_train::world_job::WorldJob {
+                data,
+                out: out.unwrap_or_else(|| assets.join("models")),
+                assets: assets.clone(),
+                samples: interdreamer_train::world_data::SampleConfig {
+                    shape,
+                    variant,
+                    stride,
+                    keep_static,
+                    history_noise_m,
+                    seed,
+                },
+                fit: interdreamer_train::world_model::FitConfig {
+                    history: shape.history,
+                    future: shape.future,
+                    epochs,
+                    batch_size,
+                    learning_rate,
+                    seed,
+                    patience,
+                    max_vertices: MAX_CONTACT_VERTICES
+                        .max(interdreamer_core::world::points::MARKER_COUNT),
+                    time_limit_s,
+                },
+                threads,
+                limit,
+            };
+            let card = interdreamer_train::world_job::run(&job)?;
+            println!(
+                "{}: best val MSE {:.5} at epoch {} of {} ({}), {:.0} s, {} bytes",
+                card.name,
+                card.best_val_mse,
+                card.best_epoch,
+                card.epochs,
+                card.stop,
+                card.train_seconds,
+                card.onnx_bytes
+            );
         }
         Command::Behave { input, out } => {
             let seq = interdreamer_train::behave::load_sequence(&input)

@@ -3,7 +3,7 @@
 use glam::Vec3;
 use interdreamer_train::behave::{BehaveOptions, load_sequence, load_sequence_with};
 use interdreamer_train::npz::{NpyData, encode_npz};
-use interdreamer_train::sequence::{HoiSequence, Source, axis_angle};
+use interdreamer_train::sequence::{HoiSequence, SequenceDir, Source, axis_angle};
 
 fn write_behave(dir: &std::path::Path, frames: usize, pose_cols: usize, info: &str) {
     let mut poses = vec![0f32; frames * pose_cols];

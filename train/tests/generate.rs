@@ -6,8 +6,8 @@ use std::path::Path;
 
 use interdreamer_train::assets::default_assets_dir;
 use interdreamer_train::generate::grammar::{ActionKind, combos};
-use interdreamer_train::generate::{GenConfig, combo_split, generate, split_of};
-use interdreamer_train::sequence::HoiSequence;
+use interdreamer_train::generate::{GenConfig, UNSEEN_CATEGORIES, combo_split, generate, split_of};
+use interdreamer_train::sequence::{HoiSequence, SequenceDir};
 use interdreamer_train::sim::SimConfig;
 
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -138,13 +138,39 @@ fn the_grammar_crosses_categories_with_every_action_and_holds_out_whole_combinat
         .iter()
         .filter_map(|(c, k)| combo_split(cats[*c].id, k.id()).map(|s| (cats[*c].id, k.id(), s)))
         .collect();
-    assert!(held.iter().any(|h| h.2 == "test") && held.iter().any(|h| h.2 == "val"));
-    assert!(held.len() < all.len() / 2);
+    assert!(held.iter().all(|h| h.2 == "test"));
+    assert!(
+        held.len() < all.len() / 4,
+        "{} of {} held out",
+        held.len(),
+        all.len()
+    );
+    // Whole categories are unseen: every combination of one is held out, and they have
+    // siblings of the same class in training.
+    for unseen in UNSEEN_CATEGORIES {
+        let class = interdreamer_core::object::by_id(unseen).unwrap().class;
+        assert!(
+            all.iter()
+                .filter(|(c, _)| cats[*c].id == unseen)
+                .all(|(c, k)| combo_split(cats[*c].id, k.id()).is_some())
+        );
+        assert!(
+            cats.iter()
+                .any(|c| c.id != unseen && c.class == class && !UNSEEN_CATEGORIES.contains(&c.id))
+        );
+    }
+    // Some combinations of seen categories are held out too.
+    assert!(held.iter().any(|h| !UNSEEN_CATEGORIES.contains(&h.0)));
     // A held-out combination is never in train, whatever the seed or index.
     for (c, k, s) in &held {
+        let reason = if UNSEEN_CATEGORIES.contains(c) {
+            "category"
+        } else {
+            "combo"
+        };
         for seed in 0..3 {
             for i in 0..50 {
-                assert_eq!(split_of(c, k, seed, i), (*s, "combo"));
+                assert_eq!(split_of(c, k, seed, i), (*s, reason));
             }
         }
     }
@@ -157,4 +183,9 @@ fn the_grammar_crosses_categories_with_every_action_and_holds_out_whole_combinat
         .map(|i| split_of(cats[seen.0].id, seen.1.id(), 7, i).0)
         .collect();
     assert_eq!(splits.len(), 3);
+    // Most sequences of seen combinations train.
+    let train = (0..1000)
+        .filter(|&i| split_of(cats[seen.0].id, seen.1.id(), 7, i).0 == "train")
+        .count();
+    assert!((800..=900).contains(&train), "{train} of 1000 in train");
 }

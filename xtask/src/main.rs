@@ -120,8 +120,14 @@ fn test(root: &Path) -> anyhow::Result<()> {
             ],
         )
     })?;
+    let python = tools::ensure_onnxruntime(root)?;
     step("workspace tests", || {
-        tools::cargo(root, &["test", "--workspace"])
+        tools::run(
+            std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+                .args(["test", "--workspace"])
+                .env("INTERDREAMER_PYTHON", &python)
+                .current_dir(root),
+        )
     })?;
     step("wasm build", || web::build_web(root).map(|_| ()))?;
     step("browser end-to-end tests", || e2e(root))?;

@@ -140,3 +140,34 @@ pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
         .current_dir(dir))
     .context("npm ci failed in tests/e2e")
 }
+
+/// The onnxruntime version the parity test runs the committed ONNX files in.
+pub const ONNXRUNTIME_VERSION: &str = "1.32.0";
+
+/// A Python with onnxruntime and numpy for the world-model parity test: `$INTERDREAMER_PYTHON`
+/// when set, else a venv at `<target>/ort-venv`, created and filled from PyPI on first use.
+pub fn ensure_onnxruntime(root: &Path) -> anyhow::Result<PathBuf> {
+    if let Some(p) = std::env::var_os("INTERDREAMER_PYTHON") {
+        return Ok(PathBuf::from(p));
+    }
+    let venv = target_dir(root).join("ort-venv");
+    let python = venv.join("bin").join("python");
+    let ready = Command::new(&python)
+        .args(["-c", "import onnxruntime, numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ready {
+        run(Command::new("python3").arg("-m").arg("venv").arg(&venv))
+            .context("creating a Python venv (install python3-venv)")?;
+        run(Command::new(&python).args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            &format!("onnxruntime=={ONNXRUNTIME_VERSION}"),
+            "numpy",
+        ]))
+        .context("installing onnxruntime from PyPI")?;
+    }
+    Ok(python)
+}

@@ -1,6 +1,7 @@
 //! The browser side: DOM wiring, GPU capability tiers and the render loop (wasm32 only).
 
 mod app;
+mod bench;
 mod dom;
 mod fetch;
 mod gpu;
@@ -12,6 +13,11 @@ use wasm_bindgen::prelude::*;
 /// Entry point, run by the wasm-bindgen glue once the module is instantiated.
 #[wasm_bindgen(start)]
 pub fn start() {
+    if dom::query_param("bench").as_deref() == Some("world") {
+        // The world-model benchmark page runs instead of the app, so nothing else is timed.
+        wasm_bindgen_futures::spawn_local(bench::run_world());
+        return;
+    }
     wasm_bindgen_futures::spawn_local(async {
         if let Err(message) = app::run().await {
             dom::show_fatal(&message);

@@ -54,6 +54,18 @@ impl BodySdf {
         if proj.is_inside { -d } else { d }
     }
 
+    /// Whether `point_in_world` is inside the body; points outside its bounding box are
+    /// answered without a projection.
+    pub fn contains(&self, point_in_world: Vec3) -> bool {
+        let aabb = self.mesh.local_aabb();
+        if point_in_world.cmplt(aabb.mins).any() || point_in_world.cmpgt(aabb.maxs).any() {
+            return false;
+        }
+        self.mesh
+            .project_local_point(point_in_world, false)
+            .is_inside
+    }
+
     /// The nearest surface point to `point_in_world` and whether the point is inside.
     pub fn nearest_point(&self, point_in_world: Vec3) -> (Vec3, bool) {
         let proj = self.mesh.project_local_point(point_in_world, false);

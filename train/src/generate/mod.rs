@@ -27,7 +27,7 @@ use interdreamer_core::rng::Rng;
 use serde::Serialize;
 
 use crate::labels::{CONTACT_THRESHOLD_M, Labeller};
-use crate::sequence::{FORMAT, HoiSequence, SequenceInfo, Source};
+use crate::sequence::{FORMAT, HoiSequence, SequenceDir, SequenceInfo, Source};
 use crate::sim::{BodyColliders, ObjectPhysics, SimConfig, simulate};
 use grammar::{ActionKind, combos, make};
 
@@ -107,28 +107,45 @@ fn hash(text: &str) -> u64 {
     h
 }
 
-/// The split of a combination held out whole, if it is: `Some("test")`, `Some("val")`, `None`.
+/// Categories never seen in training: every one of their sequences is in the test split, so
+/// that the world model's evaluation can report unseen objects separately. One per class that
+/// has a sibling in training (a box, a chair, a table, a hand-held object, a ball).
+pub const UNSEEN_CATEGORIES: [&str; 5] = [
+    "boxmedium",
+    "woodchair",
+    "smalltable",
+    "toolbox",
+    "yogaball",
+];
+
+/// The split of a combination held out whole, if it is: `Some("test")` for every combination
+/// of an [`UNSEEN_CATEGORIES`] entry and for one in twelve of the others, else `None`.
 pub fn combo_split(category: &str, action: &str) -> Option<&'static str> {
-    match hash(&format!("{category}x{action}")) % 8 {
-        0 => Some("test"),
-        1 => Some("val"),
-        _ => None,
+    if UNSEEN_CATEGORIES.contains(&category) {
+        return Some("test");
     }
+    hash(&format!("{category}x{action}"))
+        .is_multiple_of(12)
+        .then_some("test")
 }
 
-/// (split, holdout reason) of sequence `index`.
+/// (split, holdout reason) of sequence `index`: `category` (an unseen category), `combo` (an
+/// unseen category × action), `seed` (a seen combination, another sequence), or `none`.
 pub fn split_of(
     category: &str,
     action: &str,
     seed: u64,
     index: usize,
 ) -> (&'static str, &'static str) {
+    if UNSEEN_CATEGORIES.contains(&category) {
+        return ("test", "category");
+    }
     if let Some(s) = combo_split(category, action) {
         return (s, "combo");
     }
-    match hash(&format!("{seed}/{index}")) % 10 {
+    match hash(&format!("{seed}/{index}")) % 20 {
         0 => ("test", "seed"),
-        1 => ("val", "seed"),
+        1 | 2 => ("val", "seed"),
         _ => ("train", "none"),
     }
 }

@@ -1,0 +1,70 @@
+//! `interdreamer eval world-model` on the committed evaluation sequences and models: a table per
+//! group and one JSON line with every variant's Trans. Err, Rot. Err and Pene., seen and unseen
+//! categories reported apart, and contact vertices beating no action on translation.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_interdreamer"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .args(args)
+        .output()
+        .expect("runs the CLI")
+}
+
+#[test]
+fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
+    let out = run(&["eval", "world-model", "--json"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("unseen categories:"), "{stdout}");
+    let last = stdout.lines().last().expect("a JSON line");
+    let report: serde_json::Value = serde_json::from_str(last).expect("JSON");
+    let metric = |group: &str, variant: &str, key: &str| {
+        report[group][variant][key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{group}.{variant}.{key} missing in {last}"))
+    };
+    let variants = ["no_action", "markers", "raw_motion", "contact_vertices"];
+    for group in ["variants", "seen", "unseen"] {
+        for v in variants {
+            for key in ["trans_err_mm", "rot_err", "pene_pct"] {
+                let x = metric(group, v, key);
+                assert!(x.is_finite() && x >= 0.0, "{group}.{v}.{key} = {x}");
+            }
+            assert!(
+                metric(group, v, "windows") > 10.0,
+                "{group}.{v}: few windows"
+            );
+        }
+    }
+    // What the human shows the model matters: the contact-vertex model beats the model that
+    // sees no human at all on translation, overall and on categories it never saw. (The rest of
+    // the paper's ordering is not reproduced yet; see issue 8.)
+    for group in ["variants", "unseen"] {
+        let trans = |v| metric(group, v, "trans_err_mm");
+        assert!(
+            trans("contact_vertices") < trans("no_action"),
+            "{group}: contact vertices {} mm vs no action {} mm",
+            trans("contact_vertices"),
+            trans("no_action")
+        );
+    }
+}
+
+#[test]
+fn missing_data_or_models_are_clear_errors() {
+    let out = run(&["eval", "world-model", "--data", "no/such/dir"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/dir"));
+    let out = run(&["eval", "world-model", "--models", "no/such/models"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/models"));
+    let out = run(&["eval", "world-model", "--variants", "telepathy"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("telepathy"));
+}

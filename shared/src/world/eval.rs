@@ -1,0 +1,155 @@
+//! The paper's "interaction prediction" evaluation: given the true past of the object and the
+//! true human motion, roll the object forward and score it against the recorded (physics) truth.
+//! Metrics follow InterDiff's code (see the module docs of [`crate::metrics`]):
+//! - translation error: mean L2 distance of the object origin, millimetres;
+//! - rotation error: mean L1 norm of the quaternion difference, the smaller of `q − q_gt` and
+//!   `q + q_gt`;
+//! - penetration: the percentage of object surface samples with a negative signed distance to the
+//!   posed human mesh, averaged over frames.
+
+use glam::Quat;
+
+use super::points::ActionPoints;
+use super::rollout::{RolloutError, StepPredictor, rollout};
+use super::{ActionVariant, WorldError};
+use crate::body::{BodyModel, BodySdf};
+use crate::dataset::HoiSequence;
+use crate::geometry::RigidTransform;
+use crate::object::ObjectModel;
+
+/// A model under evaluation.
+pub struct EvalModel<'a> {
+    /// Its action representation.
+    pub variant: ActionVariant,
+    /// The rollout network (its H true past poses start each window).
+    pub model: &'a dyn StepPredictor,
+}
+
+/// Scores of one rollout window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowScore {
+    /// Mean translation error, millimetres.
+    pub trans_err_mm: f32,
+    /// Mean quaternion L1 difference.
+    pub rot_err: f32,
+    /// Mean percentage of object surface samples inside the body.
+    pub pene_pct: f32,
+}
+
+/// The quaternion L1 difference, the smaller of `a − b` and `a + b`.
+pub fn rotation_error(a: Quat, b: Quat) -> f32 {
+    let d = (a - b).to_array().iter().map(|x| x.abs()).sum::<f32>();
+    let s = (a + b).to_array().iter().map(|x| x.abs()).sum::<f32>();
+    d.min(s)
+}
+
+/// Percentage of `points_in_object` that lie inside `body` with the object at `world_from_object`.
+pub fn penetration_pct(
+    body: &BodySdf,
+    world_from_object: &RigidTransform,
+    points_in_object: &[glam::Vec3],
+) -> f32 {
+    if points_in_object.is_empty() {
+        return 0.0;
+    }
+    let inside = points_in_object
+        .iter()
+        .filter(|p| body.contains(world_from_object.transform_point(**p)))
+        .count();
+    100.0 * inside as f32 / points_in_object.len() as f32
+}
+
+/// Start frames of the evaluation windows of a sequence: every `window` frames from `history - 1`,
+/// keeping windows in which the object moves or is touched (static, untouched windows are
+/// trivial for every model).
+pub fn window_starts(seq: &HoiSequence, history: usize, window: usize) -> Vec<usize> {
+    let frames = seq.poses.len().min(seq.world_from_object.len());
+    let mut out = Vec::new();
+    if history == 0 || window == 0 {
+        return out;
+    }
+    let mut t = history - 1;
+    while t + window < frames {
+        let a = t + 1 - history;
+        let window_poses = seq.world_from_object.get(a..=t + window).unwrap_or(&[]);
+        let active = window_poses.first().is_some_and(|first| {
+            window_poses.iter().enumerate().any(|(k, w)| {
+                let moved = w.translation.distance(first.translation) > 0.01
+                    || w.rotation.angle_between(first.rotation) > 0.05;
+                moved || seq.human_contacts.get(a + k).is_some_and(|c| !c.is_empty())
+            })
+        });
+        if active {
+            out.push(t);
+        }
+        t += window;
+    }
+    out
+}
+
+/// Evaluates every model on every window of `seq` (`window` frames after `history` true past
+/// poses). Returns, per model, one score per window; all models share the windows.
+pub fn evaluate_sequence(
+    seq: &HoiSequence,
+    body: &BodyModel,
+    object: &ObjectModel,
+    models: &[EvalModel<'_>],
+    window: usize,
+) -> Result<Vec<Vec<WindowScore>>, RolloutError> {
+    let history = models
+        .iter()
+        .map(|m| m.model.shape().history)
+        .max()
+        .unwrap_or(1);
+    let starts = window_starts(seq, history, window);
+    let mut scores = vec![Vec::with_capacity(starts.len()); models.len()];
+    if starts.is_empty() {
+        return Ok(scores);
+    }
+    let mut points = Vec::with_capacity(models.len());
+    for m in models {
+        points.push(ActionPoints::new(m.variant, body, &seq.poses)?);
+    }
+    let samples = object.sample_points();
+    let mut bodies: Vec<Option<BodySdf>> = vec![None; seq.poses.len()];
+    for t0 in starts {
+        for (slot, pose) in bodies.iter_mut().zip(&seq.poses).skip(t0 + 1).take(window) {
+            if slot.is_none() {
+                let joints = body.forward_kinematics(pose);
+                let sdf = body
+                    .posed_sdf(&joints)
+                    .map_err(|e| WorldError::Body(e.to_string()))?;
+                *slot = Some(sdf);
+            }
+        }
+        for ((m, p), out) in models.iter().zip(&points).zip(scores.iter_mut()) {
+            let h = m.model.shape().history;
+            let known = seq
+                .world_from_object
+                .get(t0 + 1 - h..=t0)
+                .ok_or_else(|| WorldError::Window(format!("no {h} past poses at frame {t0}")))?;
+            let predicted = rollout(None, m.model, object, p, known, t0, window)?;
+            let mut trans = 0.0;
+            let mut rot = 0.0;
+            let mut pene = 0.0;
+            for (k, pose) in predicted.iter().enumerate() {
+                let f = t0 + 1 + k;
+                let Some(truth) = seq.world_from_object.get(f) else {
+                    break;
+                };
+                trans += pose.translation.distance(truth.translation);
+                rot += rotation_error(pose.rotation, truth.rotation);
+                if let Some(Some(b)) = bodies.get(f) {
+                    pene += penetration_pct(b, pose, &samples);
+                }
+            }
+            let n = predicted.len().max(1) as f32;
+            out.push(WindowScore {
+                trans_err_mm: 1000.0 * trans / n,
+                rot_err: rot / n,
+                pene_pct: pene / n,
+            });
+        }
+    }
+    Ok(scores)
+}

@@ -1,0 +1,221 @@
+//! One world-model step's tensors: the canonical frame, contact-vertex selection, and the
+//! encoding of inputs and targets (layout in [`super`]).
+//!
+//! The canonical frame of a step at frame `t` is the object's frame at `t`, its last known pose:
+//! `world_from_canonical = world_from_object[t]`. Expressing everything there makes the features
+//! independent of where the interaction happens and which way it faces.
+
+use glam::Vec3;
+
+use super::points::ActionPoints;
+use super::{
+    ActionVariant, CONTACT_RADIUS, CONTACT_SPACING, MAX_CONTACT_VERTICES, ModelShape,
+    TRANSLATION_SCALE, VELOCITY_SCALE, WorldError, rotation6d,
+};
+use crate::geometry::RigidTransform;
+use crate::motion::FPS;
+use crate::object::ObjectModel;
+
+/// The inputs of one step, ready for the network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepInput {
+    /// `[9H + 7]`.
+    pub object: Vec<f32>,
+    /// `[N, 3(H + F) + 9]`, row-major.
+    pub vertices: Vec<f32>,
+    /// N, the number of action points.
+    pub n: usize,
+    /// Indices (into [`ActionPoints::rest`]) of the points in `vertices`, in row order.
+    pub point_ids: Vec<usize>,
+    /// The step's canonical frame: the object's pose at the last known frame.
+    pub world_from_canonical: RigidTransform,
+    /// The last known frame `t`.
+    pub frame: usize,
+}
+
+/// Encodes the step at frame `t`: `world_from_object_past` holds the object's poses at frames
+/// `t - H + 1 ..= t` (oldest first, so the last is the canonical frame); `points` gives the
+/// human at every frame (past and future frames outside the motion are clamped to its ends).
+pub fn encode_step(
+    shape: ModelShape,
+    object: &ObjectModel,
+    points: &ActionPoints,
+    world_from_object_past: &[RigidTransform],
+    t: usize,
+) -> Result<StepInput, WorldError> {
+    if world_from_object_past.len() != shape.history || shape.history == 0 {
+        return Err(WorldError::Shape {
+            what: "object past",
+            expected: shape.history,
+            actual: world_from_object_past.len(),
+        });
+    }
+    if t >= points.frames() && points.variant != ActionVariant::NoAction {
+        return Err(WorldError::Window(format!(
+            "frame {t} is outside the motion ({} frames)",
+            points.frames()
+        )));
+    }
+    let h = shape.history;
+    let world_from_canonical = world_from_object_past[h - 1];
+    let canonical_from_world = world_from_canonical.inverse();
+
+    let mut object_in = Vec::with_capacity(shape.object_features());
+    for world_from_object in world_from_object_past {
+        push_pose(&mut object_in, &canonical_from_world.mul(world_from_object));
+    }
+    object_in.extend_from_slice(&object.size().to_array());
+    object_in.extend_from_slice(&canonical_from_world.transform_vector(Vec3::Y).to_array());
+    object_in.push(world_from_canonical.translation.y);
+
+    let point_ids = select_points(shape, object, points, world_from_object_past, t);
+    let ti = t as isize;
+    let previous_world_from_object = (h >= 2).then(|| world_from_object_past[h - 2]);
+    let fps = FPS as f32;
+    let mut vertices = Vec::with_capacity(point_ids.len() * shape.vertex_features());
+    for &i in &point_ids {
+        let point = |frame: isize| {
+            let at = points.at(frame);
+            canonical_from_world.transform_point(at.get(i).copied().unwrap_or(Vec3::ZERO))
+        };
+        for f in (ti - h as isize + 1)..=(ti + shape.future as isize) {
+            vertices.extend_from_slice(&point(f).to_array());
+        }
+        vertices.extend_from_slice(&points.rest.get(i).copied().unwrap_or(Vec3::ZERO).to_array());
+        let now = point(ti);
+        let closest = object.project(now).point;
+        vertices.extend_from_slice(&(closest - now).to_array());
+        let human_velocity = (now - point(ti - 1)) * fps;
+        let object_velocity = match previous_world_from_object {
+            Some(world_from_previous) => {
+                let before = canonical_from_world
+                    .transform_point(world_from_previous.transform_point(closest));
+                (closest - before) * fps
+            }
+            None => Vec3::ZERO,
+        };
+        vertices
+            .extend_from_slice(&((human_velocity - object_velocity) * VELOCITY_SCALE).to_array());
+    }
+    Ok(StepInput {
+        object: object_in,
+        n: point_ids.len(),
+        vertices,
+        point_ids,
+        world_from_canonical,
+        frame: t,
+    })
+}
+
+/// The points a step shows the network: none, all markers or joints, or the contact vertices
+/// (the paper's selection: |SDF| ≤ [`CONTACT_RADIUS`] in any past frame, nearest first, kept
+/// [`CONTACT_SPACING`] apart at frame `t`, at most [`MAX_CONTACT_VERTICES`]).
+fn select_points(
+    shape: ModelShape,
+    object: &ObjectModel,
+    points: &ActionPoints,
+    world_from_object_past: &[RigidTransform],
+    t: usize,
+) -> Vec<usize> {
+    match points.variant {
+        ActionVariant::NoAction => Vec::new(),
+        ActionVariant::Markers | ActionVariant::RawMotion => (0..points.rest.len()).collect(),
+        ActionVariant::ContactVertices => {
+            let aabb = object.mesh.aabb();
+            let mut near: Vec<(f32, usize)> = Vec::new();
+            let first = t as isize + 1 - shape.history as isize;
+            let mut best = vec![f32::INFINITY; points.rest.len()];
+            for (k, world_from_object) in world_from_object_past.iter().enumerate() {
+                let object_from_world = world_from_object.inverse();
+                for (i, p) in points.at(first + k as isize).iter().enumerate() {
+                    let q = object_from_world.transform_point(*p);
+                    let outside = (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO);
+                    if outside.length() > CONTACT_RADIUS {
+                        continue;
+                    }
+                    let d = object.signed_distance(q).abs();
+                    if let Some(b) = best.get_mut(i) {
+                        *b = b.min(d);
+                    }
+                }
+            }
+            for (i, d) in best.iter().enumerate() {
+                if *d <= CONTACT_RADIUS {
+                    near.push((*d, i));
+                }
+            }
+            near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let now = points.at(t as isize);
+            let mut kept: Vec<usize> = Vec::new();
+            for (_, i) in near {
+                let Some(p) = now.get(i) else { continue };
+                let apart = kept.iter().all(|&j| {
+                    now.get(j)
+                        .is_none_or(|q| q.distance_squared(*p) >= CONTACT_SPACING * CONTACT_SPACING)
+                });
+                if apart {
+                    kept.push(i);
+                    if kept.len() == MAX_CONTACT_VERTICES {
+                        break;
+                    }
+                }
+            }
+            kept
+        }
+    }
+}
+
+fn push_pose(out: &mut Vec<f32>, canonical_from_object: &RigidTransform) {
+    out.extend_from_slice(&rotation6d::encode(canonical_from_object.rotation));
+    out.extend_from_slice(&(canonical_from_object.translation * TRANSLATION_SCALE).to_array());
+}
+
+/// The training target of a step: the true `world_from_object` of the F future frames, as
+/// `[9F]` in the step's canonical frame.
+pub fn encode_target(
+    shape: ModelShape,
+    world_from_canonical: &RigidTransform,
+    world_from_object_future: &[RigidTransform],
+) -> Result<Vec<f32>, WorldError> {
+    if world_from_object_future.len() != shape.future {
+        return Err(WorldError::Shape {
+            what: "object future",
+            expected: shape.future,
+            actual: world_from_object_future.len(),
+        });
+    }
+    let canonical_from_world = world_from_canonical.inverse();
+    let mut out = Vec::with_capacity(shape.outputs());
+    for world_from_object in world_from_object_future {
+        push_pose(&mut out, &canonical_from_world.mul(world_from_object));
+    }
+    Ok(out)
+}
+
+/// Decodes a network output `[9F]` into the F future `world_from_object` poses.
+pub fn decode_future(
+    shape: ModelShape,
+    world_from_canonical: &RigidTransform,
+    output: &[f32],
+) -> Result<Vec<RigidTransform>, WorldError> {
+    if output.len() != shape.outputs() {
+        return Err(WorldError::Shape {
+            what: "future",
+            expected: shape.outputs(),
+            actual: output.len(),
+        });
+    }
+    let mut poses = Vec::with_capacity(shape.future);
+    for (frame, chunk) in output.chunks_exact(9).enumerate() {
+        let mut six = [0.0; 6];
+        six.copy_from_slice(&chunk[..6]);
+        let rotation = rotation6d::decode(&six).ok_or(WorldError::NotFinite { frame })?;
+        let translation = Vec3::new(chunk[6], chunk[7], chunk[8]) / TRANSLATION_SCALE;
+        if !translation.is_finite() {
+            return Err(WorldError::NotFinite { frame });
+        }
+        let canonical_from_object = RigidTransform::new(rotation, translation);
+        poses.push(world_from_canonical.mul(&canonical_from_object));
+    }
+    Ok(poses)
+}

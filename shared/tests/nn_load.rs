@@ -1,0 +1,80 @@
+//! The `nn` wrapper: committed world-model files load, run for any number of vertices and give
+//! the same numbers twice; bad files and bad inputs are errors, not panics.
+
+use interdreamer_core::nn::{MAX_MODEL_BYTES, NnError, OnnxModel};
+use interdreamer_core::world::{ActionVariant, ModelShape};
+
+fn model_path(variant: ActionVariant, shape: ModelShape) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!(
+        "../static/assets/models/world_{}_h{}f{}.onnx",
+        variant.id(),
+        shape.history,
+        shape.future
+    ))
+}
+
+#[test]
+fn bad_files_are_errors() {
+    let shape = ModelShape::ROLLOUT;
+    assert!(matches!(
+        OnnxModel::from_bytes(b"not an onnx file", shape),
+        Err(NnError::Load(_))
+    ));
+    assert!(matches!(
+        OnnxModel::from_bytes(&[], shape),
+        Err(NnError::Load(_) | NnError::Shape(_))
+    ));
+    assert!(matches!(
+        OnnxModel::from_bytes(&vec![0u8; MAX_MODEL_BYTES + 1], shape),
+        Err(NnError::TooLarge(_))
+    ));
+}
+
+#[test]
+fn committed_models_run_for_any_vertex_count() {
+    for (variant, shape) in [
+        (ActionVariant::ContactVertices, ModelShape::INITIAL),
+        (ActionVariant::ContactVertices, ModelShape::ROLLOUT),
+        (ActionVariant::NoAction, ModelShape::ROLLOUT),
+        (ActionVariant::Markers, ModelShape::ROLLOUT),
+        (ActionVariant::RawMotion, ModelShape::ROLLOUT),
+    ] {
+        let path = model_path(variant, shape);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(
+            bytes.len() < 1 << 20,
+            "{} is {} bytes",
+            path.display(),
+            bytes.len()
+        );
+        let model = OnnxModel::from_bytes(&bytes, shape).expect("loads");
+        // A model of the other shape does not load as this one.
+        let other = if shape == ModelShape::INITIAL {
+            ModelShape::ROLLOUT
+        } else {
+            ModelShape::INITIAL
+        };
+        assert!(OnnxModel::from_bytes(&bytes, other).is_err());
+        let g = shape.object_features();
+        let d = shape.vertex_features();
+        let object: Vec<f32> = (0..g).map(|i| (i as f32 * 0.37).sin() * 0.5).collect();
+        let mut outputs = Vec::new();
+        for n in [0usize, 1, 64] {
+            let vertices: Vec<f32> = (0..n * d).map(|i| (i as f32 * 0.11).cos() * 0.3).collect();
+            let a = model.run(&object, &vertices, n).expect("runs");
+            let b = model.run(&object, &vertices, n).expect("runs");
+            assert_eq!(a.len(), shape.outputs());
+            assert!(a.iter().all(|x| x.is_finite()));
+            assert_eq!(a, b, "not deterministic");
+            outputs.push(a);
+        }
+        // The vertices matter (except to the no-action model, which is trained with N = 0 only
+        // but still reads them through the same graph).
+        if variant != ActionVariant::NoAction {
+            assert_ne!(outputs[0], outputs[2], "{variant:?} ignores its vertices");
+        }
+        // Wrong input sizes are errors.
+        assert!(model.run(&object[1..], &[], 0).is_err());
+        assert!(model.run(&object, &[0.0; 5], 1).is_err());
+    }
+}
