@@ -3,15 +3,15 @@
 //! the same inputs (`frontend/src/web/bench.rs`, page `/?bench=world`); the e2e test
 //! `tests/e2e/world_bench.test.mjs` compares the two fingerprints and reports the time ratio.
 //!
-//! The inputs and the fingerprint here must stay identical to the browser's twin.
+//! Inputs and fingerprint: `interdreamer_core::world::bench`, shared with the browser.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use glam::Vec2;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::world::ModelShape;
+use interdreamer_core::world::bench::{bench_inputs, output_fingerprint};
 
 /// Arguments of `bench world-step`.
 #[derive(clap::Args, Debug)]
@@ -36,35 +36,6 @@ pub struct WorldStepArgs {
     pub json: bool,
 }
 
-/// The benchmark's inputs for `n` vertices: `object[i] = sin(0.37 i) / 2` (`[9H + 7]`) and
-/// `vertices[i] = 0.3 cos(0.11 i)` (`[n, 3(H + F) + 9]` row-major), the formulas of
-/// `shared/benches/world.rs`. Computed with glam's libm `sin_cos` so that native and wasm agree
-/// to the bit.
-pub fn inputs(shape: ModelShape, n: usize) -> (Vec<f32>, Vec<f32>) {
-    let object = (0..shape.object_features())
-        .map(|i| Vec2::from_angle(i as f32 * 0.37).y * 0.5)
-        .collect();
-    let vertices = (0..n * shape.vertex_features())
-        .map(|i| Vec2::from_angle(i as f32 * 0.11).x * 0.3)
-        .collect();
-    (object, vertices)
-}
-
-/// FNV-1a 64 of `bytes`.
-fn fnv1a64(bytes: impl IntoIterator<Item = u8>) -> u64 {
-    bytes.into_iter().fold(0xcbf2_9ce4_8422_2325, |hash, byte| {
-        (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-/// FNV-1a 64 over the little-endian bytes of `values`, as 16 hex digits.
-pub fn fingerprint(values: &[f32]) -> String {
-    format!(
-        "{:016x}",
-        fnv1a64(values.iter().flat_map(|v| v.to_le_bytes()))
-    )
-}
-
 /// The median of `samples` (sorted in place); NaN when empty.
 fn median(samples: &mut [f64]) -> f64 {
     samples.sort_by(f64::total_cmp);
@@ -80,7 +51,7 @@ pub fn world_step(args: WorldStepArgs) -> anyhow::Result<()> {
     let model = OnnxModel::from_bytes(&bytes, shape)
         .with_context(|| format!("{} does not load", args.model.display()))?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let (object, vertices) = inputs(shape, args.n);
+    let (object, vertices) = bench_inputs(shape, args.n);
     let output = model.run(&object, &vertices, args.n)?;
     for _ in 0..args.warmup {
         std::hint::black_box(model.run(&object, &vertices, args.n)?);
@@ -96,7 +67,7 @@ pub fn world_step(args: WorldStepArgs) -> anyhow::Result<()> {
         samples.push(t.elapsed().as_secs_f64() * 1e6);
     }
     let step_us = median(&mut samples);
-    let output_fnv = fingerprint(&output);
+    let output_fnv = output_fingerprint(&output);
     if args.json {
         let line = serde_json::json!({
             "n": args.n,
@@ -114,43 +85,4 @@ pub fn world_step(args: WorldStepArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fingerprint_is_fnv1a_over_little_endian_bytes() {
-        // Published FNV-1a 64 test vectors.
-        assert_eq!(fnv1a64(*b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(*b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(*b"foobar"), 0x8594_4171_f739_67e8);
-        // 1.0f32 is 3f800000, little-endian 00 00 80 3f.
-        assert_eq!(
-            fingerprint(&[1.0]),
-            format!("{:016x}", fnv1a64([0x00, 0x00, 0x80, 0x3f]))
-        );
-        assert_ne!(fingerprint(&[0.0]), fingerprint(&[-0.0]));
-    }
-
-    #[test]
-    fn inputs_follow_the_bench_formulas() {
-        let shape = ModelShape::ROLLOUT;
-        let (object, vertices) = inputs(shape, 3);
-        assert_eq!(object.len(), shape.object_features());
-        assert_eq!(vertices.len(), 3 * shape.vertex_features());
-        for (i, v) in object.iter().enumerate() {
-            assert!(
-                (v - (i as f32 * 0.37).sin() * 0.5).abs() < 1e-6,
-                "object[{i}] = {v}"
-            );
-        }
-        for (i, v) in vertices.iter().enumerate() {
-            assert!(
-                (v - (i as f32 * 0.11).cos() * 0.3).abs() < 1e-6,
-                "vertices[{i}] = {v}"
-            );
-        }
-    }
 }

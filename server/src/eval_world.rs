@@ -9,7 +9,9 @@ use interdreamer_core::body::BodyModel;
 use interdreamer_core::dataset::{HoiFiles, HoiSequence};
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::world::eval::{EvalModel, WindowScore, evaluate_sequence};
+use interdreamer_core::world::eval::{
+    EvalModel, Reference, ReferencePredictor, WindowScore, evaluate_sequence,
+};
 use interdreamer_core::world::{ActionVariant, ModelShape};
 use serde::Serialize;
 
@@ -72,6 +74,10 @@ pub struct Report {
     pub seen: BTreeMap<String, Scores>,
     /// Windows of categories never seen in training.
     pub unseen: BTreeMap<String, Scores>,
+    /// The references (`still`, `constant_velocity`) on all windows: what a model must beat.
+    pub reference: BTreeMap<String, Scores>,
+    /// Per action family, every variant and reference on that family's windows.
+    pub per_action: BTreeMap<String, BTreeMap<String, Scores>>,
     /// Sequences scored.
     pub sequences: usize,
     /// Rollout length, frames.
@@ -138,13 +144,27 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
                 .with_context(|| format!("loading {}", path.display()))?,
         );
     }
-    let eval_models: Vec<EvalModel<'_>> = variants
+    let references: Vec<ReferencePredictor> = Reference::ALL
+        .iter()
+        .map(|&reference| ReferencePredictor { reference, shape })
+        .collect();
+    let mut eval_models: Vec<EvalModel<'_>> = variants
         .iter()
         .zip(&models)
         .map(|(v, m)| EvalModel {
             variant: *v,
             model: m,
         })
+        .collect();
+    eval_models.extend(references.iter().map(|r| EvalModel {
+        variant: ActionVariant::NoAction,
+        model: r,
+    }));
+    // Row names: the variants, then the references.
+    let names: Vec<&str> = variants
+        .iter()
+        .map(|v| v.id())
+        .chain(Reference::ALL.iter().map(|r| r.id()))
         .collect();
     let mut dirs = test_dirs(&args.data)?;
     if let Some(l) = args.limit {
@@ -154,9 +174,10 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         anyhow::bail!("no test-split sequences under {}", args.data.display());
     }
     let mut objects: BTreeMap<String, ObjectModel> = BTreeMap::new();
-    let mut all = vec![Vec::new(); variants.len()];
-    let mut seen = vec![Vec::new(); variants.len()];
-    let mut unseen = vec![Vec::new(); variants.len()];
+    let mut all = vec![Vec::new(); names.len()];
+    let mut seen = vec![Vec::new(); names.len()];
+    let mut unseen = vec![Vec::new(); names.len()];
+    let mut by_action: BTreeMap<String, Vec<Vec<WindowScore>>> = BTreeMap::new();
     for (i, dir) in dirs.iter().enumerate() {
         let seq = read_sequence(dir)?;
         let id = seq.info.category.clone();
@@ -172,7 +193,13 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         let scores = evaluate_sequence(&seq, body, object, &eval_models, args.frames)
             .with_context(|| format!("evaluating {}", dir.display()))?;
         let is_unseen = seq.info.holdout == "category";
+        let action = by_action
+            .entry(seq.info.action.clone())
+            .or_insert_with(|| vec![Vec::new(); names.len()]);
         for (k, s) in scores.into_iter().enumerate() {
+            if let Some(a) = action.get_mut(k) {
+                a.extend_from_slice(&s);
+            }
             if is_unseen {
                 unseen[k].extend_from_slice(&s);
             } else {
@@ -184,17 +211,23 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
             eprintln!("eval world-model: {}/{} sequences", i + 1, dirs.len());
         }
     }
-    let table = |groups: &[Vec<WindowScore>]| -> BTreeMap<String, Scores> {
-        variants
+    let table = |groups: &[Vec<WindowScore>], rows: std::ops::Range<usize>| {
+        names[rows.clone()]
             .iter()
-            .zip(groups)
-            .map(|(v, s)| (v.id().to_string(), mean(s)))
-            .collect()
+            .zip(&groups[rows])
+            .map(|(name, s)| (name.to_string(), mean(s)))
+            .collect::<BTreeMap<String, Scores>>()
     };
+    let learned = 0..variants.len();
     let report = Report {
-        variants: table(&all),
-        seen: table(&seen),
-        unseen: table(&unseen),
+        variants: table(&all, learned.clone()),
+        seen: table(&seen, learned.clone()),
+        unseen: table(&unseen, learned),
+        reference: table(&all, variants.len()..names.len()),
+        per_action: by_action
+            .iter()
+            .map(|(a, groups)| (a.clone(), table(groups, 0..names.len())))
+            .collect(),
         sequences: dirs.len(),
         frames: args.frames,
     };
@@ -206,24 +239,39 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         ("all", &report.variants),
         ("seen categories", &report.seen),
         ("unseen categories", &report.unseen),
+        ("references, all", &report.reference),
     ] {
         println!("  {title}:");
         println!(
             "    {:<18} {:>14} {:>10} {:>9} {:>8}",
             "variant", "Trans. Err mm", "Rot. Err", "Pene. %", "windows"
         );
-        for v in &variants {
-            if let Some(s) = group.get(v.id()) {
+        for name in &names {
+            if let Some(s) = group.get(*name) {
                 println!(
                     "    {:<18} {:>14.1} {:>10.4} {:>9.3} {:>8}",
-                    v.id(),
-                    s.trans_err_mm,
-                    s.rot_err,
-                    s.pene_pct,
-                    s.windows
+                    name, s.trans_err_mm, s.rot_err, s.pene_pct, s.windows
                 );
             }
         }
+    }
+    println!("  Trans. Err mm per action (windows):");
+    println!(
+        "    {:<12}{}",
+        "action",
+        names
+            .iter()
+            .map(|n| format!(" {n:>17}"))
+            .collect::<String>()
+    );
+    for (action, row) in &report.per_action {
+        let windows = row.values().next().map_or(0, |s| s.windows);
+        let cells: String = names
+            .iter()
+            .map(|n| row.get(*n).map_or(0.0, |s| s.trans_err_mm))
+            .map(|v| format!(" {v:>17.1}"))
+            .collect();
+        println!("    {:<12}{cells}  ({windows})", action);
     }
     if args.json {
         println!("{}", serde_json::to_string(&report)?);

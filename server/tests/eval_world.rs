@@ -42,6 +42,29 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
             );
         }
     }
+    // The references score the same windows, and a learned model must beat leaving the object
+    // where it was.
+    for r in ["still", "constant_velocity"] {
+        let x = metric("reference", r, "trans_err_mm");
+        assert!(x.is_finite() && x >= 0.0, "reference.{r} = {x}");
+    }
+    assert!(
+        metric("variants", "contact_vertices", "trans_err_mm")
+            < metric("reference", "still", "trans_err_mm"),
+        "the contact-vertex model does no better than a still object"
+    );
+    let actions = report["per_action"].as_object().expect("per_action");
+    assert!(actions.len() >= 6, "only {} action families", actions.len());
+    for (action, row) in actions {
+        for name in variants.iter().chain(&["still", "constant_velocity"]) {
+            assert!(
+                row[name]["trans_err_mm"]
+                    .as_f64()
+                    .is_some_and(f64::is_finite),
+                "per_action.{action}.{name}"
+            );
+        }
+    }
     // What the human shows the model matters: the contact-vertex model beats the model that
     // sees no human at all on translation, overall and on categories it never saw. (The rest of
     // the paper's ordering is not reproduced yet; see issue 8.)

@@ -18,6 +18,7 @@ use interdreamer_core::motion::{ObjectSpec, Rig, synthesize};
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::{ObjectModel, by_id};
 use interdreamer_core::plan::plan_builtin;
+use interdreamer_core::world::bench::bench_inputs;
 use interdreamer_core::world::{
     ActionPoints, ActionVariant, ModelShape, StepPredictor, decode_future, encode_step,
 };
@@ -30,20 +31,12 @@ fn model_path() -> PathBuf {
     root().join("static/assets/models/world_contact_vertices_h4f12.onnx")
 }
 
-fn inputs(shape: ModelShape, n: usize) -> (Vec<f32>, Vec<f32>) {
-    let g = shape.object_features();
-    let d = shape.vertex_features();
-    let object = (0..g).map(|i| (i as f32 * 0.37).sin() * 0.5).collect();
-    let vertices = (0..n * d).map(|i| (i as f32 * 0.11).cos() * 0.3).collect();
-    (object, vertices)
-}
-
 fn bench(c: &mut Criterion) {
     let shape = ModelShape::ROLLOUT;
     let bytes = std::fs::read(model_path()).expect("committed model");
     let model = OnnxModel::from_bytes(&bytes, shape).expect("loads");
     for n in [0usize, 16, 64] {
-        let (object, vertices) = inputs(shape, n);
+        let (object, vertices) = bench_inputs(shape, n);
         c.bench_function(&format!("world_rollout_step_network_n{n}"), |b| {
             b.iter(|| black_box(model.run(black_box(&object), black_box(&vertices), n)))
         });
@@ -91,7 +84,7 @@ fn compare_onnxruntime(_: &mut Criterion) {
     let dir = std::env::temp_dir().join(format!("interdreamer-ort-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let n = 64;
-    let (object, vertices) = inputs(shape, n);
+    let (object, vertices) = bench_inputs(shape, n);
     std::fs::write(
         dir.join("object_0.npy"),
         encode_npy(&[1, shape.object_features()], &NpyData::F32(&object)),

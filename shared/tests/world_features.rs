@@ -9,11 +9,14 @@ use interdreamer_core::geometry::RigidTransform;
 use interdreamer_core::motion::{HumanMotion, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::{ObjectModel, by_id};
 use interdreamer_core::plan::plan_builtin;
-use interdreamer_core::world::eval::{EvalModel, evaluate_sequence, rotation_error};
+use interdreamer_core::world::eval::{
+    EvalModel, Reference, ReferencePredictor, evaluate_sequence, rotation_error,
+};
 use interdreamer_core::world::points::MARKER_COUNT;
 use interdreamer_core::world::{
     ActionPoints, ActionVariant, CONTACT_RADIUS, CONTACT_SPACING, MAX_CONTACT_VERTICES, ModelShape,
-    RolloutError, StepInput, StepPredictor, decode_future, encode_step, encode_target, rollout,
+    RolloutError, StepInput, StepPredictor, TRANSLATION_SCALE, decode_future, encode_step,
+    encode_target, rollout,
 };
 
 const BODY: &[u8] = include_bytes!(concat!(
@@ -120,6 +123,48 @@ fn targets_decode_to_the_poses_they_encode() {
     assert!(encode_target(shape, &canonical, &future[1..]).is_err());
 }
 
+#[test]
+fn reference_predictors_keep_the_last_pose_or_the_last_velocity() {
+    let shape = ModelShape::ROLLOUT;
+    let body = body();
+    let object = object("boxsmall");
+    let spin = Quat::from_axis_angle(Vec3::new(0.2, 1.0, -0.3).normalize(), 0.05);
+    let truth: Vec<RigidTransform> = (0..shape.history + shape.future)
+        .map(|k| {
+            let k = k as f32;
+            RigidTransform::new(
+                Quat::from_axis_angle(spin.to_axis_angle().0, spin.to_axis_angle().1 * k)
+                    * Quat::from_rotation_y(0.4),
+                Vec3::new(0.5 + 0.03 * k, 0.2 + 0.01 * k, -1.0 - 0.02 * k),
+            )
+        })
+        .collect();
+    let points = ActionPoints::new(ActionVariant::NoAction, &body, &[]).unwrap();
+    let t = shape.history - 1;
+    let input = encode_step(shape, &object, &points, &truth[..shape.history], t).unwrap();
+    let run = |reference| {
+        let p = ReferencePredictor { reference, shape };
+        decode_future(
+            shape,
+            &input.world_from_canonical,
+            &p.predict(&input).unwrap(),
+        )
+        .unwrap()
+    };
+    for (pose, want) in run(Reference::ConstantVelocity)
+        .iter()
+        .zip(&truth[shape.history..])
+    {
+        assert!(pose.translation.distance(want.translation) < 1e-4);
+        assert!(rotation_error(pose.rotation, want.rotation) < 1e-4);
+    }
+    let last = truth[shape.history - 1];
+    for pose in run(Reference::Still) {
+        assert!(pose.translation.distance(last.translation) < 1e-5);
+        assert!(rotation_error(pose.rotation, last.rotation) < 1e-5);
+    }
+}
+
 /// Moves a pose by a world-frame rigid motion (rotation about the world origin, then shift).
 fn move_pose(body: &BodyModel, pose: &Pose, world: &RigidTransform) -> Pose {
     let rest_pelvis = body.skeleton.rest_joints[0];
@@ -203,7 +248,7 @@ fn each_variant_shows_its_own_points_and_contact_vertices_are_the_near_ones_kept
         // The row's "vector to the surface" points from the vertex to the object.
         let row = &step.vertices[k * shape.vertex_features()..(k + 1) * shape.vertex_features()];
         let to_surface = Vec3::from_slice(&row[3 * (shape.history + shape.future) + 3..][..3]);
-        assert!((to_surface.length() - d).abs() < 2e-3);
+        assert!((to_surface.length() / TRANSLATION_SCALE - d).abs() < 2e-3);
     }
     // Before the approach nothing touches the box: no contact vertices (the no-contact case).
     let past0 = &motion.intended_world_from_object[0..shape.history];

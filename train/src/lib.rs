@@ -8,6 +8,7 @@
 
 pub mod assets;
 pub mod behave;
+pub mod eval_subset;
 pub mod export;
 pub mod generate;
 pub mod labels;

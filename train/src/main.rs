@@ -35,6 +35,19 @@ enum Command {
         #[arg(long, default_value_t = 300)]
         max_frames: usize,
     },
+    /// Copy a balanced part of a dataset's test split (unseen-category and seen sequences,
+    /// round-robin over actions) into a folder: how `static/assets/eval/world/` is made.
+    EvalSubset {
+        /// Dataset folder.
+        #[arg(long)]
+        data: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Sequences from unseen categories, and as many from seen ones.
+        #[arg(long, default_value_t = 24)]
+        per_group: usize,
+    },
     /// Convert one BEHAVE sequence folder (behave-30fps-params-v1) into the dataset format.
     Behave {
         /// The BEHAVE sequence folder.
@@ -193,6 +206,14 @@ fn main() -> anyhow::Result<()> {
                 card.train_seconds,
                 card.onnx_bytes
             );
+        }
+        Command::EvalSubset {
+            data,
+            out,
+            per_group,
+        } => {
+            let n = interdreamer_train::eval_subset::write_subset(&data, &out, per_group)?;
+            eprintln!("eval-subset: wrote {n} sequences to {}", out.display());
         }
         Command::Behave { input, out } => {
             let seq = interdreamer_train::behave::load_sequence(&input)

@@ -43,6 +43,8 @@ pub struct CurvePoint {
     pub train_mse: f32,
     /// Validation MSE.
     pub val_mse: f32,
+    /// Learning rate of the epoch.
+    pub learning_rate: f64,
 }
 
 /// The JSON model card written next to the ONNX file.
@@ -163,8 +165,8 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
     let t1 = Instant::now();
     let result = fit(&train, &val, &job.fit, &mut |e| {
         eprintln!(
-            "epoch {:3}: train {:.5} val {:.5} ({} steps, {:.1} ms/step, {:.0} s)",
-            e.epoch, e.train_mse, e.val_mse, e.steps, e.step_ms, e.elapsed_s
+            "epoch {:3}: train {:.5} val {:.5} (lr {:.1e}, {} steps, {:.1} ms/step, {:.0} s)",
+            e.epoch, e.train_mse, e.val_mse, e.learning_rate, e.steps, e.step_ms, e.elapsed_s
         );
     })?;
     let train_seconds = t1.elapsed().as_secs_f64();
@@ -212,6 +214,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
                 epoch: e.epoch,
                 train_mse: e.train_mse,
                 val_mse: e.val_mse,
+                learning_rate: e.learning_rate,
             })
             .collect(),
     };

@@ -19,23 +19,32 @@ fn plan(object: &str, actions: Vec<Action>) -> Plan {
     Plan::scripted(object, actions)
 }
 
-fn motion_for(body: &BodyModel, object: &ObjectModel, actions: &str) -> HumanMotion {
+fn motion_for(body: &BodyModel, object: &ObjectModel, actions: &str, seed: u64) -> HumanMotion {
     let actions: Vec<Action> = serde_json::from_str(actions).unwrap();
     let rig = Rig::new(&body.skeleton).unwrap();
     synthesize(
         &plan(&object.id, actions),
         &rig,
         &ObjectSpec::from_model(object),
-        7,
+        seed,
     )
     .unwrap()
 }
 
 fn run(object_id: &str, actions: &str, edit: impl FnOnce(&mut HumanMotion)) -> Case {
+    run_seeded(object_id, actions, 7, edit)
+}
+
+fn run_seeded(
+    object_id: &str,
+    actions: &str,
+    seed: u64,
+    edit: impl FnOnce(&mut HumanMotion),
+) -> Case {
     let dir = default_assets_dir();
     let body = load_body(&dir).unwrap();
     let object = load_object(&dir, object_id).unwrap();
-    let mut motion = motion_for(&body, &object, actions);
+    let mut motion = motion_for(&body, &object, actions, seed);
     edit(&mut motion);
     let colliders = BodyColliders::new(&body).unwrap();
     let physics = ObjectPhysics::new(&object).unwrap();
@@ -55,6 +64,12 @@ fn run(object_id: &str, actions: &str, edit: impl FnOnce(&mut HumanMotion)) -> C
         motion,
         out,
     }
+}
+
+/// The object's speed (m/s) between frames `f - 1` and `f`.
+fn speed(case: &Case, f: usize) -> f32 {
+    let w = &case.out.world_from_object;
+    w[f].translation.distance(w[f - 1].translation) * 30.0
 }
 
 /// Lowest point of the object's mesh in the world at frame `f`.
@@ -279,6 +294,55 @@ fn kicked_ball_travels_in_the_kick_direction() {
         cos > 0.8,
         "the ball went off at cos {cos} from the kick direction"
     );
+    // It slows down as it rolls (rapier has no rolling resistance; the object's damping stands in).
+    let end = case.motion.frame_count() - 1;
+    let rolling = speed(&case, s + 15);
+    let last = speed(&case, end);
+    assert!(
+        rolling > 0.3 && last < 0.85 * rolling,
+        "the ball rolled at {rolling} m/s half a second after the kick and at {last} m/s at the end"
+    );
+}
+
+/// Releases used to turn contacts back on while the hands were still inside the object, and the
+/// solver flung it out at up to 70 m/s. On the plan of such a generated sequence, over several
+/// synthesis seeds, a released object drops out of the hands and ends up on the ground nearby.
+/// (These seeds did not fling it before the fix either; the dataset statistics in issue 7's note
+/// show the fix. A regression guard, not a reproduction.)
+/// (A mop passed from hand to hand still flips over the hand mid-hold: a separate solver
+/// failure, open in issue 7.)
+#[test]
+fn released_objects_drop_out_of_the_hands_instead_of_flying_off() {
+    let cases = [(
+        "trashcan",
+        r#"[{"type":"pick_up","hands":"both"},
+                {"type":"rotate","axis":"sideways","angle_deg":165.0,"clockwise":true},
+                {"type":"put_down"}]"#,
+    )];
+    for (object, actions) in cases {
+        for seed in 0..4 {
+            let case = run_seeded(object, actions, seed, |_| {});
+            let frames = case.motion.frame_count();
+            let (fastest, at) = (1..frames)
+                .map(|f| (speed(&case, f), f))
+                .fold((0.0f32, 0), |a, b| if b.0 > a.0 { b } else { a });
+            assert!(
+                fastest < 6.0,
+                "{object} seed {seed}: the object moved at {fastest} m/s at frame {at}"
+            );
+            let end = case.out.world_from_object[frames - 1].translation;
+            let pelvis = case
+                .body
+                .forward_kinematics(&case.motion.poses[frames - 1])
+                .world_positions[0];
+            let away = Vec3::new(end.x - pelvis.x, 0.0, end.z - pelvis.z).length();
+            assert!(
+                away < 2.0 && lowest_y(&case, frames - 1) > -0.02,
+                "{object} seed {seed}: the object ended {away} m from the person, lowest point at {} m",
+                lowest_y(&case, frames - 1)
+            );
+        }
+    }
 }
 
 #[test]

@@ -1,12 +1,12 @@
 //! The page's world-model benchmark, `/?bench=world`: instead of the app, it loads the rollout
 //! model, times one N = 64 step in wasm and writes the result as `data-world-bench-*` on `<body>`.
 //!
-//! The inputs and the output fingerprint are the twins of `interdreamer bench world-step`
-//! (`server/src/bench_world.rs`); `tests/e2e/world_bench.test.mjs` compares the two.
+//! The inputs and the output fingerprint (`interdreamer_core::world::bench`) are those of
+//! `interdreamer bench world-step` (`server/src/bench_world.rs`); `tests/e2e/world_bench.test.mjs` compares the two.
 
-use glam::Vec2;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::world::ModelShape;
+use interdreamer_core::world::bench::{bench_inputs, output_fingerprint};
 
 use super::{dom, fetch};
 
@@ -42,7 +42,7 @@ async fn measure() -> Result<(), String> {
     let t0 = now_ms();
     let model = OnnxModel::from_bytes(&bytes, shape).map_err(|e| format!("{MODEL_URL}: {e}"))?;
     let load_ms = now_ms() - t0;
-    let (object, vertices) = inputs(shape, N);
+    let (object, vertices) = bench_inputs(shape, N);
     let step = || model.run(&object, &vertices, N).map_err(|e| e.to_string());
     let output = step()?;
     for _ in 0..WARMUP_RUNS {
@@ -63,31 +63,8 @@ async fn measure() -> Result<(), String> {
     dom::set_body_data("worldBenchRuns", &(BATCHES * RUNS_PER_BATCH).to_string());
     dom::set_body_data("worldBenchLoadMs", &format!("{load_ms:.3}"));
     dom::set_body_data("worldBenchValues", &values.join(","));
-    dom::set_body_data("worldBenchOutput", &fingerprint(&output));
+    dom::set_body_data("worldBenchOutput", &output_fingerprint(&output));
     // Last: the test waits for this one.
     dom::set_body_data("worldBenchStepUs", &format!("{step_us:.3}"));
     Ok(())
-}
-
-/// The benchmark's inputs for `n` vertices: `object[i] = sin(0.37 i) / 2` and
-/// `vertices[i] = 0.3 cos(0.11 i)`, with glam's libm `sin_cos` (bit-equal to the native twin).
-fn inputs(shape: ModelShape, n: usize) -> (Vec<f32>, Vec<f32>) {
-    let object = (0..shape.object_features())
-        .map(|i| Vec2::from_angle(i as f32 * 0.37).y * 0.5)
-        .collect();
-    let vertices = (0..n * shape.vertex_features())
-        .map(|i| Vec2::from_angle(i as f32 * 0.11).x * 0.3)
-        .collect();
-    (object, vertices)
-}
-
-/// FNV-1a 64 over the little-endian bytes of `values`, as 16 hex digits.
-fn fingerprint(values: &[f32]) -> String {
-    let hash = values
-        .iter()
-        .flat_map(|v| v.to_le_bytes())
-        .fold(0xcbf2_9ce4_8422_2325_u64, |hash, byte| {
-            (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3)
-        });
-    format!("{hash:016x}")
 }

@@ -13,7 +13,6 @@
 pub mod asset;
 pub mod limits;
 pub mod mesh;
-pub(crate) mod npy;
 pub mod parts;
 pub mod sdf;
 pub mod skeleton;

@@ -21,10 +21,10 @@ use std::io::Read;
 use glam::Vec3;
 
 use super::mesh::{BodyMesh, BodyMeshParts, SkinInfluences};
-use super::npy::{self, NpyArray};
 use super::parts::{coarse_masks, dominant_joint};
 use super::skeleton::{JOINT_COUNT, PARENTS, Skeleton};
 use super::{BodyError, BodyModel};
+use crate::dataset::npz::{NpyArray, parse_npy};
 
 /// Which model file the user supplied (only used to name the result; each file holds one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -66,7 +66,7 @@ fn read_array(
         .take(limit)
         .read_to_end(&mut bytes)
         .map_err(|e| npz_err(format!("{key}: cannot read: {e}")))?;
-    npy::parse(&bytes, key)
+    parse_npy(&bytes, key).map_err(|e| npz_err(e.to_string()))
 }
 
 fn expect_shape(a: &NpyArray, key: &str, dims: usize) -> Result<(), BodyError> {

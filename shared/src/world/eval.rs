@@ -11,7 +11,7 @@ use glam::Quat;
 
 use super::points::ActionPoints;
 use super::rollout::{RolloutError, StepPredictor, rollout};
-use super::{ActionVariant, WorldError};
+use super::{ActionVariant, ModelShape, StepInput, TRANSLATION_SCALE, WorldError, rotation6d};
 use crate::body::{BodyModel, BodySdf};
 use crate::dataset::HoiSequence;
 use crate::geometry::RigidTransform;
@@ -23,6 +23,81 @@ pub struct EvalModel<'a> {
     pub variant: ActionVariant,
     /// The rollout network (its H true past poses start each window).
     pub model: &'a dyn StepPredictor,
+}
+
+/// A reference predictor for the evaluation table, learned from nothing: what a world model must
+/// beat to be worth running.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    /// The object stays at its last known pose.
+    Still,
+    /// The object keeps the linear and angular velocity of its last two known poses.
+    ConstantVelocity,
+}
+
+impl Reference {
+    /// Both references, in table order.
+    pub const ALL: [Reference; 2] = [Reference::Still, Reference::ConstantVelocity];
+
+    /// The id used in tables and JSON.
+    pub fn id(self) -> &'static str {
+        match self {
+            Reference::Still => "still",
+            Reference::ConstantVelocity => "constant_velocity",
+        }
+    }
+}
+
+/// A [`Reference`] as a [`StepPredictor`] for windows of `shape` (it reads only the object's past
+/// poses from the step input, so it pairs with [`ActionVariant::NoAction`] points).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferencePredictor {
+    /// Which reference.
+    pub reference: Reference,
+    /// The window.
+    pub shape: ModelShape,
+}
+
+impl StepPredictor for ReferencePredictor {
+    fn shape(&self) -> ModelShape {
+        self.shape
+    }
+
+    fn predict(&self, input: &StepInput) -> Result<Vec<f32>, RolloutError> {
+        let h = self.shape.history;
+        // The last known pose is the canonical frame; the one before it, if any, is
+        // `canonical_from_previous`, stored as 6D rotation then scaled translation.
+        let previous = (self.reference == Reference::ConstantVelocity && h >= 2)
+            .then(|| input.object.get((h - 2) * 9..(h - 1) * 9))
+            .flatten();
+        let (step_rotation, step_translation) = match previous {
+            Some(p) => {
+                let mut six = [0.0; 6];
+                six.copy_from_slice(&p[..6]);
+                let rotation =
+                    rotation6d::decode(&six).ok_or(WorldError::NotFinite { frame: 0 })?;
+                // canonical_from_last = step ∘ canonical_from_previous, with the last at identity.
+                (
+                    rotation.inverse(),
+                    -glam::Vec3::new(p[6], p[7], p[8]) / TRANSLATION_SCALE,
+                )
+            }
+            None => (Quat::IDENTITY, glam::Vec3::ZERO),
+        };
+        let (axis, angle) = step_rotation.to_axis_angle();
+        let mut out = Vec::with_capacity(self.shape.outputs());
+        for f in 1..=self.shape.future {
+            let k = f as f32;
+            let rotation = if angle.abs() > 1e-7 {
+                Quat::from_axis_angle(axis, angle * k)
+            } else {
+                Quat::IDENTITY
+            };
+            out.extend_from_slice(&rotation6d::encode(rotation));
+            out.extend_from_slice(&(step_translation * k * TRANSLATION_SCALE).to_array());
+        }
+        Ok(out)
+    }
 }
 
 /// Scores of one rollout window.

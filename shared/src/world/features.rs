@@ -79,12 +79,12 @@ pub fn encode_step(
             canonical_from_world.transform_point(at.get(i).copied().unwrap_or(Vec3::ZERO))
         };
         for f in (ti - h as isize + 1)..=(ti + shape.future as isize) {
-            vertices.extend_from_slice(&point(f).to_array());
+            vertices.extend_from_slice(&(point(f) * TRANSLATION_SCALE).to_array());
         }
         vertices.extend_from_slice(&points.rest.get(i).copied().unwrap_or(Vec3::ZERO).to_array());
         let now = point(ti);
         let closest = object.project(now).point;
-        vertices.extend_from_slice(&(closest - now).to_array());
+        vertices.extend_from_slice(&((closest - now) * TRANSLATION_SCALE).to_array());
         let human_velocity = (now - point(ti - 1)) * fps;
         let object_velocity = match previous_world_from_object {
             Some(world_from_previous) => {

@@ -18,12 +18,15 @@
 //!   (metres); then the world up axis in the canonical frame and the canonical origin's height
 //!   above the floor (metres).
 //! - `vertices`: `[1, N, 3(H + F) + 9]`: per action point, its canonical-frame positions over
-//!   the H past and F future frames (metres); its rest (T-pose) coordinates; the vector from it to
-//!   the closest object surface point at the last known frame; and its velocity relative to that
-//!   object point (m/s × [`VELOCITY_SCALE`]). `N = 0` is valid.
+//!   the H past and F future frames (× [`TRANSLATION_SCALE`], the unit of the output
+//!   translations, so that following a vertex is an identity map); its rest (T-pose) coordinates
+//!   (metres); the vector from it to the closest object surface point at the last known frame
+//!   (× [`TRANSLATION_SCALE`]); and its velocity relative to that object point (m/s ×
+//!   [`VELOCITY_SCALE`]). `N = 0` is valid.
 //! - `future`: `[1, 9F]`: for each future frame `canonical_from_object` as 6D rotation then
 //!   translation × [`TRANSLATION_SCALE`].
 
+pub mod bench;
 pub mod eval;
 pub mod features;
 pub mod points;
@@ -36,7 +39,8 @@ pub use rollout::{RolloutError, StepPredictor, rollout};
 
 use serde::{Deserialize, Serialize};
 
-/// Output translations (and past object translations) are in decimetres, so that one
+/// Output translations (and past object translations and action-point positions) are in
+/// decimetres, so that one
 /// centimetre of error weighs about as much as 0.1 of a 6D rotation entry.
 pub const TRANSLATION_SCALE: f32 = 10.0;
 /// Velocities enter the features in units of 10 m/s.

@@ -5,10 +5,11 @@
 //! on the number of threads or on the order in which workers finish. Workers take the next index
 //! from a shared counter (`std::thread::scope`); the statistics are folded in index order.
 //!
-//! Split: each combination is held out whole, by a hash of its ids, for `test` (1 in 8) or `val`
-//! (1 in 8); in the remaining combinations each sequence is held out for `test` (1 in 10) or `val`
-//! (1 in 10) by a hash of the seed and index (unseen seeds of seen combinations). `info.json`
-//! records the split and the reason (`combo`, `seed`, `none`).
+//! Split ([`split_of`]): every sequence of the [`UNSEEN_CATEGORIES`] is `test` (holdout
+//! `category`); one in twelve of the other (category × action) combinations, by a hash of their
+//! ids, is `test` whole (`combo`); the rest go 85/10/5 to train/val/test by a hash of the seed and
+//! index (holdout `none` for train, `seed` for val and test). `info.json` records the split and
+//! the holdout reason.
 
 pub mod grammar;
 

@@ -12,8 +12,13 @@
 //! [`SimConfig::grasp_window_frames`] frames, so a hand that arrives a frame late still grips).
 //! The joint is removed when the interval ends. While any joint holds the object, contacts between
 //! the object and the human's other colliders are switched off (the forearms of a two-handed
-//! carry would otherwise fight the grip). Resting, sitting, pushing and kicking are left to the
-//! contact solver.
+//! carry would otherwise fight the grip). After a release they stay off until no human collider
+//! is inside the object by more than [`SimConfig::release_clearance_m`]: the hands open and the
+//! object drops out of them, where the solver would otherwise push it out of an infinite-mass
+//! kinematic body at once and fling it (that flung released objects at up to 70 m/s). Resting,
+//! sitting, pushing and kicking are left to the contact solver. The object has angular damping (the rolling resistance rapier does not
+//! model, so a kicked ball slows down and stops), and its speed is capped at
+//! [`SimConfig::max_speed_mps`] as a last guard against solver blow-ups.
 //!
 //! Frames: everything is in the world frame (metres, Y up, ground y = 0); the object body's frame
 //! is the object frame of its mesh.
@@ -80,6 +85,16 @@ pub struct SimConfig {
     pub body_friction: f32,
     /// Which human parts collide with the object.
     pub contact_parts: ContactParts,
+    /// After a release, human contacts stay off while a human collider is inside the object by
+    /// more than this, metres.
+    pub release_clearance_m: f32,
+    /// The object's linear damping, 1/s (air drag). Off by default: it let a stool under a
+    /// sitter creep.
+    pub linear_damping: f32,
+    /// The object's angular damping, 1/s (rolling resistance).
+    pub angular_damping: f32,
+    /// The object's speed is capped at this after each solver step, m/s.
+    pub max_speed_mps: f32,
 }
 
 impl Default for SimConfig {
@@ -92,6 +107,10 @@ impl Default for SimConfig {
             ground_friction: 0.8,
             body_friction: 0.4,
             contact_parts: ContactParts::Intended,
+            release_clearance_m: 0.005,
+            linear_damping: 0.0,
+            angular_damping: 1.0,
+            max_speed_mps: 20.0,
         }
     }
 }
@@ -187,6 +206,17 @@ pub fn simulate(
     world.gravity = Vec3::new(0.0, -9.81, 0.0);
     world.integration_parameters.dt = 1.0 / (FPS * config.substeps as f32);
     world.integration_parameters.num_solver_iterations = config.solver_iterations.max(1);
+    if !(config.max_speed_mps > 0.0
+        && config.linear_damping >= 0.0
+        && config.angular_damping >= 0.0)
+    {
+        return Err(SimError::Input(format!(
+            "the speed cap must be positive and the damping not negative (got {} m/s, {}, {})",
+            config.max_speed_mps, config.linear_damping, config.angular_damping
+        )));
+    }
+    // `length_unit` is 1 (metres), so the normalised cap is in m/s.
+    world.integration_parameters.normalized_max_linear_velocity = config.max_speed_mps;
 
     // Ground: a large fixed box whose top face is y = 0.
     let ground =
@@ -230,6 +260,8 @@ pub fn simulate(
         RigidBodyBuilder::dynamic()
             .pose(to_pose(rest))
             .ccd_enabled(true)
+            .linear_damping(config.linear_damping)
+            .angular_damping(config.angular_damping)
             .can_sleep(false),
     );
     let object_collider = world.insert_collider(
@@ -248,6 +280,8 @@ pub fn simulate(
     grasp_error_m.push(0.0);
     let mut touching_parts = Vec::with_capacity(frames);
     touching_parts.push(0);
+    // Set while a grip holds the object, cleared once the human is clear of it after the release.
+    let mut separating = false;
 
     for f in 1..frames {
         let (Some(prev), Some(next)) = (poses.get(f - 1), poses.get(f)) else {
@@ -268,11 +302,15 @@ pub fn simulate(
             model,
             prev,
         );
-        let human_contacts = if grips.any_active() {
-            Group::NONE
-        } else {
-            HUMAN_GROUP
-        };
+        if grips.any_active() {
+            separating = true;
+        } else if separating
+            && deepest_human_penetration(&world, object_collider, &part_bodies)
+                <= config.release_clearance_m
+        {
+            separating = false;
+        }
+        let human_contacts = if separating { Group::NONE } else { HUMAN_GROUP };
         if let Some(c) = world.colliders.get_mut(object_collider) {
             c.set_solver_groups(groups(OBJECT_GROUP, human_contacts | GROUND_GROUP));
         }
@@ -307,6 +345,35 @@ pub fn simulate(
         grasp_error_m,
         touching_parts,
     })
+}
+
+/// How deep (metres, 0 when apart) the deepest human collider is inside the object collider, from
+/// the narrow phase of the last step (computed whether or not the solver uses the contacts).
+fn deepest_human_penetration(
+    world: &PhysicsWorld,
+    object_collider: ColliderHandle,
+    parts: &[RigidBodyHandle],
+) -> f32 {
+    let mut deepest = 0.0f32;
+    for pair in world.narrow_phase.contact_pairs_with(object_collider) {
+        let other = if pair.collider1 == object_collider {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        let human = world
+            .colliders
+            .get(other)
+            .and_then(|c| c.parent())
+            .is_some_and(|parent| parts.contains(&parent));
+        if !human {
+            continue;
+        }
+        if let Some((_, contact)) = pair.find_deepest_contact() {
+            deepest = deepest.max(-contact.dist);
+        }
+    }
+    deepest
 }
 
 /// Bit mask of the parts in active contact with the object collider.

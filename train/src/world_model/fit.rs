@@ -38,7 +38,8 @@ pub struct FitConfig {
     pub epochs: usize,
     /// Samples per Adam step (the last batch of an epoch may be smaller).
     pub batch_size: usize,
-    /// Adam learning rate.
+    /// Adam learning rate at the start. It halves after every epoch that does not lower the
+    /// validation MSE (down to 1% of this), so the late epochs refine rather than wander.
     pub learning_rate: f64,
     /// Seeds the initial weights, the shuffling and the vertex subsampling (burn's own RNG is
     /// not used).
@@ -68,6 +69,8 @@ pub struct EpochLog {
     pub step_ms: f64,
     /// Seconds since `fit` started, at the end of this epoch.
     pub elapsed_s: f64,
+    /// The learning rate this epoch ran with.
+    pub learning_rate: f64,
 }
 
 /// Why [`fit`] stopped.
@@ -333,6 +336,7 @@ pub fn fit(
     let mut epochs = Vec::new();
     let mut best: Option<(WorldModelNet, usize, f32)> = None;
     let mut stop = StopReason::Epochs;
+    let mut learning_rate = cfg.learning_rate;
     for epoch in 0..cfg.epochs {
         for i in (1..order.len()).rev() {
             order.swap(i, shuffle_rng.below(i + 1));
@@ -361,7 +365,7 @@ pub fn fit(
             if !value.is_finite() {
                 return Err(WorldModelError::Diverged { epoch, loss: value });
             }
-            model = optim.step(cfg.learning_rate, model, grads);
+            model = optim.step(learning_rate, model, grads);
             loss_sum += f64::from(value);
             steps += 1;
             if cfg
@@ -382,12 +386,15 @@ pub fn fit(
             steps,
             step_ms,
             elapsed_s: start.elapsed().as_secs_f64(),
+            learning_rate,
         };
         log(&entry);
         epochs.push(entry);
         let improved = best.as_ref().is_none_or(|(_, _, mse)| val_mse < *mse);
         if improved {
             best = Some((inference, epoch, val_mse));
+        } else {
+            learning_rate = (learning_rate * 0.5).max(cfg.learning_rate * 0.01);
         }
         if timed_out {
             stop = StopReason::TimeLimit;

@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 
-use crate::body::{HUMANML3D_JOINT_COUNT, Skeleton, npy};
+use crate::body::{HUMANML3D_JOINT_COUNT, Skeleton};
+use crate::dataset::npz::parse_npy;
 use crate::motion::fit::{fit_joint_positions, validate_joint_positions};
 use crate::motion::{FPS, HumanMotion, MAX_FRAMES, MotionError, MotionSource};
 
@@ -33,7 +34,7 @@ impl Layout {
 /// or `(T, 66)` (a frame's joints flattened), or MDM's per-sample layout `(22, 3, T)`. Leading
 /// axes of length 1 (a batch of one) are dropped. Frames are returned as stored (no resampling).
 pub fn read_npy(bytes: &[u8]) -> Result<Vec<[Vec3; HUMANML3D_JOINT_COUNT]>, MotionError> {
-    let array = npy::parse(bytes, "joints").map_err(|e| MotionError::Import(e.to_string()))?;
+    let array = parse_npy(bytes, "joints").map_err(|e| MotionError::Import(e.to_string()))?;
     if !array.is_float {
         return Err(MotionError::Import(
             "joints: need float32 or float64 positions, found an integer array".into(),
