@@ -347,6 +347,27 @@ pub fn simulate(
     })
 }
 
+/// The object collider's narrow-phase pairs with a human part, with that part's index in `parts`.
+fn human_pairs<'a>(
+    world: &'a PhysicsWorld,
+    object_collider: ColliderHandle,
+    parts: &'a [RigidBodyHandle],
+) -> impl Iterator<Item = (usize, &'a ContactPair)> + 'a {
+    world
+        .narrow_phase
+        .contact_pairs_with(object_collider)
+        .filter_map(move |pair| {
+            let other = if pair.collider1 == object_collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let parent = world.colliders.get(other).and_then(|c| c.parent())?;
+            let j = parts.iter().position(|h| *h == parent)?;
+            Some((j, pair))
+        })
+}
+
 /// How deep (metres, 0 when apart) the deepest human collider is inside the object collider, from
 /// the narrow phase of the last step (computed whether or not the solver uses the contacts).
 fn deepest_human_penetration(
@@ -354,26 +375,9 @@ fn deepest_human_penetration(
     object_collider: ColliderHandle,
     parts: &[RigidBodyHandle],
 ) -> f32 {
-    let mut deepest = 0.0f32;
-    for pair in world.narrow_phase.contact_pairs_with(object_collider) {
-        let other = if pair.collider1 == object_collider {
-            pair.collider2
-        } else {
-            pair.collider1
-        };
-        let human = world
-            .colliders
-            .get(other)
-            .and_then(|c| c.parent())
-            .is_some_and(|parent| parts.contains(&parent));
-        if !human {
-            continue;
-        }
-        if let Some((_, contact)) = pair.find_deepest_contact() {
-            deepest = deepest.max(-contact.dist);
-        }
-    }
-    deepest
+    human_pairs(world, object_collider, parts)
+        .filter_map(|(_, pair)| pair.find_deepest_contact())
+        .fold(0.0f32, |deepest, (_, contact)| deepest.max(-contact.dist))
 }
 
 /// Bit mask of the parts in active contact with the object collider.
@@ -382,22 +386,7 @@ fn touching(
     object_collider: ColliderHandle,
     parts: &[RigidBodyHandle],
 ) -> u32 {
-    let mut mask = 0u32;
-    for pair in world.narrow_phase.contact_pairs_with(object_collider) {
-        if !pair.has_any_active_contact() {
-            continue;
-        }
-        let other = if pair.collider1 == object_collider {
-            pair.collider2
-        } else {
-            pair.collider1
-        };
-        let Some(parent) = world.colliders.get(other).and_then(|c| c.parent()) else {
-            continue;
-        };
-        if let Some(j) = parts.iter().position(|h| *h == parent) {
-            mask |= 1 << j;
-        }
-    }
-    mask
+    human_pairs(world, object_collider, parts)
+        .filter(|(_, pair)| pair.has_any_active_contact())
+        .fold(0u32, |mask, (j, _)| mask | (1 << j))
 }
