@@ -205,6 +205,11 @@ pub fn eval_motion(args: EvalMotionArgs) -> anyhow::Result<()> {
     );
     println!("  mean jerk            {:.1} m/s^3", s.mean_jerk);
     println!(
+        "  fastest joint turn   {:.1} rad/s (target <= {:.0})",
+        s.max_joint_turn_rad_per_s,
+        interdreamer_core::metrics::MAX_JOINT_TURN_RAD_PER_S
+    );
+    println!(
         "  step checks          {}/{} passed",
         s.step_checks_passed, s.step_checks
     );

@@ -4,12 +4,12 @@
 use glam::{Quat, Vec3};
 use interdreamer_core::body::{BodyModel, Pose};
 use interdreamer_core::metrics::eval::{evaluate_motion, motion_suite};
-use interdreamer_core::metrics::{check_steps, motion_metrics};
+use interdreamer_core::metrics::{MAX_JOINT_TURN_RAD_PER_S, check_steps, motion_metrics};
 use interdreamer_core::motion::{
     HumanMotion, MotionError, MotionSource, ObjectSpec, Rig, synthesize,
 };
 use interdreamer_core::object::{ObjectClass, by_id};
-use interdreamer_core::plan::{Action, Direction, Plan};
+use interdreamer_core::plan::{Action, Axis, Direction, Hands, Plan, Side};
 
 const ASSET: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -354,4 +354,78 @@ fn every_planner_prompt_becomes_clean_motion() {
         prompts += 1;
     }
     assert!(prompts >= 160, "{prompts} prompts");
+}
+
+/// Turning a held object further than the wrist can twist used to snap the wrist through half a
+/// turn in one frame (the clamp jumped from +90° to -90° of twist), and the simulated object flew
+/// off with it at 30 m/s. The wrist now stays on the side it came from.
+#[test]
+fn wrists_never_snap_when_a_held_object_turns_past_their_twist_limit() {
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    let pick = |hands| Action::PickUp {
+        hands,
+        duration_s: None,
+    };
+    let mut cases = Vec::new();
+    for (object, axis, angle) in [
+        ("smallbox", Axis::Sideways, 120.0),
+        ("suitcase", Axis::Forward, 135.0),
+        ("boxlarge", Axis::Vertical, 165.0),
+        ("basketball", Axis::Sideways, 165.0),
+    ] {
+        for clockwise in [true, false] {
+            cases.push(plan(
+                object,
+                vec![
+                    pick(Hands::Both),
+                    Action::Rotate {
+                        axis,
+                        angle_deg: angle,
+                        clockwise,
+                        duration_s: None,
+                    },
+                    Action::PutDown { duration_s: None },
+                ],
+            ));
+        }
+    }
+    for (from, to) in [(Side::Left, Side::Right), (Side::Right, Side::Left)] {
+        cases.push(plan(
+            "mop",
+            vec![
+                pick(if from == Side::Left {
+                    Hands::Left
+                } else {
+                    Hands::Right
+                }),
+                Action::HandOver {
+                    from,
+                    to,
+                    duration_s: None,
+                },
+                Action::PutDown { duration_s: None },
+            ],
+        ));
+    }
+    let mut worst = 0.0f32;
+    for p in &cases {
+        for seed in 0..6u64 {
+            let motion = synthesize(p, &rig, &spec(&p.object), seed).expect("synthesises");
+            let m = motion_metrics(&rig, Some(&body), &motion);
+            assert!(
+                m.max_joint_turn_rad_per_s <= MAX_JOINT_TURN_RAD_PER_S,
+                "{:?} seed {seed}: joint {:?} turns at {} rad/s",
+                p.actions,
+                m.fastest_turn_at,
+                m.max_joint_turn_rad_per_s
+            );
+            assert_eq!(m.joint_limit_violations, 0, "{:?} seed {seed}", p.actions);
+            worst = worst.max(m.max_joint_turn_rad_per_s);
+        }
+    }
+    assert!(
+        worst > 0.5,
+        "the held object never made the arms move: {worst}"
+    );
 }

@@ -15,30 +15,34 @@ pub fn to_sequence(seq: &HoiSequence, body: &BodyModel) -> Result<Sequence, Sequ
     let mut plan: Plan = serde_json::from_value(seq.info.plan.clone())
         .map_err(|e| SequenceError::Invalid(format!("the sequence's plan: {e}")))?;
     if plan.body_parts.is_empty() {
-        let first = seq
-            .human_contacts
-            .iter()
-            .find(|c| !c.is_empty())
-            .ok_or_else(|| {
-                SequenceError::Invalid(
-                    "the sequence has no contact, so no first-contact body parts for its plan"
-                        .into(),
-                )
-            })?;
-        let masks = body.contact.coarse_masks();
-        plan.body_parts = BodyPart::ALL
-            .into_iter()
-            .filter(|p| {
-                first
-                    .iter()
-                    .any(|&v| masks.get(v as usize).is_some_and(|m| m & p.bit() != 0))
-            })
-            .collect();
-        if plan.body_parts.is_empty() {
+        if seq.human_contacts.iter().all(Vec::is_empty) {
             return Err(SequenceError::Invalid(
-                "the first contact touches none of the nine named body parts".into(),
+                "the sequence has no contact, so no first-contact body parts for its plan".into(),
             ));
         }
+        // The first labelled contact that touches a named part: a body brushing the object on
+        // the way in (a thigh, the belly) comes before the hands close on it.
+        let masks = body.contact.coarse_masks();
+        let parts_of = |contact: &[u32]| -> Vec<BodyPart> {
+            BodyPart::ALL
+                .into_iter()
+                .filter(|p| {
+                    contact
+                        .iter()
+                        .any(|&v| masks.get(v as usize).is_some_and(|m| m & p.bit() != 0))
+                })
+                .collect()
+        };
+        plan.body_parts = seq
+            .human_contacts
+            .iter()
+            .map(|c| parts_of(c))
+            .find(|parts| !parts.is_empty())
+            .ok_or_else(|| {
+                SequenceError::Invalid(
+                    "no contact of the sequence touches any of the nine named body parts".into(),
+                )
+            })?;
     }
     let body_id = body.name.as_str();
     let motion = HumanMotion {

@@ -86,7 +86,7 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         let exported = interdreamer_train::export::to_sequence(&seq, &body);
         let contact_free = seq.human_contacts.iter().all(|c| c.is_empty());
         match exported {
-            Err(e) if contact_free || e.to_string().contains("none of the nine named") => {}
+            Err(e) if contact_free || e.to_string().contains("any of the nine named") => {}
             Err(e) => panic!("sequence {i} does not export: {e}"),
             Ok(doc) => {
                 exported_count += 1;

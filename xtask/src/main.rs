@@ -146,12 +146,14 @@ fn e2e(root: &Path) -> anyhow::Result<()> {
     let chromium = tools::ensure_chromium()?;
     tools::ensure_node_modules(&root.join("tests/e2e"))?;
     let server = tools::build_server(root)?;
+    let train = tools::build_train(root)?;
     let artifacts = root.join("target/e2e-artifacts");
     std::fs::create_dir_all(&artifacts)?;
     tools::run(
         std::process::Command::new("node")
             .args(["--test", "--test-concurrency=1", "tests/e2e/"])
             .env("INTERDREAMER_BIN", &server)
+            .env("INTERDREAMER_TRAIN_BIN", &train)
             .env("INTERDREAMER_WEB_ROOT", &dist)
             .env("CHROMIUM_PATH", &chromium)
             .env("E2E_ARTIFACTS", &artifacts)

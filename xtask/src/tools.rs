@@ -65,21 +65,23 @@ pub fn ensure_wasm_target() -> anyhow::Result<()> {
 
 /// Builds the server binary (dev profile) and returns its path.
 pub fn build_server(root: &Path) -> anyhow::Result<PathBuf> {
-    cargo(
-        root,
-        &[
-            "build",
-            "-p",
-            "interdreamer-server",
-            "--bin",
-            "interdreamer",
-        ],
-    )?;
-    let bin = target_dir(root).join("debug").join("interdreamer");
-    if !bin.is_file() {
-        bail!("the server binary is not at {}", bin.display());
+    build_bin(root, "interdreamer-server", "interdreamer")
+}
+
+/// Builds the data tools (`interdreamer-train`, debug) and returns the binary's path: the
+/// browser tests generate a few simulated sequences with it and play them in the web app.
+pub fn build_train(root: &Path) -> anyhow::Result<PathBuf> {
+    build_bin(root, "interdreamer-train", "interdreamer-train")
+}
+
+/// Builds binary `bin` of package `package` (debug) and returns its path.
+fn build_bin(root: &Path, package: &str, bin: &str) -> anyhow::Result<PathBuf> {
+    cargo(root, &["build", "-p", package, "--bin", bin])?;
+    let path = target_dir(root).join("debug").join(bin);
+    if !path.is_file() {
+        bail!("the {bin} binary is not at {}", path.display());
     }
-    Ok(bin)
+    Ok(path)
 }
 
 fn is_root() -> bool {

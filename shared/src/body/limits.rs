@@ -157,7 +157,7 @@ pub fn angle_deg(q: Quat) -> f32 {
 }
 
 /// Signed angle of `q` about `axis` (its twist part), degrees in `[-180, 180]`.
-fn signed_twist_deg(q: Quat, axis: Vec3) -> f32 {
+pub(crate) fn signed_twist_deg(q: Quat, axis: Vec3) -> f32 {
     let (_, twist) = swing_twist(q, axis);
     let mut s = Vec3::new(twist.x, twist.y, twist.z).dot(axis);
     let mut w = twist.w;

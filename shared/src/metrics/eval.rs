@@ -74,6 +74,8 @@ pub struct SuiteSummary {
     pub frames_foot_below_1cm: usize,
     pub joint_limit_violations: usize,
     pub mean_jerk: f32,
+    /// The fastest joint turn of any case (rad/s).
+    pub max_joint_turn_rad_per_s: f32,
     pub step_checks: usize,
     pub step_checks_passed: usize,
 }
@@ -148,6 +150,10 @@ pub fn evaluate_motion(
         } else {
             (jerk_weighted / frames as f64) as f32
         },
+        max_joint_turn_rad_per_s: reports
+            .iter()
+            .map(|r| r.metrics.max_joint_turn_rad_per_s)
+            .fold(0.0, f32::max),
         step_checks: reports.iter().map(|r| r.checks.len()).sum(),
         step_checks_passed: reports
             .iter()

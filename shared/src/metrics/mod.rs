@@ -9,5 +9,7 @@ pub mod eval;
 pub mod motion;
 pub mod steps;
 
-pub use motion::{FOOT_GROUND_M, FOOT_SKATE_M_PER_FRAME, MotionMetrics, motion_metrics};
+pub use motion::{
+    FOOT_GROUND_M, FOOT_SKATE_M_PER_FRAME, MAX_JOINT_TURN_RAD_PER_S, MotionMetrics, motion_metrics,
+};
 pub use steps::{StepCheck, check_steps};

@@ -13,6 +13,11 @@ pub const FOOT_GROUND_M: f32 = 0.05;
 pub const FOOT_SKATE_M_PER_FRAME: f32 = 0.025;
 /// A joint rotation beyond its limit by more than this (degrees) is a violation.
 pub const LIMIT_TOLERANCE_DEG: f32 = 0.01;
+/// The fastest a joint of the synthesised motion may turn relative to its parent (rad/s). The
+/// release of a throw, the fastest thing the built-in motions do, turns the shoulder at up to
+/// about 23 rad/s; a joint snapping through half a turn in one frame (the failure this catches)
+/// turns at about 94.
+pub const MAX_JOINT_TURN_RAD_PER_S: f32 = 25.0;
 
 /// Quality figures for one motion.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,6 +37,11 @@ pub struct MotionMetrics {
     pub worst_limit_excess_deg: f32,
     /// Mean magnitude of the third time derivative of the joint positions, m/s³.
     pub mean_jerk: f32,
+    /// The fastest any joint turns relative to its parent between two frames (rad/s): catches
+    /// one-frame flips that positions alone can hide.
+    pub max_joint_turn_rad_per_s: f32,
+    /// The joint index of that turn (SMPL order) and the frame it ends on.
+    pub fastest_turn_at: (usize, usize),
 }
 
 /// World positions of the foot sole points (heel, toe) per side.
@@ -136,6 +146,19 @@ pub fn motion_metrics(rig: &Rig, body: Option<&BodyModel>, motion: &HumanMotion)
         }
     }
 
+    // The fastest local turn.
+    let (mut fastest, mut fastest_at) = (0.0f32, (0usize, 0usize));
+    for (f, w) in motion.poses.windows(2).enumerate() {
+        for i in 0..JOINT_COUNT {
+            let turn = w[1].local_rotations[i] * w[0].local_rotations[i].conjugate();
+            let rate = limits::angle_deg(turn.normalize()).to_radians() * fps;
+            if rate > fastest {
+                fastest = rate;
+                fastest_at = (i, f + 1);
+            }
+        }
+    }
+
     MotionMetrics {
         frames: motion.poses.len(),
         foot_skating_ratio: if pairs == 0 {
@@ -152,5 +175,7 @@ pub fn motion_metrics(rig: &Rig, body: Option<&BodyModel>, motion: &HumanMotion)
         } else {
             (jerk_sum / jerk_n as f64) as f32
         },
+        max_joint_turn_rad_per_s: fastest,
+        fastest_turn_at: fastest_at,
     }
 }

@@ -37,8 +37,86 @@ pub(crate) fn pelvis_rotation(t: &FrameTargets) -> Quat {
         * Quat::from_rotation_z(t.pelvis_tilt.z)
 }
 
-/// Solves one frame.
+/// What the solver carries from one frame to the next so that a joint driven past its limit
+/// stays on the side it came from.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Continuity {
+    /// Per side: the wrist's wanted twist about its bone (degrees), unwrapped over time, so a
+    /// target that turns on past ±180° reads as 190° rather than -170°.
+    wrist_twist_deg: [Option<f32>; 2],
+    /// Per side: the wrist's local rotation in the frame before.
+    wrist_local: [Option<Quat>; 2],
+    /// Per side: the signed ends of the upper arm's blend from hanging to reaching, a frame
+    /// earlier (see [`nlerp_on_path`]).
+    shoulder_path: [Option<(Quat, Quat)>; 2],
+    /// Per side: the upper arm's wanted twist, unwrapped as the wrist's is.
+    shoulder_twist_deg: [Option<f32>; 2],
+}
+
+/// The fastest a wrist turns towards its target, radians per frame (12 rad/s at 30 fps). A hand
+/// target the wrist cannot reach (a held object turned further than a forearm can follow) leaves
+/// the clamped wrist near a singularity of its swing and twist, where a small change of target
+/// swings the clamped rotation through a large angle; the wrist follows such jumps at this rate.
+const WRIST_MAX_TURN_RAD_PER_FRAME: f32 = 0.4;
+
+/// Solves one frame on its own (no history: a target past a joint's limit is clamped to the
+/// nearer side).
 pub(crate) fn solve(rig: &Rig, t: &FrameTargets) -> Pose {
+    solve_next(rig, t, &mut Continuity::default())
+}
+
+/// Solves consecutive frames, keeping each wrist's twist continuous across them.
+pub(crate) fn solve_sequence(rig: &Rig, frames: &[FrameTargets]) -> Vec<Pose> {
+    let mut continuity = Continuity::default();
+    frames
+        .iter()
+        .map(|f| solve_next(rig, f, &mut continuity))
+        .collect()
+}
+
+/// Ball joint `i`'s local rotation nearest `local` within its twist limit, with the twist
+/// unwrapped against the previous frame's (`prev_twist_deg`, updated). Clamping each frame on its
+/// own snaps the joint through twice its twist limit when the wanted twist passes 180° (a held
+/// object turned further than the forearm can follow, a hand reaching behind the back).
+fn continuous_twist(rig: &Rig, i: usize, local: Quat, prev_twist_deg: &mut Option<f32>) -> Quat {
+    let (Some(limit), Some(&axis)) = (rig.limits.get(i), rig.bone_axes.get(i)) else {
+        return local;
+    };
+    let limits::JointLimit::Ball { twist_deg, .. } = *limit else {
+        return local;
+    };
+    let (swing, _) = limits::swing_twist(local.normalize(), axis);
+    let raw = limits::signed_twist_deg(local, axis);
+    let unwrapped = match *prev_twist_deg {
+        Some(prev) => raw + 360.0 * libm::roundf((prev - raw) / 360.0),
+        None => raw,
+    };
+    *prev_twist_deg = Some(unwrapped);
+    let bound = (twist_deg - LIMIT_MARGIN_DEG).max(0.0);
+    let twist = unwrapped.clamp(-bound, bound);
+    (swing * Quat::from_axis_angle(axis, twist.to_radians())).normalize()
+}
+
+/// The last stretch of an arm's reach (metres) over which the wrist target eases in.
+const ARM_SOFT_REACH_M: f32 = 0.04;
+
+/// `target` eased towards `root` as it nears the chain's full `reach` ("soft IK"): the distance
+/// follows `reach - soft * exp(-(d - (reach - soft)) / soft)` past `reach - soft`, so the elbow
+/// straightens smoothly instead of snapping over the last centimetre (the law of cosines has an
+/// unbounded rate at full extension). The hand falls short by at most about 1.5 cm at full reach.
+fn soften_reach(root: Vec3, target: Vec3, reach: f32) -> Vec3 {
+    let to_target = target - root;
+    let d = to_target.length();
+    let knee = reach - ARM_SOFT_REACH_M;
+    if knee <= 0.0 || d <= knee {
+        return target;
+    }
+    let eased = knee + ARM_SOFT_REACH_M * (1.0 - libm::expf(-(d - knee) / ARM_SOFT_REACH_M));
+    root + to_target * (eased / d)
+}
+
+/// Solves one frame, carrying `continuity` from the frame before.
+fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose {
     let mut local = [Quat::IDENTITY; JOINT_COUNT];
     let mut world = [Quat::IDENTITY; JOINT_COUNT];
     let mut pos = [Vec3::ZERO; JOINT_COUNT];
@@ -195,11 +273,16 @@ pub(crate) fn solve(rig: &Rig, t: &FrameTargets) -> Pose {
         let free_elbow_local = Quat::from_axis_angle(elbow_axis, 0.25 + 0.5 * swing.max(0.0));
         let free_wrist_local = Quat::IDENTITY;
 
-        let (shoulder_world, elbow_local, wrist_world) = if w > 0.0 {
+        let (shoulder_world, elbow_local, wrist_local) = if w > 0.0 {
             let hand_rot =
                 super::rig::frame_rotation(Vec3::X * out, Vec3::NEG_Y, h.fingers, h.palm)
                     .unwrap_or(chest);
-            let wrist_target = h.grip - hand_rot * rig.grip_from_wrist[s];
+            let (upper_len, lower_len) = rig.arm_lengths[s];
+            let wrist_target = soften_reach(
+                pos[shoulder],
+                h.grip - hand_rot * rig.grip_from_wrist[s],
+                upper_len + lower_len,
+            );
             // Elbows point down and out, a little back.
             let pole = chest * Vec3::new(out * 0.6, -1.0, -0.5);
             let ik = two_bone_ik(
@@ -213,24 +296,61 @@ pub(crate) fn solve(rig: &Rig, t: &FrameTargets) -> Pose {
                 pole,
             );
             let elbow_local_ik = ik.upper_world.conjugate() * ik.lower_world;
-            let free_wrist_world = free_shoulder_world * free_elbow_local * free_wrist_local;
+            // The forearm at full weight, as the limits will leave it, and the wrist rotation that
+            // turns it to the hand target. The wrist then blends in its own frame: blending world
+            // rotations let a far-off target drag the clamped wrist through most of a turn in the
+            // last frames of a reach or a release.
+            let collar_world = world[collar];
+            let shoulder_local_held = limits::clamp(
+                &rig.limits[shoulder],
+                rig.bone_axes[shoulder],
+                collar_world.conjugate() * ik.upper_world,
+                LIMIT_MARGIN_DEG,
+            );
+            let elbow_local_held = limits::clamp(
+                &rig.limits[elbow],
+                rig.bone_axes[elbow],
+                elbow_local_ik,
+                LIMIT_MARGIN_DEG,
+            );
+            let forearm_held = collar_world * shoulder_local_held * elbow_local_held;
+            let wrist_local_held = continuous_twist(
+                rig,
+                wrist,
+                forearm_held.conjugate() * hand_rot,
+                &mut continuity.wrist_twist_deg[s],
+            );
             (
-                nlerp(free_shoulder_world, ik.upper_world, w),
+                nlerp_on_path(
+                    free_shoulder_world,
+                    ik.upper_world,
+                    w,
+                    &mut continuity.shoulder_path[s],
+                ),
                 nlerp(free_elbow_local, elbow_local_ik, w),
-                nlerp(free_wrist_world, hand_rot, w),
+                nlerp(free_wrist_local, wrist_local_held, w),
             )
         } else {
-            (
-                free_shoulder_world,
-                free_elbow_local,
-                free_shoulder_world * free_elbow_local * free_wrist_local,
-            )
+            continuity.wrist_twist_deg[s] = None;
+            continuity.shoulder_path[s] = None;
+            (free_shoulder_world, free_elbow_local, free_wrist_local)
         };
-        set_world(shoulder, shoulder_world, rig, &mut local, &mut world);
+        let shoulder_local = continuous_twist(
+            rig,
+            shoulder,
+            world[collar].conjugate() * shoulder_world,
+            &mut continuity.shoulder_twist_deg[s],
+        );
+        set_local(shoulder, shoulder_local, rig, &mut local, &mut world);
         place(elbow, rest, &world, &mut pos);
         set_local(elbow, elbow_local, rig, &mut local, &mut world);
         place(wrist, rest, &world, &mut pos);
-        set_world(wrist, wrist_world, rig, &mut local, &mut world);
+        let wrist_local = match continuity.wrist_local[s] {
+            Some(prev) => turn_at_most(prev, wrist_local, WRIST_MAX_TURN_RAD_PER_FRAME),
+            None => wrist_local,
+        };
+        set_local(wrist, wrist_local, rig, &mut local, &mut world);
+        continuity.wrist_local[s] = Some(local[wrist]);
         // A light finger curl while gripping.
         set_local(
             hand,
@@ -269,6 +389,43 @@ fn leg_ik(
         target,
         pole,
     )
+}
+
+/// `to`, or the rotation `max_rad` of the way from `from` towards it when it is further.
+fn turn_at_most(from: Quat, to: Quat, max_rad: f32) -> Quat {
+    let angle = limits::angle_deg(to * from.conjugate()).to_radians();
+    if angle <= max_rad || angle < 1e-6 {
+        return to;
+    }
+    from.slerp(to, max_rad / angle).normalize()
+}
+
+/// Normalised lerp from `a` to `b` that keeps to one path for the whole of a blend. Plain
+/// shortest-path nlerp picks its path afresh each frame; when `a` and `b` are nearly half a turn
+/// apart (a hand reaching behind the back from a hanging arm) the shorter side changes from one
+/// frame to the next and the blend flips through half a turn. Here the sign of each end follows
+/// its own sign a frame earlier (`path`, updated), and the path is chosen as the shorter one only
+/// when a blend starts; at `t` = 0 or 1 the path does not matter and is chosen afresh.
+fn nlerp_on_path(a: Quat, b: Quat, t: f32, path: &mut Option<(Quat, Quat)>) -> Quat {
+    let (a, b) = match *path {
+        Some((prev_a, prev_b)) => (
+            if a.dot(prev_a) < 0.0 { -a } else { a },
+            if b.dot(prev_b) < 0.0 { -b } else { b },
+        ),
+        None => (a, if a.dot(b) < 0.0 { -b } else { b }),
+    };
+    *path = if t <= 0.0 || t >= 1.0 {
+        None
+    } else {
+        Some((a, b))
+    };
+    let blend = a * (1.0 - t) + b * t;
+    let len = blend.length();
+    if len > 1e-4 {
+        blend * (1.0 / len)
+    } else {
+        nlerp(a, b, t)
+    }
 }
 
 /// Shortest-path normalised lerp between two rotations.

@@ -500,11 +500,7 @@ impl Builder<'_> {
     /// The pelvis-height pass, the solve, and the output.
     fn finish(mut self, seed: u64, steps: Vec<StepSpan>) -> Result<HumanMotion, MotionError> {
         lower_pelvis_to_reach(self.rig, &mut self.frames);
-        let poses = self
-            .frames
-            .iter()
-            .map(|f| solve::solve(self.rig, f))
-            .collect();
+        let poses = solve::solve_sequence(self.rig, &self.frames);
         let intended = self.frames.iter().map(|f| f.world_from_object).collect();
         Ok(HumanMotion {
             poses,

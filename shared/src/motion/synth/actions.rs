@@ -1094,17 +1094,32 @@ impl Builder<'_> {
                 -1.0
             }
         });
-        let (wind, release) = if one_hand {
+        // The wind-up goes round the shoulders rather than through them: two-handed the object
+        // rises in front of the face before going overhead, one-handed it swings out to the side
+        // before going back. On a straight path the hands passed a few centimetres from the
+        // shoulder, where the arm's IK has no stable solution and the upper arm flipped.
+        let (via, wind, release) = if one_hand {
             (
-                self.rel_at(side * 0.28, 1.45, -0.22),
+                Some(self.rel_at(side * 0.46, 1.30, 0.14)),
+                self.rel_at(side * 0.36, 1.62, -0.26),
                 self.rel_at(side * 0.2, 1.45, 0.45),
             )
         } else {
-            (self.rel_at(0.0, 1.80, -0.02), self.rel_at(0.0, 1.55, 0.42))
+            (
+                Some(self.rel_at(0.0, 1.62, 0.34)),
+                self.rel_at(0.0, 1.80, -0.02),
+                self.rel_at(0.0, 1.55, 0.42),
+            )
         };
         let n_wind = n * 40 / 100;
         let n_throw = (n * 15 / 100).max(3);
-        self.move_held(n_wind, wind, smooth);
+        if let Some(via) = via {
+            let n_via = n_wind / 2;
+            self.move_held(n_via, via, smooth);
+            self.move_held(n_wind - n_via, wind, smooth);
+        } else {
+            self.move_held(n_wind, wind, smooth);
+        }
         self.move_held(n_throw, release, |x| x * x);
         // Launch: horizontal speed to land `distance` away, in a flight time that grows with it.
         let dist = distance_m.unwrap_or(2.5).max(0.3);
