@@ -157,7 +157,7 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         })
         .collect();
     eval_models.extend(references.iter().map(|r| EvalModel {
-        variant: ActionVariant::NoAction,
+        variant: r.reference.variant(),
         model: r,
     }));
     // Row names: the variants, then the references.

@@ -44,7 +44,7 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
     }
     // The references score the same windows, and a learned model must beat leaving the object
     // where it was.
-    for r in ["still", "constant_velocity"] {
+    for r in ["still", "constant_velocity", "contact_prior"] {
         let x = metric("reference", r, "trans_err_mm");
         assert!(x.is_finite() && x >= 0.0, "reference.{r} = {x}");
     }
@@ -53,10 +53,19 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
             < metric("reference", "still", "trans_err_mm"),
         "the contact-vertex model does no better than a still object"
     );
+    // The network earns its keep over the kinematic prior it corrects.
+    assert!(
+        metric("variants", "contact_vertices", "trans_err_mm")
+            < metric("reference", "contact_prior", "trans_err_mm"),
+        "the contact-vertex model does no better than its prior alone"
+    );
     let actions = report["per_action"].as_object().expect("per_action");
     assert!(actions.len() >= 6, "only {} action families", actions.len());
     for (action, row) in actions {
-        for name in variants.iter().chain(&["still", "constant_velocity"]) {
+        for name in variants
+            .iter()
+            .chain(&["still", "constant_velocity", "contact_prior"])
+        {
             assert!(
                 row[name]["trans_err_mm"]
                     .as_f64()

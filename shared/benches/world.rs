@@ -71,7 +71,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let input = encode_step(shape, &object, &points, black_box(past), t).expect("step");
             let out = model.predict(&input).expect("runs");
-            black_box(decode_future(shape, &input.world_from_canonical, &out).expect("decodes"))
+            black_box(decode_future(shape, &input.world_from_prior, &out).expect("decodes"))
         })
     });
 }

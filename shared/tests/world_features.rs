@@ -109,18 +109,30 @@ fn targets_decode_to_the_poses_they_encode() {
             )
         })
         .collect();
-    let target = encode_target(shape, &canonical, &future).unwrap();
+    // A prior that moves away from the canonical frame, as a held object's does.
+    let prior: Vec<RigidTransform> = (0..shape.future)
+        .map(|k| {
+            RigidTransform::new(
+                Quat::from_rotation_x(0.1 * k as f32),
+                Vec3::Y * (0.02 * k as f32),
+            )
+            .mul(&canonical)
+        })
+        .collect();
+    let target = encode_target(shape, &prior, &future).unwrap();
     assert_eq!(target.len(), shape.outputs());
-    let back = decode_future(shape, &canonical, &target).unwrap();
+    let back = decode_future(shape, &prior, &target).unwrap();
     for (a, b) in future.iter().zip(&back) {
         assert!(a.translation.distance(b.translation) < 1e-5);
         assert!(rotation_error(a.rotation, b.rotation) < 1e-5);
     }
     // Wrong lengths and degenerate outputs are errors, not panics.
-    assert!(decode_future(shape, &canonical, &target[1..]).is_err());
-    assert!(decode_future(shape, &canonical, &vec![0.0; shape.outputs()]).is_err());
-    assert!(decode_future(shape, &canonical, &vec![f32::NAN; shape.outputs()]).is_err());
-    assert!(encode_target(shape, &canonical, &future[1..]).is_err());
+    assert!(decode_future(shape, &prior, &target[1..]).is_err());
+    assert!(decode_future(shape, &prior[1..], &target).is_err());
+    assert!(decode_future(shape, &prior, &vec![0.0; shape.outputs()]).is_err());
+    assert!(decode_future(shape, &prior, &vec![f32::NAN; shape.outputs()]).is_err());
+    assert!(encode_target(shape, &prior, &future[1..]).is_err());
+    assert!(encode_target(shape, &prior[1..], &future).is_err());
 }
 
 #[test]
@@ -144,12 +156,7 @@ fn reference_predictors_keep_the_last_pose_or_the_last_velocity() {
     let input = encode_step(shape, &object, &points, &truth[..shape.history], t).unwrap();
     let run = |reference| {
         let p = ReferencePredictor { reference, shape };
-        decode_future(
-            shape,
-            &input.world_from_canonical,
-            &p.predict(&input).unwrap(),
-        )
-        .unwrap()
+        decode_future(shape, &input.world_from_prior, &p.predict(&input).unwrap()).unwrap()
     };
     for (pose, want) in run(Reference::ConstantVelocity)
         .iter()
@@ -276,11 +283,7 @@ impl StepPredictor for Oracle<'_> {
         let future: Vec<RigidTransform> = (1..=self.shape.future)
             .map(|k| self.truth[(input.frame + k).min(last)])
             .collect();
-        Ok(encode_target(
-            self.shape,
-            &input.world_from_canonical,
-            &future,
-        )?)
+        Ok(encode_target(self.shape, &input.world_from_prior, &future)?)
     }
 }
 
@@ -293,7 +296,7 @@ impl StepPredictor for Frozen {
     }
     fn predict(&self, input: &StepInput) -> Result<Vec<f32>, RolloutError> {
         let here = vec![input.world_from_canonical; self.0.future];
-        Ok(encode_target(self.0, &input.world_from_canonical, &here)?)
+        Ok(encode_target(self.0, &input.world_from_prior, &here)?)
     }
 }
 
@@ -390,4 +393,96 @@ fn penetration_counts_object_points_inside_the_body() {
     assert!((inside - by_distance).abs() < 1e-3);
     let away = RigidTransform::from_translation(Vec3::new(2.0, 0.0, 0.0));
     assert_eq!(penetration_pct(&sdf, &away, &samples), 0.0);
+}
+
+/// The kinematic prior: mid-carry the hands' contact vertices are attached and carry the box
+/// where the synthesiser's path takes it (within a few millimetres over the whole future window);
+/// before any contact nothing is attached and the prior is the box staying put. The
+/// contact-prior reference, which always outputs "no correction", rolls the carry out far better
+/// than the box standing still.
+#[test]
+fn the_prior_carries_a_held_object_with_its_contact_vertices() {
+    let shape = ModelShape::ROLLOUT;
+    let body = body();
+    let object = object("boxsmall");
+    let motion = carry(&body);
+    let truth = &motion.intended_world_from_object;
+    let points = ActionPoints::new(ActionVariant::ContactVertices, &body, &motion.poses).unwrap();
+    let t = held_frame(&motion);
+    let past = &truth[t + 1 - shape.history..=t];
+    let step = encode_step(shape, &object, &points, past, t).unwrap();
+    assert!(step.n > 0, "no contact vertices mid-carry");
+    let attached = interdreamer_core::world::prior::attached_points(
+        &object,
+        &points,
+        &step.point_ids,
+        past,
+        t,
+    );
+    assert!(attached.len() >= 3, "{} attached points", attached.len());
+    let moved = truth[t]
+        .translation
+        .distance(truth[t + shape.future].translation);
+    assert!(moved > 0.05, "the box moves only {moved} m in the window");
+    for (k, prior) in step.world_from_prior.iter().enumerate() {
+        let want = truth[t + 1 + k];
+        assert!(
+            prior.translation.distance(want.translation) < 0.005,
+            "frame +{}: prior {:?} vs path {:?}",
+            k + 1,
+            prior.translation,
+            want.translation
+        );
+        assert!(rotation_error(prior.rotation, want.rotation) < 0.01);
+    }
+
+    // Before the reach: nothing attached, so the prior is the last known pose.
+    let early = shape.history + 2;
+    let step = encode_step(
+        shape,
+        &object,
+        &points,
+        &truth[early + 1 - shape.history..=early],
+        early,
+    )
+    .unwrap();
+    assert!(step.world_from_prior.iter().all(|p| *p == truth[early]));
+
+    // The contact prior alone against standing still, over the same rollout.
+    let seq = sequence(&motion);
+    let still = ReferencePredictor {
+        reference: Reference::Still,
+        shape,
+    };
+    let prior = ReferencePredictor {
+        reference: Reference::ContactPrior,
+        shape,
+    };
+    let scores = evaluate_sequence(
+        &seq,
+        &body,
+        &object,
+        &[
+            EvalModel {
+                variant: Reference::Still.variant(),
+                model: &still,
+            },
+            EvalModel {
+                variant: Reference::ContactPrior.variant(),
+                model: &prior,
+            },
+        ],
+        30,
+    )
+    .unwrap();
+    let mean = |k: usize| {
+        let s = &scores[k];
+        s.iter().map(|w| w.trans_err_mm).sum::<f32>() / s.len() as f32
+    };
+    assert!(
+        mean(1) < 0.5 * mean(0),
+        "contact prior {} mm vs still {} mm",
+        mean(1),
+        mean(0)
+    );
 }

@@ -125,7 +125,7 @@ pub fn sequence_samples(
             let input = encode_step(cfg.shape, object, &points, &past, t)?;
             let target = encode_target(
                 cfg.shape,
-                &input.world_from_canonical,
+                &input.world_from_prior,
                 &seq.world_from_object[t + 1..=t + f],
             )?;
             out.push(WorldSample {

@@ -62,6 +62,8 @@ pub struct ModelCard {
     pub vertex_features: usize,
     /// Output width.
     pub outputs: usize,
+    /// What the outputs are relative to ([`interdreamer_core::world::OUTPUT_FRAME`]).
+    pub output_frame: String,
     /// Dataset folder as given, its train/val sample counts and the sampling settings.
     pub data: String,
     /// Training samples.
@@ -187,6 +189,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         object_features: shape.object_features(),
         vertex_features: shape.vertex_features(),
         outputs: shape.outputs(),
+        output_frame: interdreamer_core::world::OUTPUT_FRAME.to_string(),
         data: job.data.display().to_string(),
         train_samples: train.len(),
         val_samples: val.len(),

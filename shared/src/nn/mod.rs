@@ -1,7 +1,7 @@
 //! A small wrapper over tract-onnx for the world model's networks: parse and optimise an ONNX
 //! file once, then run steps. Nothing else in the crate sees tract.
 //!
-//! A model has two inputs, `object` `[1, 9H + 7]` and `vertices` `[1, N, 3(H + F) + 9]` with N
+//! A model has two inputs, `object` `[1, 9H + 7 + 9F]` and `vertices` `[1, N, 3(H + F) + 9]` with N
 //! symbolic (N = 0 allowed), and one output `future` `[1, 9F]` (see [`crate::world`]).
 
 use std::sync::Arc;
@@ -87,7 +87,7 @@ impl OnnxModel {
         self.shape
     }
 
-    /// Runs one step: `object` `[9H + 7]`, `vertices` `[n, 3(H + F) + 9]` row-major. Returns
+    /// Runs one step: `object` `[9H + 7 + 9F]`, `vertices` `[n, 3(H + F) + 9]` row-major. Returns
     /// the `[9F]` output.
     pub fn run(&self, object: &[f32], vertices: &[f32], n: usize) -> Result<Vec<f32>, NnError> {
         let g = self.shape.object_features();

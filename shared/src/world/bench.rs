@@ -6,7 +6,7 @@ use glam::Vec2;
 
 use super::ModelShape;
 
-/// The benchmark's inputs for `n` vertices: `object[i] = sin(0.37 i) / 2` (`[9H + 7]`) and
+/// The benchmark's inputs for `n` vertices: `object[i] = sin(0.37 i) / 2` (`[9H + 7 + 9F]`) and
 /// `vertices[i] = 0.3 cos(0.11 i)` (`[n, 3(H + F) + 9]`, row-major). Computed with glam's libm
 /// `sin_cos`, so native and wasm builds agree to the bit.
 pub fn bench_inputs(shape: ModelShape, n: usize) -> (Vec<f32>, Vec<f32>) {

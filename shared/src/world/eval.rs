@@ -11,7 +11,9 @@ use glam::Quat;
 
 use super::points::ActionPoints;
 use super::rollout::{RolloutError, StepPredictor, rollout};
-use super::{ActionVariant, ModelShape, StepInput, TRANSLATION_SCALE, WorldError, rotation6d};
+use super::{
+    ActionVariant, ModelShape, StepInput, TRANSLATION_SCALE, WorldError, encode_target, rotation6d,
+};
 use crate::body::{BodyModel, BodySdf};
 use crate::dataset::HoiSequence;
 use crate::geometry::RigidTransform;
@@ -33,23 +35,39 @@ pub enum Reference {
     Still,
     /// The object keeps the linear and angular velocity of its last two known poses.
     ConstantVelocity,
+    /// The object follows the kinematic prior of the contact vertices ([`super::prior`]): a
+    /// world model whose network always outputs "no correction".
+    ContactPrior,
 }
 
 impl Reference {
-    /// Both references, in table order.
-    pub const ALL: [Reference; 2] = [Reference::Still, Reference::ConstantVelocity];
+    /// All references, in table order.
+    pub const ALL: [Reference; 3] = [
+        Reference::Still,
+        Reference::ConstantVelocity,
+        Reference::ContactPrior,
+    ];
 
     /// The id used in tables and JSON.
     pub fn id(self) -> &'static str {
         match self {
             Reference::Still => "still",
             Reference::ConstantVelocity => "constant_velocity",
+            Reference::ContactPrior => "contact_prior",
+        }
+    }
+
+    /// The action points its step inputs must be built from.
+    pub fn variant(self) -> ActionVariant {
+        match self {
+            Reference::Still | Reference::ConstantVelocity => ActionVariant::NoAction,
+            Reference::ContactPrior => ActionVariant::ContactVertices,
         }
     }
 }
 
 /// A [`Reference`] as a [`StepPredictor`] for windows of `shape` (it reads only the object's past
-/// poses from the step input, so it pairs with [`ActionVariant::NoAction`] points).
+/// poses and the prior from the step input; pair it with [`Reference::variant`]'s points).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferencePredictor {
     /// Which reference.
@@ -64,6 +82,10 @@ impl StepPredictor for ReferencePredictor {
     }
 
     fn predict(&self, input: &StepInput) -> Result<Vec<f32>, RolloutError> {
+        if self.reference == Reference::ContactPrior {
+            let none = [rotation6d::encode(Quat::IDENTITY).to_vec(), vec![0.0; 3]].concat();
+            return Ok(none.repeat(self.shape.future));
+        }
         let h = self.shape.history;
         // The last known pose is the canonical frame; the one before it, if any, is
         // `canonical_from_previous`, stored as 6D rotation then scaled translation.
@@ -85,18 +107,20 @@ impl StepPredictor for ReferencePredictor {
             None => (Quat::IDENTITY, glam::Vec3::ZERO),
         };
         let (axis, angle) = step_rotation.to_axis_angle();
-        let mut out = Vec::with_capacity(self.shape.outputs());
-        for f in 1..=self.shape.future {
-            let k = f as f32;
-            let rotation = if angle.abs() > 1e-7 {
-                Quat::from_axis_angle(axis, angle * k)
-            } else {
-                Quat::IDENTITY
-            };
-            out.extend_from_slice(&rotation6d::encode(rotation));
-            out.extend_from_slice(&(step_translation * k * TRANSLATION_SCALE).to_array());
-        }
-        Ok(out)
+        let future: Vec<RigidTransform> = (1..=self.shape.future)
+            .map(|f| {
+                let k = f as f32;
+                let rotation = if angle.abs() > 1e-7 {
+                    Quat::from_axis_angle(axis, angle * k)
+                } else {
+                    Quat::IDENTITY
+                };
+                input
+                    .world_from_canonical
+                    .mul(&RigidTransform::new(rotation, step_translation * k))
+            })
+            .collect();
+        Ok(encode_target(self.shape, &input.world_from_prior, &future)?)
     }
 }
 

@@ -8,6 +8,7 @@
 use glam::Vec3;
 
 use super::points::ActionPoints;
+use super::prior;
 use super::{
     ActionVariant, CONTACT_RADIUS, CONTACT_SPACING, MAX_CONTACT_VERTICES, ModelShape,
     TRANSLATION_SCALE, VELOCITY_SCALE, WorldError, rotation6d,
@@ -19,7 +20,7 @@ use crate::object::ObjectModel;
 /// The inputs of one step, ready for the network.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepInput {
-    /// `[9H + 7]`.
+    /// `[9H + 7 + 9F]`.
     pub object: Vec<f32>,
     /// `[N, 3(H + F) + 9]`, row-major.
     pub vertices: Vec<f32>,
@@ -29,6 +30,9 @@ pub struct StepInput {
     pub point_ids: Vec<usize>,
     /// The step's canonical frame: the object's pose at the last known frame.
     pub world_from_canonical: RigidTransform,
+    /// The kinematic prior ([`super::prior`]): for each of the F future frames, where the object
+    /// would be if it moved with its attached points. The network's output is relative to it.
+    pub world_from_prior: Vec<RigidTransform>,
     /// The last known frame `t`.
     pub frame: usize,
 }
@@ -69,6 +73,13 @@ pub fn encode_step(
     object_in.push(world_from_canonical.translation.y);
 
     let point_ids = select_points(shape, object, points, world_from_object_past, t);
+    // The prior goes in too: the network corrects it, so it must know what it is.
+    let attached = prior::attached_points(object, points, &point_ids, world_from_object_past, t);
+    let world_from_prior =
+        prior::prior_poses(points, &attached, &world_from_canonical, t, shape.future);
+    for world_from_prior in &world_from_prior {
+        push_pose(&mut object_in, &canonical_from_world.mul(world_from_prior));
+    }
     let ti = t as isize;
     let previous_world_from_object = (h >= 2).then(|| world_from_object_past[h - 2]);
     let fps = FPS as f32;
@@ -103,6 +114,7 @@ pub fn encode_step(
         vertices,
         point_ids,
         world_from_canonical,
+        world_from_prior,
         frame: t,
     })
 }
@@ -170,32 +182,39 @@ fn push_pose(out: &mut Vec<f32>, canonical_from_object: &RigidTransform) {
     out.extend_from_slice(&(canonical_from_object.translation * TRANSLATION_SCALE).to_array());
 }
 
-/// The training target of a step: the true `world_from_object` of the F future frames, as
-/// `[9F]` in the step's canonical frame.
+/// The training target of a step: the true `world_from_object` of the F future frames, each as
+/// `prior_from_object` (relative to the step's prior pose for that frame), `[9F]`.
 pub fn encode_target(
     shape: ModelShape,
-    world_from_canonical: &RigidTransform,
+    world_from_prior: &[RigidTransform],
     world_from_object_future: &[RigidTransform],
 ) -> Result<Vec<f32>, WorldError> {
-    if world_from_object_future.len() != shape.future {
-        return Err(WorldError::Shape {
-            what: "object future",
-            expected: shape.future,
-            actual: world_from_object_future.len(),
-        });
+    for (what, len) in [
+        ("object future", world_from_object_future.len()),
+        ("prior", world_from_prior.len()),
+    ] {
+        if len != shape.future {
+            return Err(WorldError::Shape {
+                what,
+                expected: shape.future,
+                actual: len,
+            });
+        }
     }
-    let canonical_from_world = world_from_canonical.inverse();
     let mut out = Vec::with_capacity(shape.outputs());
-    for world_from_object in world_from_object_future {
-        push_pose(&mut out, &canonical_from_world.mul(world_from_object));
+    for (world_from_prior, world_from_object) in
+        world_from_prior.iter().zip(world_from_object_future)
+    {
+        push_pose(&mut out, &world_from_prior.inverse().mul(world_from_object));
     }
     Ok(out)
 }
 
-/// Decodes a network output `[9F]` into the F future `world_from_object` poses.
+/// Decodes a network output `[9F]` (each frame's `prior_from_object`) into the F future
+/// `world_from_object` poses.
 pub fn decode_future(
     shape: ModelShape,
-    world_from_canonical: &RigidTransform,
+    world_from_prior: &[RigidTransform],
     output: &[f32],
 ) -> Result<Vec<RigidTransform>, WorldError> {
     if output.len() != shape.outputs() {
@@ -205,8 +224,17 @@ pub fn decode_future(
             actual: output.len(),
         });
     }
+    if world_from_prior.len() != shape.future {
+        return Err(WorldError::Shape {
+            what: "prior",
+            expected: shape.future,
+            actual: world_from_prior.len(),
+        });
+    }
     let mut poses = Vec::with_capacity(shape.future);
-    for (frame, chunk) in output.chunks_exact(9).enumerate() {
+    for (frame, (chunk, world_from_prior)) in
+        output.chunks_exact(9).zip(world_from_prior).enumerate()
+    {
         let mut six = [0.0; 6];
         six.copy_from_slice(&chunk[..6]);
         let rotation = rotation6d::decode(&six).ok_or(WorldError::NotFinite { frame })?;
@@ -214,8 +242,8 @@ pub fn decode_future(
         if !translation.is_finite() {
             return Err(WorldError::NotFinite { frame });
         }
-        let canonical_from_object = RigidTransform::new(rotation, translation);
-        poses.push(world_from_canonical.mul(&canonical_from_object));
+        let prior_from_object = RigidTransform::new(rotation, translation);
+        poses.push(world_from_prior.mul(&prior_from_object));
     }
     Ok(poses)
 }

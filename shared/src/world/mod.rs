@@ -8,28 +8,33 @@
 //!   surface markers, joints) in the world frame for every frame of a motion;
 //! - [`features`]: the canonical frame (the object's last known pose), contact-vertex
 //!   selection and the encoding of one step's inputs and targets;
+//! - [`prior`]: the kinematic prior, where the object would go if it kept moving with the
+//!   points attached to it; the network predicts the object relative to it;
 //! - [`rotation6d`]: the continuous 6D rotation representation the network outputs;
 //! - [`rollout`]: autoregressive prediction of an object trajectory with any [`StepPredictor`]
 //!   (the ONNX models through [`crate::nn`], or a trained network in the `train` crate).
 //!
 //! Tensor layout of one step (batch 1):
-//! - `object`: `[1, 9H + 7]`: for each past frame (oldest first) `canonical_from_object` as 6D
-//!   rotation then translation × [`TRANSLATION_SCALE`]; then the object's bounding-box size
+//! - `object`: `[1, 9H + 7 + 9F]`: for each past frame (oldest first) `canonical_from_object` as
+//!   6D rotation then translation × [`TRANSLATION_SCALE`]; then the object's bounding-box size
 //!   (metres); then the world up axis in the canonical frame and the canonical origin's height
-//!   above the floor (metres).
+//!   above the floor (metres); then for each future frame the prior's `canonical_from_prior`
+//!   ([`prior`]), encoded like the past poses.
 //! - `vertices`: `[1, N, 3(H + F) + 9]`: per action point, its canonical-frame positions over
 //!   the H past and F future frames (× [`TRANSLATION_SCALE`], the unit of the output
 //!   translations, so that following a vertex is an identity map); its rest (T-pose) coordinates
 //!   (metres); the vector from it to the closest object surface point at the last known frame
 //!   (× [`TRANSLATION_SCALE`]); and its velocity relative to that object point (m/s ×
 //!   [`VELOCITY_SCALE`]). `N = 0` is valid.
-//! - `future`: `[1, 9F]`: for each future frame `canonical_from_object` as 6D rotation then
-//!   translation × [`TRANSLATION_SCALE`].
+//! - `future`: `[1, 9F]`: for each future frame `prior_from_object` (the object relative to the
+//!   step's prior pose for that frame, [`prior`]) as 6D rotation then translation ×
+//!   [`TRANSLATION_SCALE`]. With nothing attached the prior is the canonical frame.
 
 pub mod bench;
 pub mod eval;
 pub mod features;
 pub mod points;
+pub mod prior;
 pub mod rollout;
 pub mod rotation6d;
 
@@ -52,6 +57,10 @@ pub const CONTACT_RADIUS: f32 = 0.05;
 pub const CONTACT_SPACING: f32 = 0.025;
 /// At most this many contact vertices per step.
 pub const MAX_CONTACT_VERTICES: usize = 64;
+/// What a network's outputs are relative to, as written in model cards: `prior`, each future
+/// frame's kinematic prior pose ([`prior`]). (Models before the prior output `canonical` poses,
+/// relative to the last known pose, and are not compatible.)
+pub const OUTPUT_FRAME: &str = "prior";
 /// Predicted frames used from each step (the paper's m).
 pub const STEP_FRAMES: usize = 4;
 
@@ -76,9 +85,9 @@ impl ModelShape {
         future: 12,
     };
 
-    /// Width of the `object` input: `9H + 7`.
+    /// Width of the `object` input: `9H + 7 + 9F`.
     pub fn object_features(&self) -> usize {
-        9 * self.history + 7
+        9 * self.history + 7 + 9 * self.future
     }
 
     /// Width of one row of the `vertices` input: `3(H + F) + 9`.

@@ -71,7 +71,7 @@ pub fn rollout(
         let past = &history[history.len() - shape.history..];
         let input = encode_step(shape, object, points, past, t)?;
         let output = step.predict(&input)?;
-        let future = decode_future(shape, &input.world_from_canonical, &output)?;
+        let future = decode_future(shape, &input.world_from_prior, &output)?;
         let keep = STEP_FRAMES.min(frames - predicted.len()).min(future.len());
         if keep == 0 {
             break;

@@ -47,9 +47,10 @@ impl WorldModelDims {
         Ok(Self { history, future })
     }
 
-    /// `G = 9*H + 7`: width of the `object` input `[1, G]`.
+    /// `G = 9*H + 7 + 9*F`: width of the `object` input `[1, G]` (the core's
+    /// `ModelShape::object_features`).
     pub fn object_width(&self) -> usize {
-        9 * self.history + 7
+        9 * self.history + 7 + 9 * self.future
     }
 
     /// `D = 3*(H+F) + 9`: width of one vertex feature in the `vertices` input `[1, N, D]`.
@@ -304,9 +305,10 @@ impl WorldModelNet {
     pub fn dims(&self) -> WorldModelDims {
         let [object_width, _] = self.object_encoder.first.weight.shape().dims();
         let [_, output_width] = self.head.weight.shape().dims();
+        let future = output_width / 9;
         WorldModelDims {
-            history: object_width.saturating_sub(7) / 9,
-            future: output_width / 9,
+            history: object_width.saturating_sub(7 + 9 * future) / 9,
+            future,
         }
     }
 
