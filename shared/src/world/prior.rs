@@ -67,6 +67,11 @@ pub fn attached_points(
     if !moved && lowest <= AIRBORNE_M {
         return Vec::new();
     }
+    // Each past pose inverted once, not once per point.
+    let object_from_world_past: Vec<RigidTransform> = world_from_object_past
+        .iter()
+        .map(RigidTransform::inverse)
+        .collect();
     let now_from_world = world_from_now.inverse();
     let now = points.at(t as isize);
     let first = t as isize + 1 - h as isize;
@@ -81,11 +86,14 @@ pub fn attached_points(
             if object.signed_distance(on_object).abs() > ATTACH_RADIUS {
                 return false;
             }
-            world_from_object_past.iter().enumerate().all(|(k, w)| {
-                points.at(first + k as isize).get(i).is_some_and(|q| {
-                    w.inverse().transform_point(*q).distance(on_object) <= ATTACH_DRIFT
+            object_from_world_past
+                .iter()
+                .enumerate()
+                .all(|(k, object_from_world)| {
+                    points.at(first + k as isize).get(i).is_some_and(|q| {
+                        object_from_world.transform_point(*q).distance(on_object) <= ATTACH_DRIFT
+                    })
                 })
-            })
         })
         .collect()
 }
