@@ -3,6 +3,7 @@
 mod bench_world;
 mod cli;
 mod eval_world;
+mod generate;
 mod import_body;
 
 use anyhow::Context;
@@ -30,6 +31,9 @@ enum Command {
     Serve(ServeConfig),
     /// Plan one description (or one per stdin line) and print the JSON plan.
     Plan(cli::PlanArgs),
+    /// Text to interaction through the whole pipeline (plan, motion, world model with
+    /// refinement); writes the sequence JSON and prints a one-line JSON summary.
+    Generate(generate::GenerateArgs),
     /// Plan a description with the built-in planner and synthesise its motion; print a JSON
     /// summary (object, steps, frames, fingerprint).
     Motion(cli::MotionArgs),
@@ -62,6 +66,9 @@ enum EvalCommand {
     /// Roll the object forward with each world-model variant on a dataset's test split and
     /// report Trans. Err, Rot. Err and Pene. (the paper's interaction prediction, Table 1).
     WorldModel(eval_world::EvalWorldArgs),
+    /// Generate every prompt of a list with each world-model variant and report the hold
+    /// contact distance, Pene., floor penetration and floating (the paper's Table 1, left half).
+    Interaction(generate::EvalInteractionArgs),
 }
 
 #[derive(Subcommand)]
@@ -69,6 +76,9 @@ enum BenchCommand {
     /// Time one world-model rollout step (N = 64) on fixed inputs; print its median time and a
     /// fingerprint of its output (compared with the browser's by the e2e test).
     WorldStep(bench_world::WorldStepArgs),
+    /// Generate a 6 s and a 20 s sequence from fixed prompts; print the median time of each
+    /// stage and end to end.
+    Generate(generate::BenchGenerateArgs),
 }
 
 fn init_logging(format: LogFormat) {
@@ -134,8 +144,20 @@ async fn main() -> anyhow::Result<()> {
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
             eval_world::eval_world_model(args, &body)
         }
+        Command::Eval(EvalCommand::Interaction(args)) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            generate::eval_interaction(args, &body)
+        }
+        Command::Bench(BenchCommand::Generate(args)) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            generate::bench_generate(args, &body)
+        }
         Command::Bench(BenchCommand::WorldStep(args)) => bench_world::world_step(args),
         Command::Motion(args) => cli::motion(args),
+        Command::Generate(args) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            generate::run(args, &body).await
+        }
         Command::ImportBody { file, out, betas } => {
             if betas.is_empty() {
                 import_body::run(&file, &out)?;

@@ -12,6 +12,8 @@ pub mod motion;
 #[cfg(feature = "nn")]
 pub mod nn;
 pub mod object;
+pub mod optim;
+pub mod pipeline;
 pub mod plan;
 pub mod rng;
 pub mod sequence;

@@ -218,6 +218,14 @@ impl BodyMesh {
         Ok(())
     }
 
+    /// Linear blend skinning of one vertex (world frame); `None` when `index` is out of range.
+    pub fn skin_vertex(&self, joints: &JointTransforms, index: usize) -> Option<Vec3> {
+        let p = *self.rest_positions.get(index)?;
+        let s = self.skin.get(index)?;
+        let (linear, translation) = Deltas::new(joints).blend(s);
+        Some(p + linear * p + translation)
+    }
+
     /// Skins positions and normals together (normals use the blended rotation, renormalised).
     pub fn skin_into(
         &self,

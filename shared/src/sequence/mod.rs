@@ -180,6 +180,17 @@ impl Sequence {
         }
     }
 
+    /// A 64-bit FNV-1a hash of [`Self::to_json`] as 16 hex digits: equal documents, byte for
+    /// byte, have equal fingerprints (the native and browser builds are compared by it).
+    pub fn fingerprint(&self) -> String {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in self.to_json().bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+
     /// Number of frames.
     pub fn frame_count(&self) -> usize {
         self.human.len()

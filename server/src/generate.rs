@@ -1,0 +1,562 @@
+//! `interdreamer generate`: text to a human-object interaction sequence, through the whole
+//! pipeline (plan, motion, world-model rollout with refinement), with stage timings.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use interdreamer_core::body::BodyModel;
+use interdreamer_core::nn::OnnxModel;
+use interdreamer_core::object::ObjectModel;
+use interdreamer_core::optim::OptimConfig;
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate};
+use interdreamer_core::plan::Plan;
+use interdreamer_core::world::{ActionVariant, ModelShape};
+use serde::Serialize;
+
+use interdreamer_server::planning::{LlmConfig, Planner, PlannerChoice};
+
+/// Arguments of `interdreamer generate`.
+#[derive(Debug, clap::Args)]
+pub struct GenerateArgs {
+    /// The description.
+    #[arg(long)]
+    pub text: String,
+    /// The seed of motion synthesis.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Which planner answers. `auto` uses the LLM when one is configured.
+    #[arg(long, value_enum, default_value_t = PlannerChoice::Builtin)]
+    pub planner: PlannerChoice,
+    #[command(flatten)]
+    pub llm: LlmConfig,
+    /// The world-model variant.
+    #[arg(long, default_value = "contact_vertices")]
+    pub variant: String,
+    /// Write the sequence JSON here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub assets: AssetArgs,
+}
+
+/// Where the models and objects are.
+#[derive(Debug, Clone, clap::Args)]
+pub struct AssetArgs {
+    /// The folder of the world models (`world_<variant>_h4f12.onnx`, `..._h1f15.onnx`).
+    #[arg(long, default_value = "static/assets/models")]
+    pub models: PathBuf,
+    /// The folder of the object assets (`<id>.idob`).
+    #[arg(long, default_value = "static/assets/objects")]
+    pub objects: PathBuf,
+}
+
+/// The loaded models of one variant.
+pub struct VariantModels {
+    pub variant: ActionVariant,
+    pub initial: Option<OnnxModel>,
+    pub rollout: OnnxModel,
+}
+
+impl VariantModels {
+    /// Loads `world_<variant>_h4f12.onnx` and, if present, `world_<variant>_h1f15.onnx`.
+    pub fn load(models: &Path, variant: ActionVariant) -> anyhow::Result<Self> {
+        let load = |shape: ModelShape| -> anyhow::Result<Option<OnnxModel>> {
+            let path = models.join(format!(
+                "world_{}_h{}f{}.onnx",
+                variant.id(),
+                shape.history,
+                shape.future
+            ));
+            if !path.is_file() {
+                return Ok(None);
+            }
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            Ok(Some(
+                OnnxModel::from_bytes(&bytes, shape)
+                    .with_context(|| format!("loading {}", path.display()))?,
+            ))
+        };
+        let rollout = load(ModelShape::ROLLOUT)?.with_context(|| {
+            format!(
+                "no rollout model world_{}_h4f12.onnx in {}",
+                variant.id(),
+                models.display()
+            )
+        })?;
+        Ok(VariantModels {
+            variant,
+            initial: load(ModelShape::INITIAL)?,
+            rollout,
+        })
+    }
+
+    pub fn world_models(&self) -> WorldModels<'_> {
+        WorldModels {
+            variant: self.variant,
+            initial: self
+                .initial
+                .as_ref()
+                .map(|m| m as &dyn interdreamer_core::world::StepPredictor),
+            rollout: &self.rollout,
+        }
+    }
+}
+
+/// Objects loaded on demand.
+pub struct ObjectCache {
+    dir: PathBuf,
+    objects: BTreeMap<String, ObjectModel>,
+}
+
+impl ObjectCache {
+    pub fn new(dir: &Path) -> Self {
+        ObjectCache {
+            dir: dir.to_path_buf(),
+            objects: BTreeMap::new(),
+        }
+    }
+
+    pub fn get(&mut self, id: &str) -> anyhow::Result<&ObjectModel> {
+        if !self.objects.contains_key(id) {
+            let path = self.dir.join(format!("{id}.idob"));
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            self.objects
+                .insert(id.to_string(), ObjectModel::builtin(id, &bytes)?);
+        }
+        self.objects
+            .get(id)
+            .with_context(|| format!("object {id} missing"))
+    }
+}
+
+/// Milliseconds per stage, in order.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct StageTimes {
+    pub plan_ms: f64,
+    pub motion_ms: f64,
+    pub interaction_ms: f64,
+    pub sequence_ms: f64,
+    pub metrics_ms: f64,
+}
+
+impl StageTimes {
+    /// Plan to sequence (the metrics are not part of generation).
+    pub fn total_ms(&self) -> f64 {
+        self.plan_ms + self.motion_ms + self.interaction_ms + self.sequence_ms
+    }
+}
+
+/// Runs the core pipeline after planning, timing each stage.
+pub fn run_pipeline(
+    text: &str,
+    seed: u64,
+    plan: &Plan,
+    body: &BodyModel,
+    object: &ObjectModel,
+    models: &VariantModels,
+    times: &mut StageTimes,
+) -> anyhow::Result<Generated> {
+    let mut last = Instant::now();
+    let mut on_stage = |stage: Stage| {
+        let now = Instant::now();
+        let ms = now.duration_since(last).as_secs_f64() * 1e3;
+        last = now;
+        match stage {
+            Stage::Motion => times.motion_ms = ms,
+            Stage::Interaction => times.interaction_ms = ms,
+            Stage::Sequence => times.sequence_ms = ms,
+            Stage::Metrics => times.metrics_ms = ms,
+        }
+    };
+    let generated = generate(
+        text,
+        seed,
+        plan,
+        body,
+        object,
+        models.world_models(),
+        OptimConfig::default(),
+        &mut on_stage,
+    )
+    .with_context(|| format!("generating `{text}`"))?;
+    Ok(generated)
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    object: &'a str,
+    frames: usize,
+    duration_s: f32,
+    steps: Vec<&'static str>,
+    times_ms: &'a StageTimes,
+    total_ms: f64,
+    hold_frames: usize,
+    hold_gap_median_mm: f32,
+    hold_gap_p95_mm: f32,
+    pene_pct: f32,
+    floor_penetration_mm: f32,
+    floating_frames: usize,
+    contact_frames: usize,
+    optimised_frames: usize,
+}
+
+/// `interdreamer generate`.
+pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
+    let variant = ActionVariant::from_id(&args.variant)
+        .with_context(|| format!("unknown variant `{}`", args.variant))?;
+    let models = VariantModels::load(&args.assets.models, variant)?;
+    let mut objects = ObjectCache::new(&args.assets.objects);
+    let planner = Planner::new(&args.llm)?;
+    let mut times = StageTimes::default();
+    let start = Instant::now();
+    let plan = planner.plan(&args.text, args.planner).await?;
+    times.plan_ms = start.elapsed().as_secs_f64() * 1e3;
+    let object = objects.get(&plan.object)?;
+    let generated = run_pipeline(
+        &args.text, args.seed, &plan, body, object, &models, &mut times,
+    )?;
+    if let Some(out) = &args.out {
+        std::fs::write(out, generated.sequence.to_json())
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    let m = &generated.metrics;
+    let summary = Summary {
+        object: &plan.object,
+        frames: generated.sequence.frame_count(),
+        duration_s: generated.motion.duration_s(),
+        steps: generated.motion.steps.iter().map(|s| s.kind).collect(),
+        times_ms: &times,
+        total_ms: times.total_ms(),
+        hold_frames: m.hold_gaps_m.len(),
+        hold_gap_median_mm: m.hold_gap_median_m * 1e3,
+        hold_gap_p95_mm: m.hold_gap_p95_m * 1e3,
+        pene_pct: m.penetration_pct,
+        floor_penetration_mm: m.max_floor_penetration_m * 1e3,
+        floating_frames: m.floating_frames,
+        contact_frames: generated
+            .sequence
+            .contacts
+            .iter()
+            .filter(|c| !c.human_vertices.is_empty())
+            .count(),
+        optimised_frames: generated.interaction.report.optimised_frames,
+    };
+    println!("{}", serde_json::to_string(&summary)?);
+    Ok(())
+}
+
+/// Arguments of `interdreamer eval interaction`.
+#[derive(Debug, clap::Args)]
+pub struct EvalInteractionArgs {
+    /// Prompts: a JSONL file with a `text` field per line (the planner development set), or
+    /// plain text, one prompt a line.
+    #[arg(long, default_value = "../shared/eval/planner_dev.jsonl")]
+    pub prompts: PathBuf,
+    /// The variants to run (all by default).
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Vec<String>,
+    /// The motion seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub assets: AssetArgs,
+}
+
+/// One variant's scores over a prompt list.
+#[derive(Debug, Clone, Serialize)]
+pub struct VariantScores {
+    pub variant: String,
+    pub prompts: usize,
+    /// Prompts that failed to generate (with the first error).
+    pub failed: usize,
+    pub first_error: Option<String>,
+    /// Hold frames over all prompts, and the hold contact distance over them (mm).
+    pub hold_frames: usize,
+    pub hold_gap_median_mm: f32,
+    pub hold_gap_p95_mm: f32,
+    /// Pene. (%), the mean over prompts.
+    pub pene_pct: f32,
+    /// Deepest object-floor penetration over all prompts (mm).
+    pub max_floor_penetration_mm: f32,
+    /// Floating frames, percent of all frames.
+    pub floating_pct: f32,
+    /// Median generation time per prompt, plan to sequence (ms, this build).
+    pub median_generate_ms: f64,
+}
+
+/// Reads prompts from JSONL (`{"text": ...}`) or plain lines.
+pub fn read_prompts(path: &Path) -> anyhow::Result<Vec<String>> {
+    let data =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut prompts = Vec::new();
+    for (i, line) in data.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.starts_with('{') {
+            let value: serde_json::Value = serde_json::from_str(line)
+                .with_context(|| format!("{}:{}: not JSON", path.display(), i + 1))?;
+            let text = value
+                .get("text")
+                .and_then(|t| t.as_str())
+                .with_context(|| format!("{}:{}: no `text` field", path.display(), i + 1))?;
+            prompts.push(text.to_string());
+        } else {
+            prompts.push(line.to_string());
+        }
+    }
+    if prompts.is_empty() {
+        anyhow::bail!("no prompts in {}", path.display());
+    }
+    Ok(prompts)
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Scores one variant on `prompts` with the built-in planner.
+pub fn score_variant(
+    prompts: &[String],
+    seed: u64,
+    body: &BodyModel,
+    models: &VariantModels,
+    objects: &mut ObjectCache,
+) -> anyhow::Result<VariantScores> {
+    use interdreamer_core::metrics::interaction::quantile;
+    let mut gaps = Vec::new();
+    let mut pene = Vec::new();
+    let mut floor: f32 = 0.0;
+    let mut floating = 0usize;
+    let mut frames = 0usize;
+    let mut failed = 0;
+    let mut first_error = None;
+    let mut times = Vec::new();
+    for text in prompts {
+        let start = Instant::now();
+        let result = (|| -> anyhow::Result<(Generated, f64)> {
+            let plan = interdreamer_core::plan::plan_builtin(text)?;
+            let plan_ms = start.elapsed().as_secs_f64() * 1e3;
+            let object = objects.get(&plan.object)?;
+            let mut t = StageTimes {
+                plan_ms,
+                ..StageTimes::default()
+            };
+            let g = run_pipeline(text, seed, &plan, body, object, models, &mut t)?;
+            Ok((g, t.total_ms()))
+        })();
+        match result {
+            Ok((g, ms)) => {
+                times.push(ms);
+                let m = &g.metrics;
+                gaps.extend_from_slice(&m.hold_gaps_m);
+                pene.push(m.penetration_pct);
+                floor = floor.max(m.max_floor_penetration_m);
+                floating += m.floating_frames;
+                frames += g.sequence.frame_count();
+            }
+            Err(e) => {
+                failed += 1;
+                if first_error.is_none() {
+                    first_error = Some(format!("{text}: {e:#}"));
+                }
+            }
+        }
+    }
+    Ok(VariantScores {
+        variant: models.variant.id().to_string(),
+        prompts: prompts.len(),
+        failed,
+        first_error,
+        hold_frames: gaps.len(),
+        hold_gap_median_mm: quantile(&gaps, 0.5) * 1e3,
+        hold_gap_p95_mm: quantile(&gaps, 0.95) * 1e3,
+        pene_pct: if pene.is_empty() {
+            0.0
+        } else {
+            pene.iter().sum::<f32>() / pene.len() as f32
+        },
+        max_floor_penetration_mm: floor * 1e3,
+        floating_pct: if frames == 0 {
+            0.0
+        } else {
+            100.0 * floating as f32 / frames as f32
+        },
+        median_generate_ms: median(&mut times),
+    })
+}
+
+/// `interdreamer eval interaction`.
+pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::Result<()> {
+    let prompts = read_prompts(&args.prompts)?;
+    let variants: Vec<ActionVariant> = if args.variants.is_empty() {
+        ActionVariant::ALL.to_vec()
+    } else {
+        args.variants
+            .iter()
+            .map(|v| ActionVariant::from_id(v).with_context(|| format!("unknown variant `{v}`")))
+            .collect::<anyhow::Result<_>>()?
+    };
+    let mut objects = ObjectCache::new(&args.assets.objects);
+    let mut rows = Vec::new();
+    for variant in variants {
+        let models = VariantModels::load(&args.assets.models, variant)?;
+        rows.push(score_variant(
+            &prompts,
+            args.seed,
+            body,
+            &models,
+            &mut objects,
+        )?);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "text-to-interaction on {} ({} prompts, seed {})",
+        args.prompts.display(),
+        prompts.len(),
+        args.seed
+    );
+    println!(
+        "  {:<17} {:>6} {:>11} {:>11} {:>7} {:>9} {:>9} {:>7}",
+        "variant", "failed", "hold med mm", "hold p95 mm", "Pene %", "floor mm", "float %", "ms"
+    );
+    for r in &rows {
+        println!(
+            "  {:<17} {:>6} {:>11.2} {:>11.2} {:>7.2} {:>9.2} {:>9.2} {:>7.1}",
+            r.variant,
+            r.failed,
+            r.hold_gap_median_mm,
+            r.hold_gap_p95_mm,
+            r.pene_pct,
+            r.max_floor_penetration_mm,
+            r.floating_pct,
+            r.median_generate_ms
+        );
+        if let Some(e) = &r.first_error {
+            println!("    first failure: {e}");
+        }
+    }
+    Ok(())
+}
+
+/// The benchmark's fixed prompts: about 6 s and about 20 s of motion with the built-in planner.
+pub const BENCH_PROMPTS: [(&str, &str); 2] = [
+    (
+        "6s",
+        "A person picks up the small box with both hands and puts it down.",
+    ),
+    (
+        "20s",
+        "walk to the box, pick it up with both hands, carry it three steps to the left, put it down and sit on it",
+    ),
+];
+
+/// Arguments of `interdreamer bench generate`.
+#[derive(Debug, clap::Args)]
+pub struct BenchGenerateArgs {
+    /// Timed runs per prompt (after one untimed run).
+    #[arg(long, default_value_t = 7)]
+    pub runs: usize,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub assets: AssetArgs,
+}
+
+/// Median stage times of one benchmark prompt.
+#[derive(Debug, Serialize)]
+pub struct BenchRow {
+    pub name: &'static str,
+    pub prompt: &'static str,
+    pub frames: usize,
+    pub duration_s: f32,
+    pub runs: usize,
+    pub plan_ms: f64,
+    pub motion_ms: f64,
+    pub interaction_ms: f64,
+    pub sequence_ms: f64,
+    /// Plan to sequence.
+    pub total_ms: f64,
+    /// The metrics, not part of generation.
+    pub metrics_ms: f64,
+    pub fingerprint: String,
+}
+
+/// `interdreamer bench generate`: single-threaded (the pipeline uses one thread; tract is built
+/// without its multithreading here).
+pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
+    let models = VariantModels::load(&args.assets.models, ActionVariant::ContactVertices)?;
+    let mut objects = ObjectCache::new(&args.assets.objects);
+    let mut rows = Vec::new();
+    for (name, prompt) in BENCH_PROMPTS {
+        let mut samples: Vec<StageTimes> = Vec::new();
+        let mut last = None;
+        for run in 0..=args.runs.max(1) {
+            let start = Instant::now();
+            let plan = interdreamer_core::plan::plan_builtin(prompt)?;
+            let mut t = StageTimes {
+                plan_ms: start.elapsed().as_secs_f64() * 1e3,
+                ..StageTimes::default()
+            };
+            let object = objects.get(&plan.object)?;
+            let g = run_pipeline(prompt, 1, &plan, body, object, &models, &mut t)?;
+            if run > 0 {
+                samples.push(t);
+            }
+            last = Some(g);
+        }
+        let g = last.context("no run")?;
+        let med = |f: fn(&StageTimes) -> f64| median(&mut samples.iter().map(f).collect::<Vec<_>>());
+        rows.push(BenchRow {
+            name,
+            prompt,
+            frames: g.sequence.frame_count(),
+            duration_s: g.motion.duration_s(),
+            runs: samples.len(),
+            plan_ms: med(|t| t.plan_ms),
+            motion_ms: med(|t| t.motion_ms),
+            interaction_ms: med(|t| t.interaction_ms),
+            sequence_ms: med(|t| t.sequence_ms),
+            total_ms: med(StageTimes::total_ms),
+            metrics_ms: med(|t| t.metrics_ms),
+            fingerprint: g.sequence.fingerprint(),
+        });
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&rows)?);
+        return Ok(());
+    }
+    for r in &rows {
+        println!(
+            "{} ({} frames, {:.1} s): plan {:.2} ms, motion {:.2} ms, interaction {:.2} ms, sequence {:.2} ms, total {:.2} ms (metrics {:.2} ms), median of {} runs; sequence {}",
+            r.name,
+            r.frames,
+            r.duration_s,
+            r.plan_ms,
+            r.motion_ms,
+            r.interaction_ms,
+            r.sequence_ms,
+            r.total_ms,
+            r.metrics_ms,
+            r.runs,
+            r.fingerprint
+        );
+    }
+    Ok(())
+}

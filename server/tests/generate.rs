@@ -1,0 +1,113 @@
+//! `interdreamer generate` and `interdreamer eval interaction` through the CLI binary: the
+//! sequence file it writes is a valid, round-tripping sequence of the world model, the summary
+//! line reports what the file holds, and the dev-set evaluation meets the contact targets.
+
+use std::process::Command;
+
+use interdreamer_core::sequence::Sequence;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_interdreamer"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .args(args)
+        .output()
+        .expect("runs the CLI")
+}
+
+fn stdout_of(out: &std::process::Output) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+#[test]
+fn generate_writes_the_sequence_it_summarises() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("seq.json");
+    let text = "A person lifts the small box with both hands and carries it to the left.";
+    let out = run(&[
+        "generate",
+        "--text",
+        text,
+        "--seed",
+        "3",
+        "--out",
+        path.to_str().expect("utf-8 path"),
+    ]);
+    let stdout = stdout_of(&out);
+    let summary: serde_json::Value =
+        serde_json::from_str(stdout.trim().lines().last().expect("a line")).expect("JSON");
+    let json = std::fs::read_to_string(&path).expect("sequence written");
+    let seq = Sequence::from_json(&json).expect("a valid sequence");
+    assert_eq!(seq.to_json(), json, "round-trips byte for byte");
+    assert_eq!(seq.prompt, text);
+    assert_eq!(seq.seed, 3);
+    assert_eq!(seq.generator.object_motion, "world_model:contact_vertices");
+    assert_eq!(summary["frames"].as_u64(), Some(seq.frame_count() as u64));
+    assert_eq!(summary["object"].as_str(), Some(seq.object.as_str()));
+    let touching = seq
+        .contacts
+        .iter()
+        .filter(|c| !c.human_vertices.is_empty())
+        .count();
+    assert_eq!(summary["contact_frames"].as_u64(), Some(touching as u64));
+    assert!(touching > 30, "the box is held: {touching} frames of contact");
+    for key in ["motion_ms", "interaction_ms", "sequence_ms"] {
+        let ms = summary["times_ms"][key].as_f64().expect("a stage time");
+        assert!(ms > 0.0, "{key} = {ms}");
+    }
+    assert!(summary["hold_gap_p95_mm"].as_f64().expect("gap") < 30.0);
+    assert!(summary["pene_pct"].as_f64().expect("pene") < 5.0);
+    // The object moves: it was carried.
+    let first = seq.world_from_object(0).expect("pose").translation;
+    let last = seq
+        .world_from_object(seq.frame_count() - 1)
+        .expect("pose")
+        .translation;
+    assert!(first.distance(last) > 0.3);
+}
+
+#[test]
+fn generate_rejects_an_unknown_variant_and_an_empty_prompt() {
+    let out = run(&["generate", "--text", "pick up the box", "--variant", "nope"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown variant"));
+    let out = run(&["generate", "--text", "   "]);
+    assert!(!out.status.success());
+}
+
+#[test]
+fn the_dev_prompts_keep_held_objects_in_the_hands() {
+    let out = run(&[
+        "eval",
+        "interaction",
+        "--prompts",
+        "../shared/eval/planner_dev.jsonl",
+        "--variants",
+        "contact_vertices,no_action",
+        "--json",
+    ]);
+    let stdout = stdout_of(&out);
+    let rows: serde_json::Value =
+        serde_json::from_str(stdout.trim().lines().last().expect("a line")).expect("JSON");
+    let rows = rows.as_array().expect("rows");
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        let get = |k: &str| row[k].as_f64().unwrap_or_else(|| panic!("{k} in {row}"));
+        assert_eq!(get("prompts"), 40.0);
+        assert_eq!(get("failed"), 0.0, "{row}");
+        assert!(get("hold_frames") > 1000.0, "{row}");
+    }
+    let cv = &rows[0];
+    assert_eq!(cv["variant"], "contact_vertices");
+    let get = |k: &str| cv[k].as_f64().unwrap_or_else(|| panic!("{k} in {cv}"));
+    // The targets: hold contact distance median under 1 cm, p95 under 3 cm, Pene. < 1%.
+    assert!(get("hold_gap_median_mm") < 10.0, "{cv}");
+    assert!(get("hold_gap_p95_mm") < 30.0, "{cv}");
+    assert!(get("pene_pct") < 1.0, "{cv}");
+    assert!(get("max_floor_penetration_mm") < 5.0, "{cv}");
+}

@@ -1,0 +1,156 @@
+//! Interaction quality of a generated sequence:
+//! - **hold contact distance**: in every frame of an intended hold, for each holding part the
+//!   distance from its nearest contact-mesh vertex to the object's surface (0 when touching or
+//!   inside); the frame's value is the largest over the parts (both hands must touch);
+//! - **Pene.** (InterDiff's definition, as in the world-model evaluation): the percentage of
+//!   object surface samples inside the posed body, averaged over all frames;
+//! - **object-floor penetration**: the deepest object mesh vertex below the floor (y = 0);
+//! - **floating**: frames in which the object touches neither the body (no contact-mesh vertex
+//!   within [`SUPPORT_RADIUS_M`]) nor the floor (lowest vertex above [`SUPPORT_RADIUS_M`]) and is
+//!   not falling (vertical acceleration above −g/2).
+
+use glam::Vec3;
+
+use crate::body::{BodyError, BodyModel, BodyPart, Pose};
+use crate::geometry::RigidTransform;
+use crate::motion::{ContactInterval, ContactKind, FPS};
+use crate::object::ObjectModel;
+use crate::world::eval::penetration_pct;
+
+/// Contact with the body or the floor counts within this distance (metres).
+pub const SUPPORT_RADIUS_M: f32 = 0.02;
+/// Gravity (m/s²).
+const GRAVITY: f32 = 9.81;
+
+/// Interaction metrics of one sequence.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct InteractionMetrics {
+    /// Per hold frame, the hold contact distance (metres), in frame order.
+    pub hold_gaps_m: Vec<f32>,
+    /// Median and 95th percentile of `hold_gaps_m` (0 without holds).
+    pub hold_gap_median_m: f32,
+    pub hold_gap_p95_m: f32,
+    /// Pene.: mean percentage of object samples inside the body.
+    pub penetration_pct: f32,
+    /// Deepest object vertex below the floor (metres, 0 if none).
+    pub max_floor_penetration_m: f32,
+    /// Frames in which the object floats, and their share of all frames (percent).
+    pub floating_frames: usize,
+    pub floating_pct: f32,
+}
+
+/// The `q`-quantile (0..=1) of `values` by nearest rank; 0 for none.
+pub fn quantile(values: &[f32], q: f32) -> f32 {
+    let mut sorted: Vec<f32> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted.sort_by(f32::total_cmp);
+    let rank = (q.clamp(0.0, 1.0) * (sorted.len() - 1) as f32).round() as usize;
+    sorted[rank.min(sorted.len() - 1)]
+}
+
+/// Computes the metrics of `poses` and `world_from_object` (one per frame), with the motion's
+/// contact intervals saying where holds are intended.
+pub fn interaction_metrics(
+    body: &BodyModel,
+    object: &ObjectModel,
+    poses: &[Pose],
+    world_from_object: &[RigidTransform],
+    intervals: &[ContactInterval],
+) -> Result<InteractionMetrics, BodyError> {
+    let frames = poses.len().min(world_from_object.len());
+    let part_vertices: Vec<(BodyPart, Vec<u32>)> = BodyPart::ALL
+        .iter()
+        .map(|&p| (p, body.contact.coarse_part_vertices(p)))
+        .collect();
+    let samples = object.sample_points();
+    let hull = object.mesh.positions();
+    let aabb = object.mesh.aabb();
+    let radius = aabb.size().length() * 0.5;
+    let mut skinned = vec![Vec3::ZERO; body.contact.vertex_count()];
+    let mut metrics = InteractionMetrics::default();
+    let mut penetration_sum = 0.0;
+    let mut heights = Vec::with_capacity(frames);
+    let mut touched = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let joints = body.forward_kinematics(&poses[f]);
+        body.contact.skin_positions_into(&joints, &mut skinned)?;
+        let pose = world_from_object[f];
+        let object_from_world = pose.inverse();
+        let centre = pose.transform_point(aabb.center());
+        let distance = |v: usize| -> f32 {
+            skinned
+                .get(v)
+                .map(|p| {
+                    if p.distance(centre) > radius + 0.5 {
+                        f32::INFINITY
+                    } else {
+                        object.signed_distance(object_from_world.transform_point(*p))
+                    }
+                })
+                .unwrap_or(f32::INFINITY)
+        };
+        // Hold contact distance.
+        let holding: Vec<BodyPart> = intervals
+            .iter()
+            .filter(|c| c.kind == ContactKind::Hold && c.start_frame <= f && f < c.end_frame)
+            .flat_map(|c| c.parts.iter().copied())
+            .collect();
+        if !holding.is_empty() {
+            let mut gap: f32 = 0.0;
+            for part in &holding {
+                if let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| p == part) {
+                    let nearest = vertices
+                        .iter()
+                        .map(|&v| distance(v as usize).max(0.0))
+                        .fold(f32::INFINITY, f32::min);
+                    gap = gap.max(nearest);
+                }
+            }
+            metrics.hold_gaps_m.push(gap);
+        }
+        // Pene.: only where the object is within reach of the body.
+        let near_body = skinned
+            .iter()
+            .any(|p| p.distance_squared(centre) < (radius + 0.05) * (radius + 0.05));
+        if near_body {
+            let sdf = body.posed_sdf(&joints)?;
+            penetration_sum += penetration_pct(&sdf, &pose, &samples);
+        }
+        let lowest = hull
+            .iter()
+            .map(|p| pose.transform_point(*p).y)
+            .fold(f32::INFINITY, f32::min);
+        if lowest.is_finite() {
+            metrics.max_floor_penetration_m = metrics.max_floor_penetration_m.max(-lowest);
+        }
+        heights.push((lowest, pose.translation.y));
+        touched.push(near_body && (0..skinned.len()).any(|v| distance(v) < SUPPORT_RADIUS_M));
+    }
+    if frames > 0 {
+        metrics.penetration_pct = penetration_sum / frames as f32;
+    }
+    let dt2 = 1.0 / (FPS * FPS) as f32;
+    for f in 0..frames {
+        let (lowest, _) = heights[f];
+        if touched[f] || lowest <= SUPPORT_RADIUS_M {
+            continue;
+        }
+        let y = |k: usize| heights[k].1;
+        let accel = if f > 0 && f + 1 < frames {
+            (y(f + 1) - 2.0 * y(f) + y(f - 1)) / dt2
+        } else {
+            0.0
+        };
+        if accel > -0.5 * GRAVITY {
+            metrics.floating_frames += 1;
+        }
+    }
+    if frames > 0 {
+        metrics.floating_pct = 100.0 * metrics.floating_frames as f32 / frames as f32;
+    }
+    metrics.hold_gap_median_m = quantile(&metrics.hold_gaps_m, 0.5);
+    metrics.hold_gap_p95_m = quantile(&metrics.hold_gaps_m, 0.95);
+    Ok(metrics)
+}

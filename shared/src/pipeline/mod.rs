@@ -1,0 +1,423 @@
+//! The paper's loop, after planning and text-to-motion: the object rests where the motion
+//! intends it until the first contact; from then on the world model predicts the object
+//! [`STEP_FRAMES`] frames at a time (the initial-step model first, then the rollout model), and
+//! after each step every new frame is refined ([`crate::optim`]) and handed back to the world
+//! model as the known past.
+//!
+//! The refined human replaces the motion's pose frame by frame, and the world model's action
+//! points of that frame are recomputed from it, so the next step sees the human as refined.
+
+use glam::Vec3;
+
+use crate::body::{BodyModel, BodyPart, Pose};
+use crate::geometry::RigidTransform;
+use crate::metrics::{InteractionMetrics, interaction_metrics};
+use crate::motion::{ContactKind, HumanMotion, MotionError, ObjectSpec, Rig, synthesize};
+use crate::object::ObjectModel;
+use crate::optim::{ContactAnchor, FIT_JOINTS, FrameReport, FrameTarget, OptimConfig, OptimError, Refiner};
+use crate::plan::Plan;
+use crate::sequence::{FrameContacts, Generator, Sequence, SequenceError};
+use crate::world::features::{decode_future, encode_step};
+use crate::world::{ActionPoints, ActionVariant, RolloutError, STEP_FRAMES, StepPredictor, WorldError};
+
+/// Errors of the interaction stage.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The world model's inputs could not be built.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The world model failed.
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    /// The refinement of a frame failed.
+    #[error("refining frame {frame}: {source}")]
+    Optim {
+        /// The frame.
+        frame: usize,
+        /// Why.
+        source: OptimError,
+    },
+    /// The motion and its object path disagree in length, or the motion is empty.
+    #[error("invalid motion: {0}")]
+    Motion(String),
+    /// Text-to-motion failed.
+    #[error(transparent)]
+    Synthesis(#[from] MotionError),
+    /// The result is not a valid sequence.
+    #[error(transparent)]
+    Sequence(#[from] SequenceError),
+    /// The metrics could not be computed.
+    #[error("interaction metrics: {0}")]
+    Metrics(String),
+}
+
+/// The stages of [`generate`], reported as each one ends so that a host with a clock can time
+/// them (the core has none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Text-to-motion.
+    Motion,
+    /// World-model rollout with the refinement.
+    Interaction,
+    /// The sequence document.
+    Sequence,
+    /// The interaction metrics.
+    Metrics,
+}
+
+impl Stage {
+    /// The stage's name in summaries and benchmarks.
+    pub fn id(self) -> &'static str {
+        match self {
+            Stage::Motion => "motion",
+            Stage::Interaction => "interaction",
+            Stage::Sequence => "sequence",
+            Stage::Metrics => "metrics",
+        }
+    }
+}
+
+/// Everything [`generate`] made.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The result.
+    pub sequence: Sequence,
+    /// The motion as generated: the refined poses and the object's path, with the synthesised
+    /// motion's steps and contact intervals.
+    pub motion: HumanMotion,
+    /// The interaction stage's result.
+    pub interaction: Interaction,
+    /// Its quality.
+    pub metrics: InteractionMetrics,
+}
+
+/// The name and version written into generated sequences.
+pub fn generator(models: &WorldModels<'_>) -> Generator {
+    Generator {
+        name: "interdreamer".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        object_motion: format!("world_model:{}", models.variant.id()),
+    }
+}
+
+/// Text-to-interaction after planning: the motion of `plan`, the world-model rollout with the
+/// refinement, the sequence and its metrics. `on_stage` is called as each [`Stage`] ends.
+#[allow(clippy::too_many_arguments)]
+pub fn generate(
+    prompt: &str,
+    seed: u64,
+    plan: &Plan,
+    body: &BodyModel,
+    object: &ObjectModel,
+    models: WorldModels<'_>,
+    config: OptimConfig,
+    on_stage: &mut dyn FnMut(Stage),
+) -> Result<Generated, PipelineError> {
+    let rig = Rig::new(&body.skeleton)?;
+    let motion = synthesize(plan, &rig, &ObjectSpec::from_model(object), seed)?;
+    on_stage(Stage::Motion);
+    let interaction = simulate_interaction(body, object, &motion, models, config)?;
+    on_stage(Stage::Interaction);
+    let mut refined = motion.clone();
+    refined.poses.clone_from(&interaction.poses);
+    refined
+        .intended_world_from_object
+        .clone_from(&interaction.world_from_object);
+    let mut sequence =
+        Sequence::from_motion(prompt, seed, plan, &refined, &body.name, generator(&models))?;
+    sequence.contacts.clone_from(&interaction.contacts);
+    sequence.validate()?;
+    on_stage(Stage::Sequence);
+    // The metrics score what is stored: the quantised sequence.
+    let poses: Vec<Pose> = (0..sequence.frame_count())
+        .filter_map(|f| sequence.pose(f))
+        .collect();
+    let path: Vec<RigidTransform> = (0..sequence.frame_count())
+        .filter_map(|f| sequence.world_from_object(f))
+        .collect();
+    let metrics = interaction_metrics(body, object, &poses, &path, &motion.contacts)
+        .map_err(|e| PipelineError::Metrics(e.to_string()))?;
+    on_stage(Stage::Metrics);
+    Ok(Generated {
+        sequence,
+        motion: refined,
+        interaction,
+        metrics,
+    })
+}
+
+/// The world models of one action variant.
+#[derive(Clone, Copy)]
+pub struct WorldModels<'a> {
+    /// The variant both models were trained on.
+    pub variant: ActionVariant,
+    /// The initial-step model (H = 1), used while fewer than the rollout model's H poses are
+    /// known. Without it the rollout starts from a resting history.
+    pub initial: Option<&'a dyn StepPredictor>,
+    /// The rollout model.
+    pub rollout: &'a dyn StepPredictor,
+}
+
+/// What the interaction stage did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InteractionReport {
+    /// The first frame of contact (the rollout's start), `None` if the motion never touches.
+    pub first_contact_frame: Option<usize>,
+    /// World-model steps run, and how many of them by the initial-step model.
+    pub world_steps: usize,
+    pub initial_steps: usize,
+    /// Frames in which nothing could touch the object (it fell or rested, no world model).
+    pub untouched_frames: usize,
+    /// Frames refined, and how many of them needed optimising.
+    pub refined_frames: usize,
+    pub optimised_frames: usize,
+    /// Gauss-Newton iterations over all frames.
+    pub iterations: usize,
+    /// Largest contact gap and deepest body penetration left after refinement (metres).
+    pub max_contact_gap_m: f32,
+    pub max_penetration_m: f32,
+}
+
+/// The human and object of every frame after the interaction stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interaction {
+    /// The refined human poses.
+    pub poses: Vec<Pose>,
+    /// The object's pose per frame.
+    pub world_from_object: Vec<RigidTransform>,
+    /// What touches per frame (contact-mesh vertices, object surface samples within
+    /// [`CONTACT_LABEL_RADIUS_M`]).
+    pub contacts: Vec<FrameContacts>,
+    /// Per refined frame, what the optimiser did (frame, report).
+    pub frame_reports: Vec<(usize, FrameReport)>,
+    pub report: InteractionReport,
+}
+
+/// Body vertices and object samples this close to the other touch, in the stored contacts.
+pub const CONTACT_LABEL_RADIUS_M: f32 = 0.02;
+
+/// The contact-mesh vertices allowed to hold contact per frame: those of the parts of the
+/// motion's active hold, press and strike intervals (sitting, lying and standing on are left to
+/// the penetration term: the object is not pulled onto the body that rests on it).
+pub fn contact_candidates(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<u32>> {
+    let part_vertices: Vec<(BodyPart, Vec<u32>)> = BodyPart::ALL
+        .iter()
+        .map(|&p| (p, body.contact.coarse_part_vertices(p)))
+        .collect();
+    let mut out = vec![Vec::new(); motion.frame_count()];
+    for interval in &motion.contacts {
+        if interval.kind == ContactKind::Support {
+            continue;
+        }
+        let end = interval.end_frame.min(out.len());
+        for frame in out.iter_mut().take(end).skip(interval.start_frame) {
+            for part in &interval.parts {
+                if let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| p == part) {
+                    frame.extend_from_slice(vertices);
+                }
+            }
+        }
+    }
+    for frame in &mut out {
+        frame.sort_unstable();
+        frame.dedup();
+    }
+    out
+}
+
+/// Runs the world model and the refinement over `motion` with `object`.
+pub fn simulate_interaction(
+    body: &BodyModel,
+    object: &ObjectModel,
+    motion: &HumanMotion,
+    models: WorldModels<'_>,
+    config: OptimConfig,
+) -> Result<Interaction, PipelineError> {
+    let frames = motion.frame_count();
+    if frames == 0 || motion.intended_world_from_object.len() != frames {
+        return Err(PipelineError::Motion(format!(
+            "{} poses and {} object poses",
+            frames,
+            motion.intended_world_from_object.len()
+        )));
+    }
+    let mut poses = motion.poses.clone();
+    let mut world_from_object = motion.intended_world_from_object.clone();
+    let mut report = InteractionReport::default();
+    let mut frame_reports = Vec::new();
+    let first_contact = motion
+        .contacts
+        .iter()
+        .map(|c| c.start_frame)
+        .min()
+        .filter(|&f| f + 1 < frames);
+    report.first_contact_frame = first_contact;
+    if let Some(start) = first_contact {
+        let candidates = contact_candidates(body, motion);
+        let mut points = ActionPoints::new(models.variant, body, &motion.poses)?;
+        let mut refiner = Refiner::new(body, object, config);
+        // The object rests until first contact: its known past is the intended pose there.
+        let rest = world_from_object[start];
+        let history_needed = models.rollout.shape().history;
+        let mut history: Vec<RigidTransform> = if models.initial.is_some() {
+            vec![rest]
+        } else {
+            vec![rest; history_needed]
+        };
+        let mut kept: Vec<ContactAnchor> = Vec::new();
+        let mut previous_offsets: Option<[Vec3; FIT_JOINTS.len()]> = None;
+        let mut t = start;
+        while t + 1 < frames {
+            let (step, is_initial): (&dyn StepPredictor, bool) =
+                match (history.len() >= history_needed, models.initial) {
+                    (true, _) | (false, None) => (models.rollout, false),
+                    (false, Some(initial)) => (initial, true),
+                };
+            let shape = step.shape();
+            let Some(past) = history.get(history.len().saturating_sub(shape.history)..) else {
+                break;
+            };
+            if past.len() != shape.history {
+                return Err(RolloutError::History {
+                    needed: shape.history,
+                    got: past.len(),
+                }
+                .into());
+            }
+            let keep = STEP_FRAMES.min(frames - 1 - t);
+            // Frames that nothing may touch are not the world model's: the object falls or
+            // rests. The model runs only for steps in which something may touch the object.
+            let touched = (t + 1..=t + keep).any(|f| !candidates[f].is_empty());
+            let future = if touched {
+                let input = encode_step(shape, object, &points, past, t)?;
+                let output = step.predict(&input)?;
+                report.world_steps += 1;
+                if is_initial {
+                    report.initial_steps += 1;
+                }
+                decode_future(shape, &input.world_from_prior, &output)?
+            } else {
+                Vec::new()
+            };
+            if touched && future.len() < keep {
+                return Err(PipelineError::Motion(format!(
+                    "the world model predicted {} frames, {keep} needed",
+                    future.len()
+                )));
+            }
+            for k in 0..keep {
+                let frame = t + 1 + k;
+                let n = history.len();
+                let last = history.get(n.wrapping_sub(1)).copied().unwrap_or(rest);
+                let before = history.get(n.wrapping_sub(2)).copied().unwrap_or(last);
+                if candidates[frame].is_empty() {
+                    let pose = refiner.untouched_step(last, before);
+                    report.untouched_frames += 1;
+                    kept.clear();
+                    previous_offsets = None;
+                    world_from_object[frame] = pose;
+                    history.push(pose);
+                    continue;
+                }
+                let Some(&predicted) = future.get(k) else {
+                    break;
+                };
+                let target = FrameTarget {
+                    preliminary_pose: &motion.poses[frame],
+                    predicted_world_from_object: predicted,
+                    contact_candidates: &candidates[frame],
+                    kept_contacts: &kept,
+                    previous_world_from_object: [
+                        n.checked_sub(1).and_then(|i| history.get(i)).copied(),
+                        n.checked_sub(2).and_then(|i| history.get(i)).copied(),
+                    ],
+                    previous_joint_offsets: previous_offsets,
+                };
+                let refined = refiner
+                    .refine(&target)
+                    .map_err(|source| PipelineError::Optim { frame, source })?;
+                report.refined_frames += 1;
+                report.optimised_frames += usize::from(refined.report.optimised);
+                report.iterations += refined.report.iterations;
+                report.max_contact_gap_m =
+                    report.max_contact_gap_m.max(refined.report.max_contact_gap_m);
+                report.max_penetration_m =
+                    report.max_penetration_m.max(refined.report.max_penetration_m);
+                frame_reports.push((frame, refined.report));
+                kept = refined.contacts;
+                previous_offsets = Some(refined.joint_offsets);
+                if refined.pose != motion.poses[frame] {
+                    let again = ActionPoints::new(models.variant, body, &[refined.pose])?;
+                    if let (Some(slot), Some(new)) =
+                        (points.world.get_mut(frame), again.world.into_iter().next())
+                    {
+                        *slot = new;
+                    }
+                }
+                poses[frame] = refined.pose;
+                world_from_object[frame] = refined.world_from_object;
+                history.push(refined.world_from_object);
+            }
+            if keep == 0 {
+                break;
+            }
+            t += keep;
+        }
+    }
+    let contacts = poses
+        .iter()
+        .zip(&world_from_object)
+        .map(|(pose, pose_of_object)| frame_contacts(body, object, pose, pose_of_object))
+        .collect();
+    Ok(Interaction {
+        poses,
+        world_from_object,
+        contacts,
+        frame_reports,
+        report,
+    })
+}
+
+/// The contact labels of one frame: contact-mesh vertices within [`CONTACT_LABEL_RADIUS_M`] of
+/// the object's surface, and object surface samples within that distance of one of them.
+pub fn frame_contacts(
+    body: &BodyModel,
+    object: &ObjectModel,
+    pose: &Pose,
+    world_from_object: &RigidTransform,
+) -> FrameContacts {
+    let joints = body.forward_kinematics(pose);
+    let object_from_world = world_from_object.inverse();
+    let aabb = object.mesh.aabb();
+    let centre = world_from_object.transform_point(aabb.center());
+    let reach = aabb.size().length() * 0.5 + CONTACT_LABEL_RADIUS_M;
+    let mut human_vertices = Vec::new();
+    let mut touching_in_object = Vec::new();
+    for v in 0..body.contact.vertex_count() {
+        let Some(p) = body.contact.skin_vertex(&joints, v) else {
+            continue;
+        };
+        if p.distance_squared(centre) > reach * reach {
+            continue;
+        }
+        let p_in_object = object_from_world.transform_point(p);
+        if object.signed_distance(p_in_object) < CONTACT_LABEL_RADIUS_M {
+            human_vertices.push(v as u32);
+            touching_in_object.push(p_in_object);
+        }
+    }
+    let r2 = CONTACT_LABEL_RADIUS_M * CONTACT_LABEL_RADIUS_M;
+    let object_points = (0u32..)
+        .zip(&object.surface_samples)
+        .filter(|(_, s)| {
+            touching_in_object
+                .iter()
+                .any(|p| p.distance_squared(s.point) < r2)
+        })
+        .map(|(i, _)| i)
+        .collect();
+    FrameContacts {
+        human_vertices,
+        object_points,
+    }
+}

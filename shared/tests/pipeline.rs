@@ -1,0 +1,367 @@
+//! The whole pipeline after planning, with the committed world models: multi-step prompts give
+//! one coherent sequence, held objects stay in the hands, the result is reproducible, and the
+//! refinement does what each of its terms says.
+
+use glam::{Quat, Vec3};
+use interdreamer_core::body::{BodyModel, BodyPart, Pose};
+use interdreamer_core::geometry::RigidTransform;
+use interdreamer_core::nn::OnnxModel;
+use interdreamer_core::object::ObjectModel;
+use interdreamer_core::optim::{FrameTarget, OptimConfig, OptimError, Refiner};
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate};
+use interdreamer_core::plan::plan_builtin;
+use interdreamer_core::world::{ActionVariant, ModelShape, StepPredictor};
+
+const BODY: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/body.bin"
+));
+const INITIAL: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/models/world_contact_vertices_h1f15.onnx"
+));
+const ROLLOUT: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/models/world_contact_vertices_h4f12.onnx"
+));
+
+fn body() -> BodyModel {
+    BodyModel::from_bytes(BODY).expect("body asset")
+}
+
+fn object(id: &str) -> ObjectModel {
+    let path = format!(
+        "{}/../static/assets/objects/{id}.idob",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    ObjectModel::builtin(id, &std::fs::read(path).expect("object asset")).expect("decodes")
+}
+
+struct Models {
+    initial: OnnxModel,
+    rollout: OnnxModel,
+}
+
+fn models() -> Models {
+    Models {
+        initial: OnnxModel::from_bytes(INITIAL, ModelShape::INITIAL).expect("initial model"),
+        rollout: OnnxModel::from_bytes(ROLLOUT, ModelShape::ROLLOUT).expect("rollout model"),
+    }
+}
+
+fn run(text: &str, seed: u64, body: &BodyModel, models: &Models) -> Generated {
+    let plan = plan_builtin(text).expect("plans");
+    let object = object(&plan.object);
+    let mut stages = Vec::new();
+    let generated = generate(
+        text,
+        seed,
+        &plan,
+        body,
+        &object,
+        WorldModels {
+            variant: ActionVariant::ContactVertices,
+            initial: Some(&models.initial as &dyn StepPredictor),
+            rollout: &models.rollout,
+        },
+        OptimConfig::default(),
+        &mut |s| stages.push(s),
+    )
+    .expect("generates");
+    assert_eq!(
+        stages,
+        [
+            Stage::Motion,
+            Stage::Interaction,
+            Stage::Sequence,
+            Stage::Metrics
+        ]
+    );
+    generated
+}
+
+fn lowest_y(object: &ObjectModel, pose: &RigidTransform) -> f32 {
+    object
+        .mesh
+        .positions()
+        .iter()
+        .map(|p| pose.transform_point(*p).y)
+        .fold(f32::INFINITY, f32::min)
+}
+
+#[test]
+fn a_five_step_prompt_gives_one_coherent_sequence() {
+    let body = body();
+    let models = models();
+    let text = "walk to the box, pick it up with both hands, carry it three steps to the left, put it down and sit on it";
+    let g = run(text, 1, &body, &models);
+    let kinds: Vec<&str> = g.motion.steps.iter().map(|s| s.kind).collect();
+    assert_eq!(
+        kinds,
+        ["approach", "pick_up", "carry", "put_down", "sit_on"],
+        "every step, in order"
+    );
+    let object = object(&g.sequence.object);
+    let seq = &g.sequence;
+    let pose = |f: usize| seq.world_from_object(f).expect("object pose");
+    let step = |k: &str| {
+        g.motion
+            .steps
+            .iter()
+            .find(|s| s.kind == k)
+            .expect("step present")
+    };
+    // Before the pick-up the box rests where the motion put it.
+    let rest = pose(0);
+    for f in 0..step("pick_up").start_frame {
+        assert!(pose(f).translation.distance(rest.translation) < 1e-4);
+    }
+    // Carried: it moves with the pelvis, to the left of where the person faced.
+    let carry = step("carry");
+    let a = carry.start_frame;
+    let b = carry.end_frame - 1;
+    let object_moved = pose(b).translation - pose(a).translation;
+    let pelvis = |f: usize| seq.pose(f).expect("pose").root_translation;
+    let pelvis_moved = pelvis(b) - pelvis(a);
+    eprintln!("carry: object moved {object_moved:?}, pelvis {pelvis_moved:?}");
+    assert!(pelvis_moved.length() > 0.5, "the carry walks");
+    assert!(
+        (object_moved - pelvis_moved).length() < 0.1 * pelvis_moved.length() + 0.03,
+        "the box follows the walk: {object_moved:?} against {pelvis_moved:?}"
+    );
+    // Held in both hands.
+    let m = &g.metrics;
+    eprintln!(
+        "holds: {} frames, median {:.1} mm, p95 {:.1} mm, max {:.1} mm; pene {:.2}%; floating {}",
+        m.hold_gaps_m.len(),
+        m.hold_gap_median_m * 1e3,
+        m.hold_gap_p95_m * 1e3,
+        m.hold_gaps_m.iter().copied().fold(0.0, f32::max) * 1e3,
+        m.penetration_pct,
+        m.floating_frames
+    );
+    assert!(m.hold_gaps_m.len() > 60);
+    assert!(m.hold_gap_median_m < 0.01);
+    assert!(m.hold_gap_p95_m < 0.03);
+    assert!(m.max_floor_penetration_m < 0.005);
+    // Put down: it ends on the floor and stays there while the person sits on it.
+    let sit = step("sit_on");
+    let put = pose(sit.start_frame);
+    assert!(
+        lowest_y(&object, &put).abs() < 0.02,
+        "on the floor after the put-down: lowest point at {}",
+        lowest_y(&object, &put)
+    );
+    for f in sit.start_frame..seq.frame_count() {
+        let drift = pose(f).translation.distance(put.translation);
+        assert!(drift < 0.05, "the box stays under the sitter: frame {f} moved {drift}");
+    }
+    // Sitting on it: the pelvis ends above the box's top, near it.
+    let last = seq.frame_count() - 1;
+    let top = object
+        .mesh
+        .positions()
+        .iter()
+        .map(|p| pose(last).transform_point(*p).y)
+        .fold(f32::NEG_INFINITY, f32::max);
+    let hip = body
+        .forward_kinematics(&seq.pose(last).expect("pose"))
+        .world_positions[0]
+        .y;
+    assert!(
+        hip > top && hip < top + 0.25,
+        "pelvis {hip} over the box top {top}"
+    );
+}
+
+#[test]
+fn the_same_text_and_seed_give_the_same_bytes() {
+    let body = body();
+    let models = models();
+    let text = "A person picks up the small box with the right hand and walks forward.";
+    let a = run(text, 7, &body, &models).sequence.to_json();
+    let b = run(text, 7, &body, &models).sequence.to_json();
+    assert_eq!(a, b);
+    let c = run(text, 8, &body, &models).sequence.to_json();
+    assert_ne!(a, c, "another seed gives another sequence");
+}
+
+fn hand_and_box() -> (BodyModel, ObjectModel, Pose, RigidTransform, Vec<u32>) {
+    let body = body();
+    let object = object("boxsmall");
+    let pose = Pose::rest();
+    let joints = body.forward_kinematics(&pose);
+    let hand = joints.world_positions[23];
+    // The right hand's vertices, and the box placed just beyond the hand's outermost vertex.
+    let hand_vertices = body.contact.coarse_part_vertices(BodyPart::RightHand);
+    let mut skinned = vec![Vec3::ZERO; body.contact.vertex_count()];
+    body.contact
+        .skin_positions_into(&joints, &mut skinned)
+        .expect("skins");
+    let tip = hand_vertices
+        .iter()
+        .map(|&v| skinned[v as usize])
+        .fold(hand, |a, p| if p.x < a.x { p } else { a });
+    let aabb = object.mesh.aabb();
+    // Box face (its +x side) 5 mm beyond the fingertip (the right hand points to −x at rest).
+    let face_x = tip.x - 0.005;
+    let translation = Vec3::new(
+        face_x - aabb.max.x,
+        tip.y - aabb.center().y,
+        tip.z - aabb.center().z,
+    );
+    (
+        body,
+        object,
+        pose,
+        RigidTransform::new(Quat::IDENTITY, translation),
+        hand_vertices,
+    )
+}
+
+#[test]
+fn a_held_object_stays_in_the_hand_and_the_floor_holds_it_up() {
+    let (body, object, pose, placed, hand) = hand_and_box();
+    let mut refiner = Refiner::new(&body, &object, OptimConfig::default());
+    // First frame of the hold: the world model put the box where the hand touches it.
+    let first = FrameTarget {
+        preliminary_pose: &pose,
+        predicted_world_from_object: placed,
+        contact_candidates: &hand,
+        kept_contacts: &[],
+        previous_world_from_object: [None, None],
+        previous_joint_offsets: None,
+    };
+    let touched = refiner.refine(&first).expect("refines");
+    assert!(!touched.report.optimised, "nothing to fix: {:?}", touched.report);
+    assert_eq!(touched.world_from_object, placed);
+    assert!(touched.contacts.len() >= 3, "the fingertips touch");
+    // Next frame the world model lets the box drop 4 cm: the grasp holds it.
+    let mut dropped = placed;
+    dropped.translation.y -= 0.04;
+    let held = refiner
+        .refine(&FrameTarget {
+            predicted_world_from_object: dropped,
+            kept_contacts: &touched.contacts,
+            previous_world_from_object: [Some(placed), None],
+            ..first
+        })
+        .expect("refines");
+    eprintln!("{:?}", held.report);
+    assert!(held.report.optimised);
+    assert!(held.report.loss_after < held.report.loss_before);
+    assert!(
+        held.report.max_contact_gap_m < 0.005,
+        "contact vertices within 5 mm of their anchors: {}",
+        held.report.max_contact_gap_m
+    );
+    // The held patch of the box is back at the fingertips (the rest of the box may turn about
+    // them: a fingertip grasp does not fix the box's tilt).
+    for a in &touched.contacts {
+        let was = placed.transform_point(a.anchor_in_object);
+        let now = held.world_from_object.transform_point(a.anchor_in_object);
+        assert!(was.distance(now) < 0.005, "anchor moved {}", was.distance(now));
+    }
+    // The same drop without the grasp is left to the world model.
+    let free = refiner
+        .refine(&FrameTarget {
+            predicted_world_from_object: dropped,
+            contact_candidates: &[],
+            ..first
+        })
+        .expect("refines");
+    assert!(!free.report.optimised);
+    assert_eq!(free.world_from_object, dropped);
+    assert_eq!(free.pose, pose);
+    // An object predicted under the floor is lifted onto it.
+    let mut sunk = placed;
+    sunk.translation.y = -0.3;
+    let lifted = refiner
+        .refine(&FrameTarget {
+            predicted_world_from_object: sunk,
+            contact_candidates: &[],
+            ..first
+        })
+        .expect("refines");
+    assert!(lowest_y(&object, &lifted.world_from_object).abs() < 1e-4);
+    assert!(lifted.report.floor_lift_m > 0.0);
+}
+
+#[test]
+fn an_untouched_object_falls_and_then_rests() {
+    let (body, object, _, _, _) = hand_and_box();
+    let refiner = Refiner::new(&body, &object, OptimConfig::default());
+    let released = RigidTransform::new(Quat::IDENTITY, Vec3::new(0.0, 0.5, 0.0));
+    let mut before = released;
+    let mut last = released;
+    let mut heights = Vec::new();
+    for _ in 0..40 {
+        let next = refiner.untouched_step(last, before);
+        before = last;
+        last = next;
+        heights.push(lowest_y(&object, &last));
+    }
+    // Free fall from rest: after 5 frames (1/6 s) it has dropped about g t² / 2 = 13.6 cm.
+    let base = lowest_y(&object, &released);
+    let dropped = base - heights[4];
+    assert!((dropped - 0.136).abs() < 0.03, "dropped {dropped}");
+    assert!(heights.windows(2).all(|w| w[1] <= w[0] + 1e-6), "never rises");
+    let last_height = *heights.last().expect("frames");
+    assert!(last_height.abs() < 1e-4, "rests on the floor: {last_height}");
+    assert_eq!(refiner.untouched_step(last, before), last, "and stays");
+}
+
+#[test]
+fn penetration_pushes_the_object_out_of_the_body() {
+    let (body, object, pose, mut predicted, _) = hand_and_box();
+    // 3 cm into the hand.
+    predicted.translation.x += 0.035;
+    let mut refiner = Refiner::new(&body, &object, OptimConfig::default());
+    let target = FrameTarget {
+        preliminary_pose: &pose,
+        predicted_world_from_object: predicted,
+        contact_candidates: &[],
+        kept_contacts: &[],
+        previous_world_from_object: [None, None],
+        previous_joint_offsets: None,
+    };
+    let before = refiner.refine(&target);
+    let refined = before.expect("refines");
+    eprintln!("{:?}", refined.report);
+    assert!(refined.report.optimised);
+    assert!(
+        refined.report.max_penetration_m < 0.005,
+        "{}",
+        refined.report.max_penetration_m
+    );
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let (body, object, pose, predicted, _) = hand_and_box();
+    let mut refiner = Refiner::new(&body, &object, OptimConfig::default());
+    let bad = [u32::MAX];
+    let target = FrameTarget {
+        preliminary_pose: &pose,
+        predicted_world_from_object: predicted,
+        contact_candidates: &bad,
+        kept_contacts: &[],
+        previous_world_from_object: [None, None],
+        previous_joint_offsets: None,
+    };
+    assert!(matches!(
+        refiner.refine(&target),
+        Err(OptimError::Vertex(..))
+    ));
+    let mut nan = predicted;
+    nan.translation.x = f32::NAN;
+    assert!(matches!(
+        refiner.refine(&FrameTarget {
+            predicted_world_from_object: nan,
+            contact_candidates: &[],
+            ..target
+        }),
+        Err(OptimError::NonFinite(_))
+    ));
+}
+
