@@ -11,7 +11,9 @@ fn label(stage: &str) -> &str {
     match stage {
         "plan" => "planning",
         "object" => "object",
+        "models" => "world models",
         "motion" => "motion synthesis",
+        "interaction" => "world model and refinement",
         other => other,
     }
 }
@@ -22,7 +24,8 @@ impl StageTimes {
         Self::default()
     }
 
-    /// Records that `stage` (a short key: `plan`, `object`, `motion`) took `ms` milliseconds.
+    /// Records that `stage` (a short key: `plan`, `object`, `models`, `motion`, `interaction`,
+    /// `sequence`) took `ms` milliseconds.
     /// A negative or non-finite time (a clock that went wrong) is recorded as 0.
     pub fn record(&mut self, stage: &'static str, ms: f64) {
         let ms = if ms.is_finite() { ms.max(0.0) } else { 0.0 };

@@ -7,10 +7,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use interdreamer_core::body::BodyModel;
+use interdreamer_core::metrics::InteractionMetrics;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate};
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
 use interdreamer_core::plan::Plan;
 use interdreamer_core::world::{ActionVariant, ModelShape};
 use serde::Serialize;
@@ -169,7 +170,6 @@ pub fn run_pipeline(
             Stage::Motion => times.motion_ms = ms,
             Stage::Interaction => times.interaction_ms = ms,
             Stage::Sequence => times.sequence_ms = ms,
-            Stage::Metrics => times.metrics_ms = ms,
         }
     };
     let generated = generate(
@@ -184,6 +184,19 @@ pub fn run_pipeline(
     )
     .with_context(|| format!("generating `{text}`"))?;
     Ok(generated)
+}
+
+/// Scores a generated sequence, timing it into `times.metrics_ms`.
+pub fn run_score(
+    body: &BodyModel,
+    object: &ObjectModel,
+    generated: &Generated,
+    times: &mut StageTimes,
+) -> anyhow::Result<InteractionMetrics> {
+    let start = Instant::now();
+    let metrics = score(body, object, generated)?;
+    times.metrics_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(metrics)
 }
 
 #[derive(Serialize)]
@@ -202,6 +215,7 @@ struct Summary<'a> {
     floating_frames: usize,
     contact_frames: usize,
     optimised_frames: usize,
+    sequence_fingerprint: String,
 }
 
 /// `interdreamer generate`.
@@ -223,7 +237,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
         std::fs::write(out, generated.sequence.to_json())
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
-    let m = &generated.metrics;
+    let m = &run_score(body, object, &generated, &mut times)?;
     let summary = Summary {
         object: &plan.object,
         frames: generated.sequence.frame_count(),
@@ -244,6 +258,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
             .filter(|c| !c.human_vertices.is_empty())
             .count(),
         optimised_frames: generated.interaction.report.optimised_frames,
+        sequence_fingerprint: generated.sequence.fingerprint(),
     };
     println!("{}", serde_json::to_string(&summary)?);
     Ok(())
@@ -346,7 +361,7 @@ pub fn score_variant(
     let mut times = Vec::new();
     for text in prompts {
         let start = Instant::now();
-        let result = (|| -> anyhow::Result<(Generated, f64)> {
+        let result = (|| -> anyhow::Result<(Generated, InteractionMetrics, f64)> {
             let plan = interdreamer_core::plan::plan_builtin(text)?;
             let plan_ms = start.elapsed().as_secs_f64() * 1e3;
             let object = objects.get(&plan.object)?;
@@ -355,12 +370,13 @@ pub fn score_variant(
                 ..StageTimes::default()
             };
             let g = run_pipeline(text, seed, &plan, body, object, models, &mut t)?;
-            Ok((g, t.total_ms()))
+            let m = run_score(body, object, &g, &mut t)?;
+            Ok((g, m, t.total_ms()))
         })();
         match result {
-            Ok((g, ms)) => {
+            Ok((g, m, ms)) => {
                 times.push(ms);
-                let m = &g.metrics;
+                let m = &m;
                 gaps.extend_from_slice(&m.hold_gaps_m);
                 pene.push(m.penetration_pct);
                 floor = floor.max(m.max_floor_penetration_m);
@@ -462,7 +478,7 @@ pub const BENCH_PROMPTS: [(&str, &str); 2] = [
     ),
     (
         "20s",
-        "walk to the box, pick it up with both hands, carry it three steps to the left, put it down and sit on it",
+        "walk to the box, pick it up with both hands, carry it six steps to the left, put it down and sit on it",
     ),
 ];
 
@@ -516,13 +532,15 @@ pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Resu
             };
             let object = objects.get(&plan.object)?;
             let g = run_pipeline(prompt, 1, &plan, body, object, &models, &mut t)?;
+            run_score(body, object, &g, &mut t)?;
             if run > 0 {
                 samples.push(t);
             }
             last = Some(g);
         }
         let g = last.context("no run")?;
-        let med = |f: fn(&StageTimes) -> f64| median(&mut samples.iter().map(f).collect::<Vec<_>>());
+        let med =
+            |f: fn(&StageTimes) -> f64| median(&mut samples.iter().map(f).collect::<Vec<_>>());
         rows.push(BenchRow {
             name,
             prompt,

@@ -55,7 +55,10 @@ fn generate_writes_the_sequence_it_summarises() {
         .filter(|c| !c.human_vertices.is_empty())
         .count();
     assert_eq!(summary["contact_frames"].as_u64(), Some(touching as u64));
-    assert!(touching > 30, "the box is held: {touching} frames of contact");
+    assert!(
+        touching > 30,
+        "the box is held: {touching} frames of contact"
+    );
     for key in ["motion_ms", "interaction_ms", "sequence_ms"] {
         let ms = summary["times_ms"][key].as_f64().expect("a stage time");
         assert!(ms > 0.0, "{key} = {ms}");

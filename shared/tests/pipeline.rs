@@ -5,10 +5,11 @@
 use glam::{Quat, Vec3};
 use interdreamer_core::body::{BodyModel, BodyPart, Pose};
 use interdreamer_core::geometry::RigidTransform;
+use interdreamer_core::metrics::InteractionMetrics;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::{FrameTarget, OptimConfig, OptimError, Refiner};
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate};
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
 use interdreamer_core::plan::plan_builtin;
 use interdreamer_core::world::{ActionVariant, ModelShape, StepPredictor};
 
@@ -68,15 +69,7 @@ fn run(text: &str, seed: u64, body: &BodyModel, models: &Models) -> Generated {
         &mut |s| stages.push(s),
     )
     .expect("generates");
-    assert_eq!(
-        stages,
-        [
-            Stage::Motion,
-            Stage::Interaction,
-            Stage::Sequence,
-            Stage::Metrics
-        ]
-    );
+    assert_eq!(stages, [Stage::Motion, Stage::Interaction, Stage::Sequence]);
     generated
 }
 
@@ -130,7 +123,8 @@ fn a_five_step_prompt_gives_one_coherent_sequence() {
         "the box follows the walk: {object_moved:?} against {pelvis_moved:?}"
     );
     // Held in both hands.
-    let m = &g.metrics;
+    let m: InteractionMetrics = score(&body, &object, &g).expect("scores");
+    let m = &m;
     eprintln!(
         "holds: {} frames, median {:.1} mm, p95 {:.1} mm, max {:.1} mm; pene {:.2}%; floating {}",
         m.hold_gaps_m.len(),
@@ -154,7 +148,10 @@ fn a_five_step_prompt_gives_one_coherent_sequence() {
     );
     for f in sit.start_frame..seq.frame_count() {
         let drift = pose(f).translation.distance(put.translation);
-        assert!(drift < 0.05, "the box stays under the sitter: frame {f} moved {drift}");
+        assert!(
+            drift < 0.05,
+            "the box stays under the sitter: frame {f} moved {drift}"
+        );
     }
     // Sitting on it: the pelvis ends above the box's top, near it.
     let last = seq.frame_count() - 1;
@@ -229,11 +226,16 @@ fn a_held_object_stays_in_the_hand_and_the_floor_holds_it_up() {
         predicted_world_from_object: placed,
         contact_candidates: &hand,
         kept_contacts: &[],
+        holding_parts: &[],
         previous_world_from_object: [None, None],
         previous_joint_offsets: None,
     };
     let touched = refiner.refine(&first).expect("refines");
-    assert!(!touched.report.optimised, "nothing to fix: {:?}", touched.report);
+    assert!(
+        !touched.report.optimised,
+        "nothing to fix: {:?}",
+        touched.report
+    );
     assert_eq!(touched.world_from_object, placed);
     assert!(touched.contacts.len() >= 3, "the fingertips touch");
     // Next frame the world model lets the box drop 4 cm: the grasp holds it.
@@ -260,7 +262,11 @@ fn a_held_object_stays_in_the_hand_and_the_floor_holds_it_up() {
     for a in &touched.contacts {
         let was = placed.transform_point(a.anchor_in_object);
         let now = held.world_from_object.transform_point(a.anchor_in_object);
-        assert!(was.distance(now) < 0.005, "anchor moved {}", was.distance(now));
+        assert!(
+            was.distance(now) < 0.005,
+            "anchor moved {}",
+            was.distance(now)
+        );
     }
     // The same drop without the grasp is left to the world model.
     let free = refiner
@@ -305,9 +311,15 @@ fn an_untouched_object_falls_and_then_rests() {
     let base = lowest_y(&object, &released);
     let dropped = base - heights[4];
     assert!((dropped - 0.136).abs() < 0.03, "dropped {dropped}");
-    assert!(heights.windows(2).all(|w| w[1] <= w[0] + 1e-6), "never rises");
+    assert!(
+        heights.windows(2).all(|w| w[1] <= w[0] + 1e-6),
+        "never rises"
+    );
     let last_height = *heights.last().expect("frames");
-    assert!(last_height.abs() < 1e-4, "rests on the floor: {last_height}");
+    assert!(
+        last_height.abs() < 1e-4,
+        "rests on the floor: {last_height}"
+    );
     assert_eq!(refiner.untouched_step(last, before), last, "and stays");
 }
 
@@ -322,6 +334,7 @@ fn penetration_pushes_the_object_out_of_the_body() {
         predicted_world_from_object: predicted,
         contact_candidates: &[],
         kept_contacts: &[],
+        holding_parts: &[],
         previous_world_from_object: [None, None],
         previous_joint_offsets: None,
     };
@@ -346,6 +359,7 @@ fn bad_inputs_are_errors() {
         predicted_world_from_object: predicted,
         contact_candidates: &bad,
         kept_contacts: &[],
+        holding_parts: &[],
         previous_world_from_object: [None, None],
         previous_joint_offsets: None,
     };
@@ -365,3 +379,56 @@ fn bad_inputs_are_errors() {
     ));
 }
 
+#[test]
+fn a_holding_hand_that_misses_the_object_closes_on_it_over_a_few_frames() {
+    let (body, object, pose, placed, hand) = hand_and_box();
+    // The box 6 cm beyond the fingertips: nothing within the contact radius.
+    let mut away = placed;
+    away.translation.x -= 0.06;
+    let mut refiner = Refiner::new(&body, &object, OptimConfig::default());
+    let holding: [&[u32]; 1] = [&hand];
+    let mut kept = Vec::new();
+    let mut previous = away;
+    let mut steps = Vec::new();
+    for _ in 0..4 {
+        let refined = refiner
+            .refine(&FrameTarget {
+                preliminary_pose: &pose,
+                predicted_world_from_object: previous,
+                contact_candidates: &hand,
+                kept_contacts: &kept,
+                holding_parts: &holding,
+                previous_world_from_object: [Some(previous), None],
+                previous_joint_offsets: None,
+            })
+            .expect("refines");
+        steps.push(
+            refined
+                .world_from_object
+                .translation
+                .distance(previous.translation),
+        );
+        previous = refined.world_from_object;
+        kept = refined.contacts;
+    }
+    eprintln!("moves per frame {steps:?}");
+    // It closes at most 4 cm a frame (plus what the solver leaves), and ends at the hand.
+    assert!(steps.iter().all(|s| *s < 0.05), "{steps:?}");
+    let moved = away.translation.distance(previous.translation);
+    assert!(moved > 0.045, "the box came to the hand: moved {moved}");
+    assert!(kept.iter().all(|a| !a.closing), "the grasp closed");
+    // Without a holding part the same box is left where it is.
+    let alone = refiner
+        .refine(&FrameTarget {
+            preliminary_pose: &pose,
+            predicted_world_from_object: away,
+            contact_candidates: &hand,
+            kept_contacts: &[],
+            holding_parts: &[],
+            previous_world_from_object: [None, None],
+            previous_joint_offsets: None,
+        })
+        .expect("refines");
+    assert_eq!(alone.world_from_object, away);
+    assert!(alone.contacts.is_empty());
+}

@@ -10,8 +10,10 @@ use web_sys::{HtmlCanvasElement, KeyboardEvent, PointerEvent, WheelEvent};
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, JOINT_COUNT, Pose};
 use interdreamer_core::geometry::{RigidTransform, TriMesh};
-use interdreamer_core::motion::{self, FPS, HumanMotion, ObjectSpec, Rig};
+use interdreamer_core::motion::{FPS, HumanMotion, ObjectSpec, Rig};
 use interdreamer_core::object::{self, ObjectModel};
+use interdreamer_core::optim::OptimConfig;
+use interdreamer_core::pipeline::{self, Stage};
 use interdreamer_core::plan::Plan;
 use interdreamer_core::sequence::Sequence;
 
@@ -20,6 +22,7 @@ use super::fetch;
 use super::gpu::{self, Tier};
 use super::plan_card;
 use super::renderer::{Layer, Renderer};
+use super::world::PageWorldModels;
 use crate::camera::OrbitCamera;
 use crate::motion_view;
 use crate::playback::{Playback, TimelineKey};
@@ -141,6 +144,8 @@ struct Viewer {
     motion_request: u64,
     /// The body's rig, prepared on the first synthesis.
     rig: Option<Rig>,
+    /// The world models, fetched on the first generation.
+    world: Option<Rc<PageWorldModels>>,
     timeline: Timeline,
     /// A `data-*` value to set on `<body>` once the next frame is presented.
     signal_after_frame: Option<(&'static str, String)>,
@@ -341,38 +346,69 @@ impl Viewer {
         self.rebuild_scene()
     }
 
-    /// Synthesises the motion of `plan` with `object` and plays it, recording the synthesis
-    /// time in `stages`. Returns a status line.
-    fn synthesize_and_install(
+    /// Generates the interaction of `plan` with `object` (motion synthesis, then the world
+    /// model with the refinement: the same pipeline as `interdreamer generate`) and plays it,
+    /// recording each stage's time in `stages`. Sets `data-sequence-fingerprint`. Returns a
+    /// status line.
+    #[allow(clippy::too_many_arguments)]
+    fn generate_and_install(
         &mut self,
+        prompt: &str,
         plan: &Plan,
         object: &ObjectModel,
+        models: &PageWorldModels,
         seed: u64,
         autoplay: bool,
         stages: &mut StageTimes,
     ) -> Result<String, String> {
-        let rig = match self.rig.take() {
-            Some(rig) => rig,
-            None => Rig::new(&self.body.skeleton)
-                .map_err(|e| format!("the body cannot be animated: {e}"))?,
-        };
+        // Check the body can be animated once, with a clear message if not.
+        if self.rig.is_none() {
+            self.rig = Some(
+                Rig::new(&self.body.skeleton)
+                    .map_err(|e| format!("the body cannot be animated: {e}"))?,
+            );
+        }
         let spec = ObjectSpec::from_model(object);
         let started = dom::now_s();
-        let result = motion::synthesize(plan, &rig, &spec, seed);
-        let elapsed_ms = (dom::now_s() - started) * 1000.0;
-        self.rig = Some(rig);
-        stages.record("motion", elapsed_ms);
-        show_stages(stages, None);
-        let motion = result.map_err(|e| e.to_string())?;
-        if motion.poses.is_empty() {
-            return Err("the synthesised motion has no frames".to_string());
-        }
-        let summary = format!(
-            "Motion: {} frames ({:.1} s), seed {seed}, synthesised in {elapsed_ms:.0} ms",
-            motion.frame_count(),
-            motion.duration_s()
+        let mut last = started;
+        let result = pipeline::generate(
+            prompt,
+            seed,
+            plan,
+            &self.body,
+            object,
+            models.world_models(),
+            OptimConfig::default(),
+            &mut |stage: Stage| {
+                let now = dom::now_s();
+                stages.record(stage.id(), (now - last) * 1000.0);
+                last = now;
+            },
         );
-        self.install_motion(object, &spec, motion, autoplay)?;
+        let elapsed_ms = (dom::now_s() - started) * 1000.0;
+        show_stages(stages, None);
+        let generated = result.map_err(|e| e.to_string())?;
+        if generated.motion.poses.is_empty() {
+            return Err("the generated sequence has no frames".to_string());
+        }
+        let touching = generated
+            .sequence
+            .contacts
+            .iter()
+            .filter(|c| !c.human_vertices.is_empty())
+            .count();
+        let summary = format!(
+            "Generated {} frames ({:.1} s), seed {seed}, in {elapsed_ms:.0} ms; the body touches the object in {touching} frames",
+            generated.motion.frame_count(),
+            generated.motion.duration_s()
+        );
+        dom::set_body_data("sequenceFingerprint", &generated.sequence.fingerprint());
+        dom::set_body_data("contactFrames", &touching.to_string());
+        dom::set_window_string("interdreamerSequence", &generated.sequence.to_json());
+        let fingerprint = generated.synthesis_fingerprint.clone();
+        self.install_motion(object, &spec, generated.motion, autoplay)?;
+        // The synthesised motion's fingerprint (install_motion sets the played one's).
+        dom::set_body_data("motionFingerprint", &fingerprint);
         Ok(summary)
     }
 }
@@ -460,6 +496,7 @@ pub async fn run() -> Result<(), String> {
         motion: None,
         motion_request: 0,
         rig: None,
+        world: None,
         timeline: Timeline::find()?,
         signal_after_frame: None,
         motion_frame_after_present: None,
@@ -574,7 +611,7 @@ fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
         Ok(plan) => {
             dom::set_body_data("planObject", &plan.object);
             let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
-            start_motion(viewer, plan, seed, stages);
+            start_motion(viewer, text, plan, seed, stages);
             shown
         }
         Err(error) => {
@@ -593,7 +630,13 @@ fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
 /// Sets `data-motion-frames`, `data-motion-steps` and `data-motion-spans` on `<body>` when it
 /// is ready (and `data-motion-frame` each time a frame of it is presented), or
 /// `data-motion-error` when it fails.
-fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan, seed: u64, mut stages: StageTimes) {
+fn start_motion(
+    viewer: &Rc<RefCell<Viewer>>,
+    prompt: String,
+    plan: Plan,
+    seed: u64,
+    mut stages: StageTimes,
+) {
     let ticket = {
         let mut v = viewer.borrow_mut();
         v.motion_request = v.motion_request.wrapping_add(1);
@@ -609,6 +652,8 @@ fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan, seed: u64, mut stages:
         "motionSteps",
         "motionSpans",
         "motionError",
+        "sequenceFingerprint",
+        "contactFrames",
     ] {
         dom::remove_body_data(key);
     }
@@ -618,18 +663,39 @@ fn start_motion(viewer: &Rc<RefCell<Viewer>>, plan: Plan, seed: u64, mut stages:
     wasm_bindgen_futures::spawn_local(async move {
         let started = dom::now_s();
         let loaded = load_object_model(&plan.object).await;
+        stages.record("object", (dom::now_s() - started) * 1000.0);
+        show_stages(&stages, loaded.is_ok().then_some("models"));
+        // The world models: fetched once, then reused.
+        let started = dom::now_s();
+        let cached = viewer.borrow().world.clone();
+        let models = match cached {
+            Some(models) => Ok(models),
+            None => PageWorldModels::load().await.map(Rc::new),
+        };
+        stages.record("models", (dom::now_s() - started) * 1000.0);
         let mut v = viewer.borrow_mut();
+        if let Ok(models) = &models {
+            v.world = Some(models.clone());
+        }
         if v.motion_request != ticket {
             return;
         }
-        stages.record("object", (dom::now_s() - started) * 1000.0);
-        show_stages(&stages, loaded.is_ok().then_some("motion"));
+        show_stages(&stages, models.is_ok().then_some("motion"));
         match loaded.and_then(|object| {
-            v.synthesize_and_install(&plan, &object, seed, autoplay, &mut stages)
+            let models = models?;
+            v.generate_and_install(
+                &prompt,
+                &plan,
+                &object,
+                &models,
+                seed,
+                autoplay,
+                &mut stages,
+            )
         }) {
             Ok(summary) => dom::set_text("status", &summary),
             Err(message) => {
-                let message = format!("cannot synthesise the motion: {message}");
+                let message = format!("cannot generate the interaction: {message}");
                 v.timeline.clear("no motion");
                 dom::set_text("status", &message);
                 dom::set_body_data("motionError", &message);

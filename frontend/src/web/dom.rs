@@ -87,3 +87,11 @@ pub fn query_param(name: &str) -> Option<String> {
         .find(|(k, _)| *k == name)
         .map(|(_, v)| v.to_string())
 }
+
+/// Sets `window[name]` to a string, for the browser tests to read large values (such as the
+/// generated sequence) without putting them in the DOM.
+pub fn set_window_string(name: &str, value: &str) {
+    if let Ok(window) = window() {
+        let _ = js_sys::Reflect::set(&window, &name.into(), &value.into());
+    }
+}

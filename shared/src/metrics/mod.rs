@@ -10,8 +10,8 @@ pub mod interaction;
 pub mod motion;
 pub mod steps;
 
+pub use interaction::{InteractionMetrics, interaction_metrics};
 pub use motion::{
     FOOT_GROUND_M, FOOT_SKATE_M_PER_FRAME, MAX_JOINT_TURN_RAD_PER_S, MotionMetrics, motion_metrics,
 };
-pub use interaction::{InteractionMetrics, interaction_metrics};
 pub use steps::{StepCheck, check_steps};

@@ -37,6 +37,14 @@ pub const ARM_JOINTS: [usize; 6] = [16, 18, 20, 17, 19, 21];
 /// The joints whose positions are fitted to the preliminary motion: the pelvis, then each side's
 /// elbow, wrist and hand.
 pub const FIT_JOINTS: [usize; 7] = [0, 18, 20, 22, 19, 21, 23];
+/// Vertices of a holding part pulled onto the surface when the part does not touch yet.
+pub const GRASP_VERTICES: usize = 8;
+/// How far from the surface a holding part's vertices may be pulled onto it (metres).
+pub const GRASP_REACH_M: f32 = 0.12;
+/// How far a closing grasp's anchors move onto the surface per frame (metres).
+pub const GRASP_CLOSE_STEP_M: f32 = 0.04;
+/// A holding part touches when its nearest vertex is this close to the surface (metres).
+pub const GRASP_TOUCH_M: f32 = 0.005;
 /// Number of optimisation variables.
 pub const VARIABLES: usize = 9 + 3 * ARM_JOINTS.len();
 /// Object surface samples used by the fit and velocity terms.
@@ -126,6 +134,11 @@ pub struct FrameTarget<'a> {
     /// position in the object frame then: while they stay candidates they keep that position on
     /// the object (a grasp does not slide).
     pub kept_contacts: &'a [ContactAnchor],
+    /// The vertices of each part that holds the object in this frame (a subset of the
+    /// candidates, one list per part). A holding part that does not touch the object yet, and
+    /// has nothing anchored, has its [`GRASP_VERTICES`] nearest vertices within
+    /// [`GRASP_REACH_M`] anchored at the closest surface points: the grasp closes on the object.
+    pub holding_parts: &'a [&'a [u32]],
     /// The refined object poses of the two previous frames, most recent first.
     pub previous_world_from_object: [Option<RigidTransform>; 2],
     /// The previous refined frame's [`FIT_JOINTS`] offsets from its preliminary positions.
@@ -139,6 +152,9 @@ pub struct ContactAnchor {
     pub vertex: u32,
     /// Where it is held, in the object frame.
     pub anchor_in_object: Vec3,
+    /// Whether the anchor is still moving onto the surface (a grasp closing on the object,
+    /// at most [`GRASP_CLOSE_STEP_M`] a frame).
+    pub closing: bool,
 }
 
 /// What the refinement did to one frame.
@@ -376,6 +392,19 @@ impl<'a> Refiner<'a> {
         next
     }
 
+    /// `point_in_object` moved towards its closest surface point by at most
+    /// [`GRASP_CLOSE_STEP_M`]; and whether it got there.
+    fn close_onto_surface(&self, point_in_object: Vec3) -> (Vec3, bool) {
+        let target = self.object.project(point_in_object).point;
+        let gap = target - point_in_object;
+        let d = gap.length();
+        if d <= GRASP_CLOSE_STEP_M {
+            (target, true)
+        } else {
+            (point_in_object + gap * (GRASP_CLOSE_STEP_M / d), false)
+        }
+    }
+
     /// Refines one frame.
     pub fn refine(&mut self, target: &FrameTarget<'_>) -> Result<RefinedFrame, OptimError> {
         let n = self.body.contact.vertex_count();
@@ -386,7 +415,8 @@ impl<'a> Refiner<'a> {
             return Err(OptimError::NonFinite("predicted object pose"));
         }
         let kept = target.kept_contacts.iter().map(|a| &a.vertex);
-        for &v in target.contact_candidates.iter().chain(kept) {
+        let holding = target.holding_parts.iter().flat_map(|p| p.iter());
+        for &v in target.contact_candidates.iter().chain(kept).chain(holding) {
             if v as usize >= n {
                 return Err(OptimError::Vertex(v, n));
             }
@@ -410,6 +440,7 @@ impl<'a> Refiner<'a> {
         // contact radius of the predicted object, or inside it: a grasp may sink into the
         // surface) at their preliminary place on it.
         let mut contact: Vec<(u32, Vec3)> = Vec::new();
+        let mut closing: Vec<u32> = Vec::new();
         for &v in target.contact_candidates {
             let kept = target
                 .kept_contacts
@@ -417,11 +448,57 @@ impl<'a> Refiner<'a> {
                 .ok()
                 .and_then(|i| target.kept_contacts.get(i));
             if let Some(anchor) = kept {
-                contact.push((v, anchor.anchor_in_object));
+                let mut at = anchor.anchor_in_object;
+                if anchor.closing {
+                    let (moved, reached) = self.close_onto_surface(at);
+                    at = moved;
+                    if !reached {
+                        closing.push(v);
+                    }
+                }
+                contact.push((v, at));
             } else {
                 let p_in_object = object_from_world.transform_point(self.skinned[v as usize]);
                 if self.object.signed_distance(p_in_object) < self.config.contact_radius_m {
                     contact.push((v, p_in_object));
+                }
+            }
+        }
+        // A holding part that neither touches nor has anchors closes on the object.
+        for part in target.holding_parts {
+            let anchored = part.iter().any(|v| {
+                target
+                    .kept_contacts
+                    .binary_search_by_key(v, |a| a.vertex)
+                    .is_ok()
+            });
+            if anchored {
+                continue;
+            }
+            let mut nearest: Vec<(f32, u32, Vec3)> = part
+                .iter()
+                .filter_map(|&v| {
+                    let p = self.skinned.get(v as usize)?;
+                    let projection = self.object.project(object_from_world.transform_point(*p));
+                    Some((projection.distance, v, projection.point))
+                })
+                .filter(|(d, _, _)| *d < GRASP_REACH_M)
+                .collect();
+            nearest.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            if nearest.first().is_none_or(|n| n.0 <= GRASP_TOUCH_M) {
+                continue;
+            }
+            for &(_, v, _) in nearest.iter().take(GRASP_VERTICES) {
+                let Some(p) = self.skinned.get(v as usize) else {
+                    continue;
+                };
+                let (at, reached) = self.close_onto_surface(object_from_world.transform_point(*p));
+                match contact.binary_search_by_key(&v, |c| c.0) {
+                    Ok(i) => contact[i].1 = at,
+                    Err(i) => contact.insert(i, (v, at)),
+                }
+                if !reached && let Err(i) = closing.binary_search(&v) {
+                    closing.insert(i, v);
                 }
             }
         }
@@ -520,16 +597,19 @@ impl<'a> Refiner<'a> {
                         ContactAnchor {
                             vertex,
                             anchor_in_object,
+                            closing: closing.binary_search(&vertex).is_ok(),
                         }
                     });
                 }
                 let p = self.body.contact.skin_vertex(&joints, v as usize)?;
                 let p_in_object = object_from_world.transform_point(p);
-                (self.object.signed_distance(p_in_object) < self.config.contact_radius_m)
-                    .then_some(ContactAnchor {
+                (self.object.signed_distance(p_in_object) < self.config.contact_radius_m).then_some(
+                    ContactAnchor {
                         vertex: v,
                         anchor_in_object: p_in_object,
-                    })
+                        closing: false,
+                    },
+                )
             })
             .collect();
         let joint_offsets: [Vec3; FIT_JOINTS.len()] = std::array::from_fn(|k| {

@@ -14,11 +14,15 @@ use crate::geometry::RigidTransform;
 use crate::metrics::{InteractionMetrics, interaction_metrics};
 use crate::motion::{ContactKind, HumanMotion, MotionError, ObjectSpec, Rig, synthesize};
 use crate::object::ObjectModel;
-use crate::optim::{ContactAnchor, FIT_JOINTS, FrameReport, FrameTarget, OptimConfig, OptimError, Refiner};
+use crate::optim::{
+    ContactAnchor, FIT_JOINTS, FrameReport, FrameTarget, OptimConfig, OptimError, Refiner,
+};
 use crate::plan::Plan;
 use crate::sequence::{FrameContacts, Generator, Sequence, SequenceError};
 use crate::world::features::{decode_future, encode_step};
-use crate::world::{ActionPoints, ActionVariant, RolloutError, STEP_FRAMES, StepPredictor, WorldError};
+use crate::world::{
+    ActionPoints, ActionVariant, RolloutError, STEP_FRAMES, StepPredictor, WorldError,
+};
 
 /// Errors of the interaction stage.
 #[derive(Debug, thiserror::Error)]
@@ -61,8 +65,6 @@ pub enum Stage {
     Interaction,
     /// The sequence document.
     Sequence,
-    /// The interaction metrics.
-    Metrics,
 }
 
 impl Stage {
@@ -72,7 +74,6 @@ impl Stage {
             Stage::Motion => "motion",
             Stage::Interaction => "interaction",
             Stage::Sequence => "sequence",
-            Stage::Metrics => "metrics",
         }
     }
 }
@@ -87,8 +88,9 @@ pub struct Generated {
     pub motion: HumanMotion,
     /// The interaction stage's result.
     pub interaction: Interaction,
-    /// Its quality.
-    pub metrics: InteractionMetrics,
+    /// [`HumanMotion::fingerprint`] of the motion as synthesised, before refinement (what
+    /// `interdreamer motion` prints).
+    pub synthesis_fingerprint: String,
 }
 
 /// The name and version written into generated sequences.
@@ -101,7 +103,7 @@ pub fn generator(models: &WorldModels<'_>) -> Generator {
 }
 
 /// Text-to-interaction after planning: the motion of `plan`, the world-model rollout with the
-/// refinement, the sequence and its metrics. `on_stage` is called as each [`Stage`] ends.
+/// refinement, and the sequence. `on_stage` is called as each [`Stage`] ends.
 #[allow(clippy::too_many_arguments)]
 pub fn generate(
     prompt: &str,
@@ -115,6 +117,7 @@ pub fn generate(
 ) -> Result<Generated, PipelineError> {
     let rig = Rig::new(&body.skeleton)?;
     let motion = synthesize(plan, &rig, &ObjectSpec::from_model(object), seed)?;
+    let synthesis_fingerprint = motion.fingerprint();
     on_stage(Stage::Motion);
     let interaction = simulate_interaction(body, object, &motion, models, config)?;
     on_stage(Stage::Interaction);
@@ -128,22 +131,30 @@ pub fn generate(
     sequence.contacts.clone_from(&interaction.contacts);
     sequence.validate()?;
     on_stage(Stage::Sequence);
-    // The metrics score what is stored: the quantised sequence.
+    Ok(Generated {
+        sequence,
+        motion: refined,
+        interaction,
+        synthesis_fingerprint,
+    })
+}
+
+/// The interaction metrics of a generated sequence, on what is stored (the quantised poses),
+/// with the motion's contact intervals saying where holds are intended.
+pub fn score(
+    body: &BodyModel,
+    object: &ObjectModel,
+    generated: &Generated,
+) -> Result<InteractionMetrics, PipelineError> {
+    let sequence = &generated.sequence;
     let poses: Vec<Pose> = (0..sequence.frame_count())
         .filter_map(|f| sequence.pose(f))
         .collect();
     let path: Vec<RigidTransform> = (0..sequence.frame_count())
         .filter_map(|f| sequence.world_from_object(f))
         .collect();
-    let metrics = interaction_metrics(body, object, &poses, &path, &motion.contacts)
-        .map_err(|e| PipelineError::Metrics(e.to_string()))?;
-    on_stage(Stage::Metrics);
-    Ok(Generated {
-        sequence,
-        motion: refined,
-        interaction,
-        metrics,
-    })
+    interaction_metrics(body, object, &poses, &path, &generated.motion.contacts)
+        .map_err(|e| PipelineError::Metrics(e.to_string()))
 }
 
 /// The world models of one action variant.
@@ -225,6 +236,28 @@ pub fn contact_candidates(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<u32
     out
 }
 
+/// The parts that hold the object per frame (their contact-mesh vertices), from the motion's
+/// hold intervals.
+pub fn holding_parts(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<Vec<u32>>> {
+    let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::new(); motion.frame_count()];
+    for interval in motion
+        .contacts
+        .iter()
+        .filter(|c| c.kind == ContactKind::Hold)
+    {
+        let end = interval.end_frame.min(out.len());
+        for frame in out.iter_mut().take(end).skip(interval.start_frame) {
+            for &part in &interval.parts {
+                let vertices = body.contact.coarse_part_vertices(part);
+                if !frame.contains(&vertices) {
+                    frame.push(vertices);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Runs the world model and the refinement over `motion` with `object`.
 pub fn simulate_interaction(
     body: &BodyModel,
@@ -254,6 +287,7 @@ pub fn simulate_interaction(
     report.first_contact_frame = first_contact;
     if let Some(start) = first_contact {
         let candidates = contact_candidates(body, motion);
+        let holding = holding_parts(body, motion);
         let mut points = ActionPoints::new(models.variant, body, &motion.poses)?;
         let mut refiner = Refiner::new(body, object, config);
         // The object rests until first contact: its known past is the intended pose there.
@@ -322,11 +356,16 @@ pub fn simulate_interaction(
                 let Some(&predicted) = future.get(k) else {
                     break;
                 };
+                let holding_parts: Vec<&[u32]> = holding
+                    .get(frame)
+                    .map(|parts| parts.iter().map(Vec::as_slice).collect())
+                    .unwrap_or_default();
                 let target = FrameTarget {
                     preliminary_pose: &motion.poses[frame],
                     predicted_world_from_object: predicted,
                     contact_candidates: &candidates[frame],
                     kept_contacts: &kept,
+                    holding_parts: &holding_parts,
                     previous_world_from_object: [
                         n.checked_sub(1).and_then(|i| history.get(i)).copied(),
                         n.checked_sub(2).and_then(|i| history.get(i)).copied(),
@@ -339,10 +378,12 @@ pub fn simulate_interaction(
                 report.refined_frames += 1;
                 report.optimised_frames += usize::from(refined.report.optimised);
                 report.iterations += refined.report.iterations;
-                report.max_contact_gap_m =
-                    report.max_contact_gap_m.max(refined.report.max_contact_gap_m);
-                report.max_penetration_m =
-                    report.max_penetration_m.max(refined.report.max_penetration_m);
+                report.max_contact_gap_m = report
+                    .max_contact_gap_m
+                    .max(refined.report.max_contact_gap_m);
+                report.max_penetration_m = report
+                    .max_penetration_m
+                    .max(refined.report.max_penetration_m);
                 frame_reports.push((frame, refined.report));
                 kept = refined.contacts;
                 previous_offsets = Some(refined.joint_offsets);

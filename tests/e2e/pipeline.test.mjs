@@ -1,0 +1,155 @@
+// The whole pipeline in the page: Generate plans the prompt, synthesises the motion, fetches the
+// world models and rolls the object out with the refinement (wasm, tract), exactly the code of
+// `interdreamer generate`. The page's sequence is compared with the native one for the same
+// prompt and seed, and the page's stage times (performance.now()) are the browser half of the
+// generation benchmark (`interdreamer bench generate` is the native half).
+//
+// INTERDREAMER_BENCH_BIN may name another `interdreamer` binary (a release build) for the native
+// timings; by default it is INTERDREAMER_BIN, the debug build `cargo xtask e2e` makes.
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { startServer, launchBrowser, openPage, waitForFrame } from './harness.mjs';
+
+let server;
+let browser;
+before(async () => { server = await startServer(); browser = await launchBrowser('webgl2'); });
+after(async () => { await browser?.close(); await server?.stop(); });
+
+const CARRY = 'a person picks up the small box with both hands and carries it to the left';
+// The benchmark's prompts (server/src/generate.rs, BENCH_PROMPTS).
+const BENCH = [
+  ['6s', 'A person picks up the small box with both hands and puts it down.'],
+  ['20s', 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down and sit on it'],
+];
+
+/** Types the prompt, presses Generate and waits; returns the page's signals and sequence. */
+async function generate(page, text) {
+  await page.fill('#prompt-text', text);
+  await page.click('#generate');
+  await page.waitForFunction(
+    () => document.body.dataset.motionFrames || document.body.dataset.motionError,
+    null,
+    { timeout: 120_000 },
+  );
+  const data = await page.evaluate(() => ({ ...document.body.dataset }));
+  assert.equal(data.motionError, undefined, `generation failed: ${data.motionError}`);
+  const json = await page.evaluate(() => window.interdreamerSequence);
+  return { data, json, sequence: JSON.parse(json) };
+}
+
+/** `interdreamer generate` on the files the server serves: the summary line and the sequence. */
+function native(bin, text, seed) {
+  const dir = mkdtempSync(join(tmpdir(), 'interdreamer-gen-'));
+  const out = join(dir, 'seq.json');
+  const root = process.env.INTERDREAMER_WEB_ROOT;
+  const line = execFileSync(bin, [
+    'generate', '--text', text, '--seed', String(seed), '--out', out,
+    '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
+  ], { encoding: 'utf8', timeout: 120_000 });
+  const json = readFileSync(out, 'utf8');
+  return { summary: JSON.parse(line.trim().split('\n').pop()), json, sequence: JSON.parse(json) };
+}
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const stageTimes = (signal) => Object.fromEntries(
+  signal.split(',').map((s) => s.split(':')).map(([k, v]) => [k, Number(v)]),
+);
+
+test('the page runs the same pipeline as the native CLI', async (t) => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
+  try {
+    await waitForFrame(page);
+    const web = await generate(page, CARRY);
+    const cli = native(process.env.INTERDREAMER_BIN, CARRY, 1);
+    const a = web.sequence;
+    const b = cli.sequence;
+    assert.equal(a.generator.object_motion, 'world_model:contact_vertices');
+    assert.equal(a.generator.object_motion, b.generator.object_motion);
+    assert.equal(a.human.length, b.human.length, 'frame counts differ');
+    assert.equal(a.object, b.object);
+    assert.deepEqual(a.plan, b.plan);
+    // The synthesised motion is bit-identical (the motion test checks it too).
+    assert.equal(web.data.motionFingerprint, JSON.parse(execFileSync(process.env.INTERDREAMER_BIN, [
+      'motion', '--seed', '1', '--objects', `${process.env.INTERDREAMER_WEB_ROOT}/assets/objects`, CARRY,
+    ], { encoding: 'utf8' })).fingerprint);
+    // The object path and the refined body agree closely: the world model's float kernels differ
+    // between tract's native (FMA) and wasm (simd128) builds in the last bits, and those bits
+    // feed back through the rollout.
+    let objectGap = 0;
+    for (let f = 0; f < a.human.length; f += 1) {
+      const p = a.object_poses[f].translation;
+      const q = b.object_poses[f].translation;
+      objectGap = Math.max(objectGap, Math.hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
+    }
+    const touching = (s) => s.contacts.filter((c) => c.human_vertices.length > 0).length;
+    t.diagnostic(JSON.stringify({
+      bit_identical: web.json === cli.json,
+      web: web.data.sequenceFingerprint,
+      native: cli.summary.sequence_fingerprint,
+      max_object_gap_mm: +(objectGap * 1e3).toFixed(3),
+      contact_frames: [touching(a), touching(b)],
+    }));
+    assert.equal(web.json === cli.json, web.data.sequenceFingerprint === cli.summary.sequence_fingerprint,
+      'the fingerprints disagree with the documents');
+    assert.ok(objectGap < 0.02, `object paths differ by ${objectGap} m`);
+    assert.ok(Math.abs(touching(a) - touching(b)) <= 0.05 * touching(b) + 2, 'contact frames differ');
+    assert.ok(touching(a) > 60, 'the box is held in the page');
+    // The same seed again in the page gives the same bytes.
+    const again = await generate(page, CARRY);
+    assert.equal(again.json, web.json, 'the page is not reproducible');
+    assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+});
+
+test('generation benchmark: the page reports each stage time', async (t) => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
+  const runs = 5;
+  try {
+    await waitForFrame(page);
+    const rows = {};
+    for (const [name, prompt] of BENCH) {
+      const samples = [];
+      for (let i = 0; i <= runs; i += 1) {
+        const { data, sequence } = await generate(page, prompt);
+        const times = stageTimes(data.stageTimes);
+        for (const k of ['plan', 'object', 'models', 'motion', 'interaction', 'sequence']) {
+          assert.ok(Number.isFinite(times[k]) && times[k] >= 0, `${k} in ${data.stageTimes}`);
+        }
+        assert.ok(times.interaction > 0, data.stageTimes);
+        // The first run fetches the object and the models; the rest are timed.
+        if (i > 0) samples.push({ ...times, frames: sequence.human.length });
+      }
+      const pick = (k) => median(samples.map((s) => s[k]));
+      rows[name] = {
+        frames: samples[0].frames,
+        plan_ms: pick('plan'),
+        motion_ms: pick('motion'),
+        interaction_ms: pick('interaction'),
+        sequence_ms: pick('sequence'),
+        total_ms: median(samples.map((s) => s.plan + s.motion + s.interaction + s.sequence)),
+      };
+    }
+    const bin = process.env.INTERDREAMER_BENCH_BIN || process.env.INTERDREAMER_BIN;
+    const root = process.env.INTERDREAMER_WEB_ROOT;
+    const nativeRows = JSON.parse(execFileSync(bin, [
+      'bench', 'generate', '--json', '--runs', '3',
+      '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
+    ], { encoding: 'utf8', timeout: 300_000 }).trim().split('\n').pop());
+    for (const r of nativeRows) {
+      assert.equal(rows[r.name].frames, r.frames, `${r.name}: frame counts differ`);
+      rows[r.name].native_total_ms = r.total_ms;
+      rows[r.name].ratio = +(rows[r.name].total_ms / r.total_ms).toFixed(2);
+    }
+    t.diagnostic(`browser generation (median of ${runs}), native from ${bin}: ${JSON.stringify(rows)}`);
+    assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+});
