@@ -133,8 +133,24 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         .context("server failed")
 }
 
-#[tokio::main]
-async fn main() -> anyhow::Result<()> {
+fn main() -> anyhow::Result<()> {
+    // Portable world-model kernels, so that native sequences are bit-identical to the
+    // browser's (see `interdreamer_core::nn::portable_cpu_isa`); a value set by the user wins.
+    if std::env::var_os(interdreamer_core::nn::CPU_ISA_VAR).is_none()
+        && let Some(spec) = interdreamer_core::nn::portable_cpu_isa()
+    {
+        // SAFETY: no other thread exists yet (the runtime starts below), so nothing reads the
+        // environment concurrently.
+        unsafe { std::env::set_var(interdreamer_core::nn::CPU_ISA_VAR, spec) };
+    }
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?
+        .block_on(run())
+}
+
+async fn run() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Serve(config) => serve(config).await,
         Command::Plan(args) => cli::plan(args).await,

@@ -432,3 +432,43 @@ fn a_holding_hand_that_misses_the_object_closes_on_it_over_a_few_frames() {
     assert_eq!(alone.world_from_object, away);
     assert!(alone.contacts.is_empty());
 }
+
+#[test]
+fn the_interaction_stage_runs_step_by_step_to_the_same_result() {
+    use interdreamer_core::pipeline::{InteractionRun, simulate_interaction, synthesize_motion};
+    let body = body();
+    let models = models();
+    let text = "A person picks up the small box with both hands and puts it down.";
+    let plan = plan_builtin(text).expect("plans");
+    let object = object(&plan.object);
+    let motion = synthesize_motion(&plan, &body, &object, 2).expect("synthesises");
+    let world = WorldModels {
+        variant: ActionVariant::ContactVertices,
+        initial: Some(&models.initial as &dyn StepPredictor),
+        rollout: &models.rollout,
+    };
+    let whole =
+        simulate_interaction(&body, &object, &motion, world, OptimConfig::default()).expect("runs");
+    let mut run =
+        InteractionRun::new(&body, &object, &motion, world, OptimConfig::default()).expect("new");
+    let first = whole
+        .report
+        .first_contact_frame
+        .expect("the box is touched");
+    assert_eq!(run.progress(), (first + 1, motion.frame_count()));
+    let mut steps = 0;
+    let mut last = run.progress().0;
+    while !run.step().expect("steps") {
+        steps += 1;
+        let (done, total) = run.progress();
+        assert!(done > last && done - last <= 4, "progress {last} -> {done}");
+        assert_eq!(total, motion.frame_count());
+        last = done;
+    }
+    assert!(run.is_done());
+    assert_eq!(run.progress(), (motion.frame_count(), motion.frame_count()));
+    assert!(steps + 1 >= (motion.frame_count() - first - 1) / 4);
+    let stepped = run.finish();
+    assert_eq!(stepped, whole, "stepping changes nothing");
+    assert!(whole.report.world_steps > 0);
+}

@@ -2,7 +2,8 @@
 // world models and rolls the object out with the refinement (wasm, tract), exactly the code of
 // `interdreamer generate`. The page's sequence is compared with the native one for the same
 // prompt and seed, and the page's stage times (performance.now()) are the browser half of the
-// generation benchmark (`interdreamer bench generate` is the native half).
+// generation benchmark (`interdreamer bench generate` is the native half). The page's sequence must
+// be byte-identical to the CLI's.
 //
 // INTERDREAMER_BENCH_BIN may name another `interdreamer` binary (a release build) for the native
 // timings; by default it is INTERDREAMER_BIN, the debug build `cargo xtask e2e` makes.
@@ -64,6 +65,13 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
   const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
   try {
     await waitForFrame(page);
+    // A five-step prompt with another seed must match byte for byte as well.
+    await page.fill('#seed', '4');
+    const five = await generate(page, BENCH[1][1]);
+    const fiveNative = native(process.env.INTERDREAMER_BIN, BENCH[1][1], 4);
+    assert.equal(five.sequence.seed, 4);
+    assert.ok(five.json === fiveNative.json, 'the five-step sequence differs between the page and the CLI');
+    await page.fill('#seed', '1');
     const web = await generate(page, CARRY);
     const cli = native(process.env.INTERDREAMER_BIN, CARRY, 1);
     const a = web.sequence;
@@ -77,9 +85,6 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     assert.equal(web.data.motionFingerprint, JSON.parse(execFileSync(process.env.INTERDREAMER_BIN, [
       'motion', '--seed', '1', '--objects', `${process.env.INTERDREAMER_WEB_ROOT}/assets/objects`, CARRY,
     ], { encoding: 'utf8' })).fingerprint);
-    // The object path and the refined body agree closely: the world model's float kernels differ
-    // between tract's native (FMA) and wasm (simd128) builds in the last bits, and those bits
-    // feed back through the rollout.
     let objectGap = 0;
     for (let f = 0; f < a.human.length; f += 1) {
       const p = a.object_poses[f].translation;
@@ -96,8 +101,12 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     }));
     assert.equal(web.json === cli.json, web.data.sequenceFingerprint === cli.summary.sequence_fingerprint,
       'the fingerprints disagree with the documents');
-    assert.ok(objectGap < 0.02, `object paths differ by ${objectGap} m`);
-    assert.ok(Math.abs(touching(a) - touching(b)) <= 0.05 * touching(b) + 2, 'contact frames differ');
+    // Determinism: the same text and seed give the same bytes in the page and natively (both run
+    // tract's generic kernels: no simd128 in the wasm build, TRACT_CPU_ISA set by the CLI).
+    assert.equal(objectGap, 0, `object paths differ by up to ${objectGap} m`);
+    assert.equal(web.data.sequenceFingerprint, cli.summary.sequence_fingerprint);
+    assert.ok(web.json === cli.json, 'the page and the CLI wrote different sequence JSON');
+    assert.equal(touching(a), touching(b));
     assert.ok(touching(a) > 60, 'the box is held in the page');
     // The same seed again in the page gives the same bytes.
     const again = await generate(page, CARRY);
@@ -149,6 +158,45 @@ test('generation benchmark: the page reports each stage time', async (t) => {
     }
     t.diagnostic(`browser generation (median of ${runs}), native from ${bin}: ${JSON.stringify(rows)}`);
     assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+});
+
+test('generation never freezes the page, shows its progress, and can be cancelled', async () => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
+  try {
+    await waitForFrame(page);
+    // Load the object and models once, so that the run below is all pipeline work.
+    await generate(page, BENCH[1][1]);
+    await page.fill('#prompt-text', BENCH[1][1]);
+    await page.fill('#seed', '2');
+    await page.click('#generate');
+    await page.waitForFunction(() => document.body.dataset.generationProgress, null, { timeout: 60_000 });
+    assert.equal(await page.locator('#cancel').isVisible(), true, 'Cancel is offered while generating');
+    // The page keeps drawing while the pipeline runs: count animation frames for 250 ms.
+    const frames = await page.evaluate(() => new Promise((resolve) => {
+      let n = 0;
+      const t0 = performance.now();
+      const tick = () => { n += 1; if (performance.now() - t0 < 250) requestAnimationFrame(tick); else resolve(n); };
+      requestAnimationFrame(tick);
+    }));
+    const progress = await page.evaluate(() => document.body.dataset.generationProgress);
+    const [settled, total] = (progress ?? '0/0').split('/').map(Number);
+    assert.ok(frames >= 5, `only ${frames} animation frames in 250 ms while generating`);
+    await page.click('#cancel');
+    await page.waitForFunction(() => document.body.dataset.generationCancelled === '1', null, { timeout: 10_000 });
+    assert.match(await page.locator('#status').textContent(), /cancelled/i);
+    assert.equal(await page.locator('#cancel').isVisible(), false);
+    await page.waitForTimeout(1500);
+    const after = await page.evaluate(() => ({ ...document.body.dataset }));
+    assert.equal(after.motionFrames, undefined, 'a cancelled generation still installed its result');
+    assert.equal(after.generationProgress, undefined);
+    // Generating again after a cancel works.
+    const again = await generate(page, BENCH[0][1]);
+    assert.ok(again.sequence.human.length > 100);
+    assert.deepEqual(errors, []);
+    assert.ok(total > 0 && settled <= total, progress);
   } finally {
     await context.close();
   }

@@ -1,7 +1,7 @@
 // The world model in the browser: `/?bench=world` loads the rollout model into the wasm (tract),
 // runs one N = 64 step on fixed inputs and reports its output fingerprint and median step time.
-// The same step run natively (`interdreamer bench world-step`) must give the same outputs to
-// within 1e-5; whether the bits (FNV-1a fingerprints) are identical is printed.
+// The same step run natively (`interdreamer bench world-step`) must give the same bits (FNV-1a
+// fingerprints): both run tract's generic kernels.
 // The time ratio browser / native is printed, not asserted (speed targets belong in benchmarks).
 //
 // INTERDREAMER_BENCH_BIN may name another `interdreamer` binary (a release build) for the native
@@ -67,6 +67,11 @@ test('the browser runs the world-model step like native and reports its time', a
       + `model load: native ${native.load_ms.toFixed(1)} ms, browser ${browserLoadMs.toFixed(1)} ms; `
       + `output fingerprint native ${native.output_fnv}, browser ${data.worldBenchOutput} `
       + `(${bitIdentical ? 'bit-identical' : `${differing} of ${diffs.length} values differ, max |diff| ${maxDiff}`})`);
+    // Both sides run tract's generic kernels (the wasm build has no simd128; the CLI sets
+    // TRACT_CPU_ISA), so the bits must agree, unless the native binary was told otherwise.
+    if (!process.env.TRACT_CPU_ISA) {
+      assert.ok(bitIdentical, `the world-model step is not bit-identical: ${differing} values differ`);
+    }
   } finally {
     await context.close();
   }

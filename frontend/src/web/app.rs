@@ -10,10 +10,10 @@ use web_sys::{HtmlCanvasElement, KeyboardEvent, PointerEvent, WheelEvent};
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, JOINT_COUNT, Pose};
 use interdreamer_core::geometry::{RigidTransform, TriMesh};
-use interdreamer_core::motion::{FPS, HumanMotion, ObjectSpec, Rig};
+use interdreamer_core::motion::{FPS, HumanMotion, ObjectSpec};
 use interdreamer_core::object::{self, ObjectModel};
 use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline::{self, Stage};
+use interdreamer_core::pipeline;
 use interdreamer_core::plan::Plan;
 use interdreamer_core::sequence::Sequence;
 
@@ -133,7 +133,7 @@ struct Viewer {
     dirty: bool,
     frames_presented: u32,
     drag_from: Option<(f32, f32)>,
-    body: BodyModel,
+    body: Rc<BodyModel>,
     coloring: BodyColoring,
     skinner: BodySkinner,
     /// The object shown (by the picker or the motion): its id and shape in the object frame.
@@ -142,8 +142,6 @@ struct Viewer {
     motion: Option<MotionPlayer>,
     /// Counts motion requests; a finished synthesis is used only while it is the newest.
     motion_request: u64,
-    /// The body's rig, prepared on the first synthesis.
-    rig: Option<Rig>,
     /// The world models, fetched on the first generation.
     world: Option<Rc<PageWorldModels>>,
     timeline: Timeline,
@@ -346,48 +344,17 @@ impl Viewer {
         self.rebuild_scene()
     }
 
-    /// Generates the interaction of `plan` with `object` (motion synthesis, then the world
-    /// model with the refinement: the same pipeline as `interdreamer generate`) and plays it,
-    /// recording each stage's time in `stages`. Sets `data-sequence-fingerprint`. Returns a
-    /// status line.
-    #[allow(clippy::too_many_arguments)]
-    fn generate_and_install(
+    /// Plays a generated sequence with `object`: sets `data-sequence-fingerprint`,
+    /// `data-contact-frames` and `window.interdreamerSequence` (the JSON, for the tests).
+    /// Returns a status line.
+    fn install_generated(
         &mut self,
-        prompt: &str,
-        plan: &Plan,
+        generated: pipeline::Generated,
         object: &ObjectModel,
-        models: &PageWorldModels,
         seed: u64,
+        elapsed_ms: f64,
         autoplay: bool,
-        stages: &mut StageTimes,
     ) -> Result<String, String> {
-        // Check the body can be animated once, with a clear message if not.
-        if self.rig.is_none() {
-            self.rig = Some(
-                Rig::new(&self.body.skeleton)
-                    .map_err(|e| format!("the body cannot be animated: {e}"))?,
-            );
-        }
-        let spec = ObjectSpec::from_model(object);
-        let started = dom::now_s();
-        let mut last = started;
-        let result = pipeline::generate(
-            prompt,
-            seed,
-            plan,
-            &self.body,
-            object,
-            models.world_models(),
-            OptimConfig::default(),
-            &mut |stage: Stage| {
-                let now = dom::now_s();
-                stages.record(stage.id(), (now - last) * 1000.0);
-                last = now;
-            },
-        );
-        let elapsed_ms = (dom::now_s() - started) * 1000.0;
-        show_stages(stages, None);
-        let generated = result.map_err(|e| e.to_string())?;
         if generated.motion.poses.is_empty() {
             return Err("the generated sequence has no frames".to_string());
         }
@@ -405,6 +372,7 @@ impl Viewer {
         dom::set_body_data("sequenceFingerprint", &generated.sequence.fingerprint());
         dom::set_body_data("contactFrames", &touching.to_string());
         dom::set_window_string("interdreamerSequence", &generated.sequence.to_json());
+        let spec = ObjectSpec::from_model(object);
         let fingerprint = generated.synthesis_fingerprint.clone();
         self.install_motion(object, &spec, generated.motion, autoplay)?;
         // The synthesised motion's fingerprint (install_motion sets the played one's).
@@ -489,13 +457,12 @@ pub async fn run() -> Result<(), String> {
         dirty: true,
         frames_presented: 0,
         drag_from: None,
-        body,
+        body: Rc::new(body),
         coloring,
         skinner,
         object: None,
         motion: None,
         motion_request: 0,
-        rig: None,
         world: None,
         timeline: Timeline::find()?,
         signal_after_frame: None,
@@ -509,6 +476,7 @@ pub async fn run() -> Result<(), String> {
     viewer.borrow_mut().rebuild_scene()?;
     install_input(&viewer)?;
     install_prompt(&viewer)?;
+    install_cancel(&viewer)?;
     install_seed(&viewer)?;
     install_examples(&viewer)?;
     install_debug_controls(&viewer)?;
@@ -654,45 +622,29 @@ fn start_motion(
         "motionError",
         "sequenceFingerprint",
         "contactFrames",
+        "generationCancelled",
     ] {
         dom::remove_body_data(key);
     }
     dom::set_text("status", "Synthesising the motion…");
     let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
     let viewer = viewer.clone();
+    show_cancel(true);
     wasm_bindgen_futures::spawn_local(async move {
-        let started = dom::now_s();
-        let loaded = load_object_model(&plan.object).await;
-        stages.record("object", (dom::now_s() - started) * 1000.0);
-        show_stages(&stages, loaded.is_ok().then_some("models"));
-        // The world models: fetched once, then reused.
-        let started = dom::now_s();
-        let cached = viewer.borrow().world.clone();
-        let models = match cached {
-            Some(models) => Ok(models),
-            None => PageWorldModels::load().await.map(Rc::new),
-        };
-        stages.record("models", (dom::now_s() - started) * 1000.0);
-        let mut v = viewer.borrow_mut();
-        if let Ok(models) = &models {
-            v.world = Some(models.clone());
-        }
-        if v.motion_request != ticket {
+        let current = |viewer: &Rc<RefCell<Viewer>>| viewer.borrow().motion_request == ticket;
+        let outcome =
+            generate_in_slices(&viewer, &prompt, &plan, seed, &mut stages, &current).await;
+        if !current(&viewer) {
+            // Cancelled, or replaced by a newer request (which owns the page's signals now).
             return;
         }
-        show_stages(&stages, models.is_ok().then_some("motion"));
-        match loaded.and_then(|object| {
-            let models = models?;
-            v.generate_and_install(
-                &prompt,
-                &plan,
-                &object,
-                &models,
-                seed,
-                autoplay,
-                &mut stages,
-            )
-        }) {
+        show_cancel(false);
+        dom::remove_body_data("generationProgress");
+        let mut v = viewer.borrow_mut();
+        let installed = outcome.and_then(|(generated, object, elapsed_ms)| {
+            v.install_generated(generated, &object, seed, elapsed_ms, autoplay)
+        });
+        match installed {
             Ok(summary) => dom::set_text("status", &summary),
             Err(message) => {
                 let message = format!("cannot generate the interaction: {message}");
@@ -702,6 +654,140 @@ fn start_motion(
             }
         }
     });
+}
+
+/// Longest stretch of pipeline work between two yields to the event loop, seconds.
+const SLICE_S: f64 = 0.012;
+
+/// Lets the event loop run (input, rendering) before going on.
+async fn yield_to_page() {
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        if let Ok(window) = dom::window() {
+            let _ = window.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, 0);
+        }
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
+}
+
+/// The pipeline after planning, in slices of at most [`SLICE_S`] with yields between them, so
+/// that the page keeps drawing and the Cancel button works: loads the object and the world
+/// models (once), synthesises the motion, runs the interaction stage step by step (progress in
+/// the progress line and `data-generation-progress`) and assembles the sequence. Stage times
+/// are the work alone, without the yields. `current` says whether the request still stands;
+/// when it does not, this returns early with an error nobody shows.
+async fn generate_in_slices(
+    viewer: &Rc<RefCell<Viewer>>,
+    prompt: &str,
+    plan: &Plan,
+    seed: u64,
+    stages: &mut StageTimes,
+    current: &dyn Fn(&Rc<RefCell<Viewer>>) -> bool,
+) -> Result<(pipeline::Generated, ObjectModel, f64), String> {
+    let cancelled = || "cancelled".to_string();
+    let started = dom::now_s();
+    let object = load_object_model(&plan.object).await;
+    stages.record("object", (dom::now_s() - started) * 1000.0);
+    show_stages(stages, object.is_ok().then_some("models"));
+    let object = object?;
+    // The world models: fetched once, then reused.
+    let t = dom::now_s();
+    let cached = viewer.borrow().world.clone();
+    let models = match cached {
+        Some(models) => models,
+        None => {
+            let models = Rc::new(PageWorldModels::load().await?);
+            viewer.borrow_mut().world = Some(models.clone());
+            models
+        }
+    };
+    stages.record("models", (dom::now_s() - t) * 1000.0);
+    if !current(viewer) {
+        return Err(cancelled());
+    }
+    show_stages(stages, Some("motion"));
+    let body = viewer.borrow().body.clone();
+    let mut work_s = 0.0;
+    let t = dom::now_s();
+    let motion =
+        pipeline::synthesize_motion(plan, &body, &object, seed).map_err(|e| e.to_string())?;
+    let motion_s = dom::now_s() - t;
+    work_s += motion_s;
+    stages.record("motion", motion_s * 1000.0);
+    show_stages(stages, Some("interaction"));
+    let world = models.world_models();
+    let mut run =
+        pipeline::InteractionRun::new(&body, &object, &motion, world, OptimConfig::default())
+            .map_err(|e| e.to_string())?;
+    let mut interaction_s = 0.0;
+    loop {
+        let slice = dom::now_s();
+        let mut done = run.is_done();
+        while !done && dom::now_s() - slice < SLICE_S {
+            done = run.step().map_err(|e| e.to_string())?;
+        }
+        interaction_s += dom::now_s() - slice;
+        let (settled, frames) = run.progress();
+        dom::set_body_data("generationProgress", &format!("{settled}/{frames}"));
+        dom::set_text(
+            "progress",
+            &format!(
+                "{} {}%",
+                stages.line(Some("interaction")),
+                100 * settled / frames.max(1)
+            ),
+        );
+        if done {
+            break;
+        }
+        yield_to_page().await;
+        if !current(viewer) {
+            return Err(cancelled());
+        }
+    }
+    // The contact labels are part of the interaction stage, as in `pipeline::generate`.
+    let t = dom::now_s();
+    let interaction = run.finish();
+    interaction_s += dom::now_s() - t;
+    work_s += interaction_s;
+    stages.record("interaction", interaction_s * 1000.0);
+    let t = dom::now_s();
+    let generated = pipeline::assemble(prompt, seed, plan, &body, motion, interaction, &world)
+        .map_err(|e| e.to_string())?;
+    let sequence_s = dom::now_s() - t;
+    work_s += sequence_s;
+    stages.record("sequence", sequence_s * 1000.0);
+    show_stages(stages, None);
+    Ok((
+        generated,
+        object,
+        (dom::now_s() - started).max(work_s) * 1000.0,
+    ))
+}
+
+/// Shows or hides the Cancel button (shown while a generation runs).
+fn show_cancel(shown: bool) {
+    if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("cancel") {
+        button.set_hidden(!shown);
+    }
+}
+
+/// The Cancel button: drops the running generation (the page keeps what it showed before) and
+/// says so.
+fn install_cancel(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let button: web_sys::EventTarget = dom::element::<web_sys::HtmlButtonElement>("cancel")?.into();
+    let v = viewer.clone();
+    listen(&button, "click", false, move |_: web_sys::Event| {
+        {
+            let mut viewer = v.borrow_mut();
+            viewer.motion_request = viewer.motion_request.wrapping_add(1);
+            viewer.timeline.clear("cancelled");
+        }
+        show_cancel(false);
+        dom::remove_body_data("generationProgress");
+        dom::set_body_data("generationCancelled", "1");
+        dom::set_text("progress", "");
+        dom::set_text("status", "Generation cancelled.");
+    })
 }
 
 /// On a share link (`/s/{id}`), loads the shared sequence and plays it: its prompt and seed fill

@@ -10,6 +10,25 @@ use tract_onnx::prelude::*;
 
 use crate::world::{ModelShape, RolloutError, StepInput, StepPredictor};
 
+/// The environment variable tract reads (once, at its first use) to edit the instruction sets
+/// its kernels may use.
+pub const CPU_ISA_VAR: &str = "TRACT_CPU_ISA";
+
+/// The [`CPU_ISA_VAR`] value that keeps tract on its generic (portable Rust) kernels on this
+/// architecture, `None` where that is not known to be possible.
+///
+/// The web build has no SIMD kernels (it is built without `simd128`), so it runs tract's
+/// generic kernels; with this setting a native build runs the same code and the world model's
+/// outputs, and so whole generated sequences, are bit-identical natively and in the browser.
+/// The core reads no environment: binaries set it before they load a model.
+pub fn portable_cpu_isa() -> Option<&'static str> {
+    if cfg!(target_arch = "x86_64") {
+        Some("-avx,-avx2,-fma,-f16c,-avx512f,-avx512vnni,-avx512fp16,-avxvnni,-amx-int8,-amx-bf16")
+    } else {
+        None
+    }
+}
+
 /// The largest ONNX file accepted (bytes); the committed models are under 1 MB.
 pub const MAX_MODEL_BYTES: usize = 16 << 20;
 

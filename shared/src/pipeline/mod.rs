@@ -115,22 +115,52 @@ pub fn generate(
     config: OptimConfig,
     on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Generated, PipelineError> {
-    let rig = Rig::new(&body.skeleton)?;
-    let motion = synthesize(plan, &rig, &ObjectSpec::from_model(object), seed)?;
-    let synthesis_fingerprint = motion.fingerprint();
+    let motion = synthesize_motion(plan, body, object, seed)?;
     on_stage(Stage::Motion);
     let interaction = simulate_interaction(body, object, &motion, models, config)?;
     on_stage(Stage::Interaction);
-    let mut refined = motion.clone();
+    let generated = assemble(prompt, seed, plan, body, motion, interaction, &models)?;
+    on_stage(Stage::Sequence);
+    Ok(generated)
+}
+
+/// The [`Stage::Motion`] of [`generate`]: the built-in synthesiser on `body` with `object`.
+pub fn synthesize_motion(
+    plan: &Plan,
+    body: &BodyModel,
+    object: &ObjectModel,
+    seed: u64,
+) -> Result<HumanMotion, PipelineError> {
+    let rig = Rig::new(&body.skeleton)?;
+    Ok(synthesize(
+        plan,
+        &rig,
+        &ObjectSpec::from_model(object),
+        seed,
+    )?)
+}
+
+/// The [`Stage::Sequence`] of [`generate`]: the refined motion and the sequence document, from
+/// the synthesised `motion` and its `interaction`.
+pub fn assemble(
+    prompt: &str,
+    seed: u64,
+    plan: &Plan,
+    body: &BodyModel,
+    motion: HumanMotion,
+    interaction: Interaction,
+    models: &WorldModels<'_>,
+) -> Result<Generated, PipelineError> {
+    let synthesis_fingerprint = motion.fingerprint();
+    let mut refined = motion;
     refined.poses.clone_from(&interaction.poses);
     refined
         .intended_world_from_object
         .clone_from(&interaction.world_from_object);
     let mut sequence =
-        Sequence::from_motion(prompt, seed, plan, &refined, &body.name, generator(&models))?;
+        Sequence::from_motion(prompt, seed, plan, &refined, &body.name, generator(models))?;
     sequence.contacts.clone_from(&interaction.contacts);
     sequence.validate()?;
-    on_stage(Stage::Sequence);
     Ok(Generated {
         sequence,
         motion: refined,
@@ -258,7 +288,7 @@ pub fn holding_parts(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<Vec<u32>
     out
 }
 
-/// Runs the world model and the refinement over `motion` with `object`.
+/// Runs the world model and the refinement over `motion` with `object`, to the end.
 pub fn simulate_interaction(
     body: &BodyModel,
     object: &ObjectModel,
@@ -266,51 +296,144 @@ pub fn simulate_interaction(
     models: WorldModels<'_>,
     config: OptimConfig,
 ) -> Result<Interaction, PipelineError> {
-    let frames = motion.frame_count();
-    if frames == 0 || motion.intended_world_from_object.len() != frames {
-        return Err(PipelineError::Motion(format!(
-            "{} poses and {} object poses",
-            frames,
-            motion.intended_world_from_object.len()
-        )));
-    }
-    let mut poses = motion.poses.clone();
-    let mut world_from_object = motion.intended_world_from_object.clone();
-    let mut report = InteractionReport::default();
-    let mut frame_reports = Vec::new();
-    let first_contact = motion
-        .contacts
-        .iter()
-        .map(|c| c.start_frame)
-        .min()
-        .filter(|&f| f + 1 < frames);
-    report.first_contact_frame = first_contact;
-    if let Some(start) = first_contact {
-        let candidates = contact_candidates(body, motion);
-        let holding = holding_parts(body, motion);
-        let mut points = ActionPoints::new(models.variant, body, &motion.poses)?;
-        let mut refiner = Refiner::new(body, object, config);
+    let mut run = InteractionRun::new(body, object, motion, models, config)?;
+    while !run.step()? {}
+    Ok(run.finish())
+}
+
+/// The interaction stage, one world-model step at a time, so that a host (the page) can yield
+/// between steps, show progress and cancel. [`simulate_interaction`] runs it to the end.
+pub struct InteractionRun<'a> {
+    body: &'a BodyModel,
+    object: &'a ObjectModel,
+    motion: &'a HumanMotion,
+    models: WorldModels<'a>,
+    refiner: Refiner<'a>,
+    candidates: Vec<Vec<u32>>,
+    holding: Vec<Vec<Vec<u32>>>,
+    /// Built at the first step (it skins every frame).
+    points: Option<ActionPoints>,
+    history: Vec<RigidTransform>,
+    rest: RigidTransform,
+    kept: Vec<ContactAnchor>,
+    previous_offsets: Option<[Vec3; FIT_JOINTS.len()]>,
+    /// The last known frame; the next step predicts from it.
+    t: usize,
+    done: bool,
+    poses: Vec<Pose>,
+    world_from_object: Vec<RigidTransform>,
+    frame_reports: Vec<(usize, FrameReport)>,
+    report: InteractionReport,
+}
+
+impl<'a> InteractionRun<'a> {
+    /// Prepares the stage; nothing is predicted yet.
+    pub fn new(
+        body: &'a BodyModel,
+        object: &'a ObjectModel,
+        motion: &'a HumanMotion,
+        models: WorldModels<'a>,
+        config: OptimConfig,
+    ) -> Result<Self, PipelineError> {
+        let frames = motion.frame_count();
+        if frames == 0 || motion.intended_world_from_object.len() != frames {
+            return Err(PipelineError::Motion(format!(
+                "{} poses and {} object poses",
+                frames,
+                motion.intended_world_from_object.len()
+            )));
+        }
+        let first_contact = motion
+            .contacts
+            .iter()
+            .map(|c| c.start_frame)
+            .min()
+            .filter(|&f| f + 1 < frames);
+        let start = first_contact.unwrap_or(frames);
         // The object rests until first contact: its known past is the intended pose there.
-        let rest = world_from_object[start];
-        let history_needed = models.rollout.shape().history;
-        let mut history: Vec<RigidTransform> = if models.initial.is_some() {
+        let rest = motion
+            .intended_world_from_object
+            .get(start.min(frames - 1))
+            .copied()
+            .unwrap_or_default();
+        let history = if models.initial.is_some() {
             vec![rest]
         } else {
-            vec![rest; history_needed]
+            vec![rest; models.rollout.shape().history]
         };
-        let mut kept: Vec<ContactAnchor> = Vec::new();
-        let mut previous_offsets: Option<[Vec3; FIT_JOINTS.len()]> = None;
-        let mut t = start;
-        while t + 1 < frames {
-            let (step, is_initial): (&dyn StepPredictor, bool) =
-                match (history.len() >= history_needed, models.initial) {
-                    (true, _) | (false, None) => (models.rollout, false),
-                    (false, Some(initial)) => (initial, true),
-                };
-            let shape = step.shape();
-            let Some(past) = history.get(history.len().saturating_sub(shape.history)..) else {
-                break;
+        Ok(InteractionRun {
+            body,
+            object,
+            motion,
+            models,
+            refiner: Refiner::new(body, object, config),
+            candidates: contact_candidates(body, motion),
+            holding: holding_parts(body, motion),
+            points: None,
+            history,
+            rest,
+            kept: Vec::new(),
+            previous_offsets: None,
+            t: start,
+            done: first_contact.is_none(),
+            poses: motion.poses.clone(),
+            world_from_object: motion.intended_world_from_object.clone(),
+            frame_reports: Vec::new(),
+            report: InteractionReport {
+                first_contact_frame: first_contact,
+                ..InteractionReport::default()
+            },
+        })
+    }
+
+    /// Frames settled so far (every frame up to the last known one) and the motion's frames.
+    pub fn progress(&self) -> (usize, usize) {
+        let frames = self.motion.frame_count();
+        if self.done {
+            (frames, frames)
+        } else {
+            ((self.t + 1).min(frames), frames)
+        }
+    }
+
+    /// Whether every frame is settled.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Runs one step: at most [`STEP_FRAMES`] new frames. Returns whether the stage is done.
+    pub fn step(&mut self) -> Result<bool, PipelineError> {
+        let frames = self.motion.frame_count();
+        if self.done || self.t + 1 >= frames {
+            self.done = true;
+            return Ok(true);
+        }
+        if self.points.is_none() {
+            self.points = Some(ActionPoints::new(
+                self.models.variant,
+                self.body,
+                &self.motion.poses,
+            )?);
+        }
+        let models = self.models;
+        let history_needed = models.rollout.shape().history;
+        let (step, is_initial): (&dyn StepPredictor, bool) =
+            match (self.history.len() >= history_needed, models.initial) {
+                (true, _) | (false, None) => (models.rollout, false),
+                (false, Some(initial)) => (initial, true),
             };
+        let shape = step.shape();
+        let t = self.t;
+        let keep = STEP_FRAMES.min(frames - 1 - t);
+        // Frames that nothing may touch are not the world model's: the object falls or rests.
+        // The model runs only for steps in which something may touch the object.
+        let touched =
+            (t + 1..=t + keep).any(|f| self.candidates.get(f).is_some_and(|c| !c.is_empty()));
+        let future = if touched {
+            let past = self
+                .history
+                .get(self.history.len().saturating_sub(shape.history)..)
+                .unwrap_or(&[]);
             if past.len() != shape.history {
                 return Err(RolloutError::History {
                     needed: shape.history,
@@ -318,105 +441,129 @@ pub fn simulate_interaction(
                 }
                 .into());
             }
-            let keep = STEP_FRAMES.min(frames - 1 - t);
-            // Frames that nothing may touch are not the world model's: the object falls or
-            // rests. The model runs only for steps in which something may touch the object.
-            let touched = (t + 1..=t + keep).any(|f| !candidates[f].is_empty());
-            let future = if touched {
-                let input = encode_step(shape, object, &points, past, t)?;
-                let output = step.predict(&input)?;
-                report.world_steps += 1;
-                if is_initial {
-                    report.initial_steps += 1;
-                }
-                decode_future(shape, &input.world_from_prior, &output)?
-            } else {
-                Vec::new()
-            };
-            if touched && future.len() < keep {
+            let points = self
+                .points
+                .as_ref()
+                .ok_or_else(|| PipelineError::Motion("no action points".into()))?;
+            let input = encode_step(shape, self.object, points, past, t)?;
+            let output = step.predict(&input)?;
+            self.report.world_steps += 1;
+            if is_initial {
+                self.report.initial_steps += 1;
+            }
+            let future = decode_future(shape, &input.world_from_prior, &output)?;
+            if future.len() < keep {
                 return Err(PipelineError::Motion(format!(
                     "the world model predicted {} frames, {keep} needed",
                     future.len()
                 )));
             }
-            for k in 0..keep {
-                let frame = t + 1 + k;
-                let n = history.len();
-                let last = history.get(n.wrapping_sub(1)).copied().unwrap_or(rest);
-                let before = history.get(n.wrapping_sub(2)).copied().unwrap_or(last);
-                if candidates[frame].is_empty() {
-                    let pose = refiner.untouched_step(last, before);
-                    report.untouched_frames += 1;
-                    kept.clear();
-                    previous_offsets = None;
-                    world_from_object[frame] = pose;
-                    history.push(pose);
-                    continue;
-                }
-                let Some(&predicted) = future.get(k) else {
-                    break;
-                };
-                let holding_parts: Vec<&[u32]> = holding
-                    .get(frame)
-                    .map(|parts| parts.iter().map(Vec::as_slice).collect())
-                    .unwrap_or_default();
-                let target = FrameTarget {
-                    preliminary_pose: &motion.poses[frame],
-                    predicted_world_from_object: predicted,
-                    contact_candidates: &candidates[frame],
-                    kept_contacts: &kept,
-                    holding_parts: &holding_parts,
-                    previous_world_from_object: [
-                        n.checked_sub(1).and_then(|i| history.get(i)).copied(),
-                        n.checked_sub(2).and_then(|i| history.get(i)).copied(),
-                    ],
-                    previous_joint_offsets: previous_offsets,
-                };
-                let refined = refiner
-                    .refine(&target)
-                    .map_err(|source| PipelineError::Optim { frame, source })?;
-                report.refined_frames += 1;
-                report.optimised_frames += usize::from(refined.report.optimised);
-                report.iterations += refined.report.iterations;
-                report.max_contact_gap_m = report
-                    .max_contact_gap_m
-                    .max(refined.report.max_contact_gap_m);
-                report.max_penetration_m = report
-                    .max_penetration_m
-                    .max(refined.report.max_penetration_m);
-                frame_reports.push((frame, refined.report));
-                kept = refined.contacts;
-                previous_offsets = Some(refined.joint_offsets);
-                if refined.pose != motion.poses[frame] {
-                    let again = ActionPoints::new(models.variant, body, &[refined.pose])?;
-                    if let (Some(slot), Some(new)) =
-                        (points.world.get_mut(frame), again.world.into_iter().next())
-                    {
-                        *slot = new;
-                    }
-                }
-                poses[frame] = refined.pose;
-                world_from_object[frame] = refined.world_from_object;
-                history.push(refined.world_from_object);
+            future
+        } else {
+            Vec::new()
+        };
+        for k in 0..keep {
+            self.settle(t + 1 + k, future.get(k).copied())?;
+        }
+        self.t += keep;
+        if self.t + 1 >= frames {
+            self.done = true;
+        }
+        Ok(self.done)
+    }
+
+    /// Settles `frame`: refined from the world model's `predicted` pose, or, where no part may
+    /// touch the object, left to fall or rest.
+    fn settle(
+        &mut self,
+        frame: usize,
+        predicted: Option<RigidTransform>,
+    ) -> Result<(), PipelineError> {
+        let n = self.history.len();
+        let last = self.history.last().copied().unwrap_or(self.rest);
+        let before = n
+            .checked_sub(2)
+            .and_then(|i| self.history.get(i))
+            .copied()
+            .unwrap_or(last);
+        let candidates = self.candidates.get(frame).map(Vec::as_slice).unwrap_or(&[]);
+        let predicted = match predicted {
+            Some(p) if !candidates.is_empty() => p,
+            _ => {
+                let pose = self.refiner.untouched_step(last, before);
+                self.report.untouched_frames += 1;
+                self.kept.clear();
+                self.previous_offsets = None;
+                self.world_from_object[frame] = pose;
+                self.history.push(pose);
+                return Ok(());
             }
-            if keep == 0 {
-                break;
+        };
+        let holding_parts: Vec<&[u32]> = self
+            .holding
+            .get(frame)
+            .map(|parts| parts.iter().map(Vec::as_slice).collect())
+            .unwrap_or_default();
+        let target = FrameTarget {
+            preliminary_pose: &self.motion.poses[frame],
+            predicted_world_from_object: predicted,
+            contact_candidates: candidates,
+            kept_contacts: &self.kept,
+            holding_parts: &holding_parts,
+            previous_world_from_object: [Some(last), (n >= 2).then_some(before)],
+            previous_joint_offsets: self.previous_offsets,
+        };
+        let refined = self
+            .refiner
+            .refine(&target)
+            .map_err(|source| PipelineError::Optim { frame, source })?;
+        let report = &mut self.report;
+        report.refined_frames += 1;
+        report.optimised_frames += usize::from(refined.report.optimised);
+        report.iterations += refined.report.iterations;
+        report.max_contact_gap_m = report
+            .max_contact_gap_m
+            .max(refined.report.max_contact_gap_m);
+        report.max_penetration_m = report
+            .max_penetration_m
+            .max(refined.report.max_penetration_m);
+        self.frame_reports.push((frame, refined.report));
+        self.kept = refined.contacts;
+        self.previous_offsets = Some(refined.joint_offsets);
+        if refined.pose != self.motion.poses[frame] {
+            let again = ActionPoints::new(self.models.variant, self.body, &[refined.pose])?;
+            if let (Some(points), Some(new)) =
+                (self.points.as_mut(), again.world.into_iter().next())
+                && let Some(slot) = points.world.get_mut(frame)
+            {
+                *slot = new;
             }
-            t += keep;
+        }
+        self.poses[frame] = refined.pose;
+        self.world_from_object[frame] = refined.world_from_object;
+        self.history.push(refined.world_from_object);
+        Ok(())
+    }
+
+    /// The result, with the contact labels of every frame (call when [`Self::step`] returned
+    /// `true`; earlier, the frames not yet settled keep the motion's intended object poses).
+    pub fn finish(self) -> Interaction {
+        let contacts = self
+            .poses
+            .iter()
+            .zip(&self.world_from_object)
+            .map(|(pose, pose_of_object)| {
+                frame_contacts(self.body, self.object, pose, pose_of_object)
+            })
+            .collect();
+        Interaction {
+            poses: self.poses,
+            world_from_object: self.world_from_object,
+            contacts,
+            frame_reports: self.frame_reports,
+            report: self.report,
         }
     }
-    let contacts = poses
-        .iter()
-        .zip(&world_from_object)
-        .map(|(pose, pose_of_object)| frame_contacts(body, object, pose, pose_of_object))
-        .collect();
-    Ok(Interaction {
-        poses,
-        world_from_object,
-        contacts,
-        frame_reports,
-        report,
-    })
 }
 
 /// The contact labels of one frame: contact-mesh vertices within [`CONTACT_LABEL_RADIUS_M`] of
