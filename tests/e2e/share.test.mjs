@@ -111,3 +111,43 @@ test('a share link that does not exist says so instead of breaking', async () =>
   assert.deepEqual(errors.filter((e) => !e.startsWith('console:')), []);
   await context.close();
 });
+
+test('the Share button stores the generated sequence and its link opens the same sequence', async () => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=5`);
+  await context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: server.url });
+  await waitForFrame(page);
+  assert.equal(await page.locator('#share').isDisabled(), true, 'nothing to share yet');
+  await page.fill('#prompt-text', 'a person picks up the small box with both hands and carries it to the left');
+  await page.click('#generate');
+  await page.waitForFunction(() => document.body.dataset.motionFrames || document.body.dataset.motionError,
+    null, { timeout: 120_000 });
+  const made = await page.evaluate(() => ({ ...document.body.dataset, json: window.interdreamerSequence }));
+  assert.equal(made.motionError, undefined, made.motionError);
+  assert.equal(await page.locator('#share').isDisabled(), false);
+  await page.click('#share');
+  await page.waitForFunction(() => document.body.dataset.shareUrl, null, { timeout: 30_000 });
+  const link = await page.evaluate(() => document.body.dataset.shareUrl);
+  assert.match(link, new RegExp(`^${server.url}/s/[A-Za-z0-9]+$`));
+  const status = await page.locator('#status').textContent();
+  assert.ok(status.includes(link), status);
+  if (status.startsWith('Link copied')) {
+    assert.equal(await page.evaluate(() => navigator.clipboard.readText()), link);
+  }
+  // The server holds the page's document byte for byte.
+  const id = link.split('/s/')[1];
+  assert.equal(await (await fetch(`${server.url}/api/share/${id}`)).text(), made.json);
+  await context.close();
+
+  // A fresh context opens the link and shows the same sequence (same fingerprint).
+  const opened = await openShared(`/s/${id}`);
+  const data = await opened.page.evaluate(() => ({ ...document.body.dataset }));
+  assert.equal(data.motionError, undefined, data.motionError);
+  assert.equal(data.sharedSequence, id);
+  assert.equal(data.sequenceFingerprint, made.sequenceFingerprint);
+  assert.equal(Number(data.motionFrames), JSON.parse(made.json).human.length);
+  assert.equal(await opened.page.inputValue('#seed'), '5');
+  assert.equal(await opened.page.locator('#share').isDisabled(), false, 'a shared sequence can be shared on');
+  assert.deepEqual(errors, []);
+  assert.deepEqual(opened.errors, []);
+  await opened.context.close();
+});

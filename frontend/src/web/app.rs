@@ -144,6 +144,8 @@ struct Viewer {
     motion_request: u64,
     /// The world models, fetched on the first generation.
     world: Option<Rc<PageWorldModels>>,
+    /// The sequence shown (generated or opened from a link), as JSON, for the Share button.
+    sequence_json: Option<String>,
     timeline: Timeline,
     /// A `data-*` value to set on `<body>` once the next frame is presented.
     signal_after_frame: Option<(&'static str, String)>,
@@ -371,7 +373,10 @@ impl Viewer {
         );
         dom::set_body_data("sequenceFingerprint", &generated.sequence.fingerprint());
         dom::set_body_data("contactFrames", &touching.to_string());
-        dom::set_window_string("interdreamerSequence", &generated.sequence.to_json());
+        let json = generated.sequence.to_json();
+        dom::set_window_string("interdreamerSequence", &json);
+        self.sequence_json = Some(json);
+        set_share_enabled(true);
         let spec = ObjectSpec::from_model(object);
         let fingerprint = generated.synthesis_fingerprint.clone();
         self.install_motion(object, &spec, generated.motion, autoplay)?;
@@ -464,6 +469,7 @@ pub async fn run() -> Result<(), String> {
         motion: None,
         motion_request: 0,
         world: None,
+        sequence_json: None,
         timeline: Timeline::find()?,
         signal_after_frame: None,
         motion_frame_after_present: None,
@@ -477,6 +483,7 @@ pub async fn run() -> Result<(), String> {
     install_input(&viewer)?;
     install_prompt(&viewer)?;
     install_cancel(&viewer)?;
+    install_share(&viewer)?;
     install_seed(&viewer)?;
     install_examples(&viewer)?;
     install_debug_controls(&viewer)?;
@@ -610,6 +617,7 @@ fn start_motion(
         v.motion_request = v.motion_request.wrapping_add(1);
         // The old motion stops where it is (the body keeps its pose) until the new one is ready.
         v.motion = None;
+        v.sequence_json = None;
         v.motion_frame_after_present = None;
         v.timeline.clear("synthesising…");
         v.motion_request
@@ -630,6 +638,8 @@ fn start_motion(
     let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
     let viewer = viewer.clone();
     show_cancel(true);
+    set_share_enabled(false);
+    dom::remove_body_data("shareUrl");
     wasm_bindgen_futures::spawn_local(async move {
         let current = |viewer: &Rc<RefCell<Viewer>>| viewer.borrow().motion_request == ticket;
         let outcome =
@@ -764,6 +774,74 @@ async fn generate_in_slices(
     ))
 }
 
+/// Enables or disables the Share button (enabled while a sequence is shown).
+fn set_share_enabled(enabled: bool) {
+    if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("share") {
+        button.set_disabled(!enabled);
+    }
+}
+
+/// The Share button: stores the shown sequence with `POST /api/share`, copies the link to the
+/// clipboard when the browser allows it, and says which happened. Sets `data-share-url`.
+fn install_share(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let button: web_sys::EventTarget = dom::element::<web_sys::HtmlButtonElement>("share")?.into();
+    let v = viewer.clone();
+    listen(&button, "click", false, move |_: web_sys::Event| {
+        let Some(json) = v.borrow().sequence_json.clone() else {
+            return;
+        };
+        set_share_enabled(false);
+        dom::set_text("status", "Sharing…");
+        wasm_bindgen_futures::spawn_local(async move {
+            let message = match share_sequence(&json).await {
+                Ok((link, copied)) => {
+                    dom::set_body_data("shareUrl", &link);
+                    if copied {
+                        format!("Link copied: {link}")
+                    } else {
+                        format!("Share link (copy it from here): {link}")
+                    }
+                }
+                Err(e) => format!("cannot share: {e}"),
+            };
+            dom::set_text("status", &message);
+            set_share_enabled(true);
+        });
+    })
+}
+
+/// Posts the sequence; returns the absolute link and whether it reached the clipboard.
+async fn share_sequence(json: &str) -> Result<(String, bool), String> {
+    let (status, text) = fetch::post_json("/api/share", json).await?;
+    if status != 201 {
+        let reason = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| {
+                v.pointer("/error/message")
+                    .and_then(|m| m.as_str())
+                    .map(str::to_string)
+            })
+            .unwrap_or_else(|| format!("HTTP {status}"));
+        return Err(reason);
+    }
+    let url = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("url").and_then(|u| u.as_str()).map(str::to_string))
+        .filter(|u| u.starts_with("/s/"))
+        .ok_or_else(|| "the server's answer is not understood".to_string())?;
+    let window = dom::window()?;
+    let origin = window
+        .location()
+        .origin()
+        .map_err(|_| "no page origin".to_string())?;
+    let link = format!("{origin}{url}");
+    let copied =
+        wasm_bindgen_futures::JsFuture::from(window.navigator().clipboard().write_text(&link))
+            .await
+            .is_ok();
+    Ok((link, copied))
+}
+
 /// Shows or hides the Cancel button (shown while a generation runs).
 fn show_cancel(shown: bool) {
     if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("cancel") {
@@ -828,6 +906,9 @@ fn open_shared_link(viewer: &Rc<RefCell<Viewer>>) {
             v.motion_request = v.motion_request.wrapping_add(1);
             let spec = ObjectSpec::from_model(&object);
             v.install_motion(&object, &spec, sequence.to_motion(), autoplay)?;
+            dom::set_body_data("sequenceFingerprint", &sequence.fingerprint());
+            v.sequence_json = Some(sequence.to_json());
+            set_share_enabled(true);
             Ok(sequence.frame_count())
         });
         match result {

@@ -26,3 +26,33 @@ pub async fn bytes(url: &str) -> Result<Vec<u8>, String> {
     .map_err(|_| format!("cannot read {url}"))?;
     Ok(js_sys::Uint8Array::new(&buffer).to_vec())
 }
+
+/// POSTs `body` as JSON to `url`; returns the status and the response text, or a message
+/// naming the URL when the request itself fails.
+pub async fn post_json(url: &str, body: &str) -> Result<(u16, String), String> {
+    let init = web_sys::RequestInit::new();
+    init.set_method("POST");
+    let headers =
+        web_sys::Headers::new().map_err(|_| format!("cannot post to {url}: no headers"))?;
+    headers
+        .set("content-type", "application/json")
+        .map_err(|_| format!("cannot post to {url}: bad header"))?;
+    init.set_headers(&headers);
+    init.set_body(&wasm_bindgen::JsValue::from_str(body));
+    let promise = dom::window()?.fetch_with_str_and_init(url, &init);
+    let response: Response = JsFuture::from(promise)
+        .await
+        .map_err(|_| format!("cannot post to {url}: the network request failed"))?
+        .dyn_into()
+        .map_err(|_| format!("cannot post to {url}: not a response"))?;
+    let text = JsFuture::from(
+        response
+            .text()
+            .map_err(|_| format!("cannot read the answer of {url}"))?,
+    )
+    .await
+    .map_err(|_| format!("cannot read the answer of {url}"))?
+    .as_string()
+    .unwrap_or_default();
+    Ok((response.status(), text))
+}
