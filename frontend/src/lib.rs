@@ -8,6 +8,7 @@ pub mod camera;
 pub mod motion_view;
 pub mod plan_view;
 pub mod playback;
+pub mod regenerate;
 pub mod scene;
 pub mod seed;
 pub mod stages;

@@ -201,3 +201,39 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     await context.close();
   }
 });
+
+test('a regenerate link makes the same sequence as the CLI; a link from another version says so', async () => {
+  const cli = native(process.env.INTERDREAMER_BIN, CARRY, 7);
+  const version = cli.sequence.generator.version;
+  const fragment = `prompt=${encodeURIComponent(CARRY)}&seed=7&v=${encodeURIComponent(version)}`;
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0#${fragment}`);
+  try {
+    await page.waitForFunction(() => document.body.dataset.motionFrames || document.body.dataset.motionError
+      || document.body.dataset.regenerateError, null, { timeout: 120_000 });
+    const data = await page.evaluate(() => ({ ...document.body.dataset }));
+    assert.equal(data.regenerateError, undefined, data.regenerateError);
+    assert.equal(data.motionError, undefined, data.motionError);
+    assert.equal(await page.inputValue('#prompt-text'), CARRY);
+    assert.equal(await page.inputValue('#seed'), '7');
+    assert.equal(data.sequenceFingerprint, cli.summary.sequence_fingerprint, 'the link made another sequence');
+    // The page offers the same link for what it made.
+    const again = new URL(data.regenerateUrl);
+    assert.equal(again.origin, server.url);
+    assert.equal(decodeURIComponent(again.hash), decodeURIComponent(`#${fragment}`));
+    assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+  const old = await openPage(browser, `${server.url}/?autoplay=0#prompt=${encodeURIComponent(CARRY)}&seed=7&v=0.0.0-old`);
+  try {
+    await waitForFrame(old.page);
+    await old.page.waitForFunction(() => document.body.dataset.regenerateError, null, { timeout: 30_000 });
+    assert.match(await old.page.locator('#status').textContent(), /version 0\.0\.0-old/);
+    await old.page.waitForTimeout(1000);
+    assert.equal(await old.page.evaluate(() => document.body.dataset.motionFrames), undefined, 'it generated anyway');
+    assert.equal(await old.page.inputValue('#prompt-text'), CARRY, 'the form is filled for a new try');
+    assert.deepEqual(old.errors, []);
+  } finally {
+    await old.context.close();
+  }
+});

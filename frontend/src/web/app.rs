@@ -375,6 +375,9 @@ impl Viewer {
         dom::set_body_data("contactFrames", &touching.to_string());
         let json = generated.sequence.to_json();
         dom::set_window_string("interdreamerSequence", &json);
+        if let Some(link) = regenerate_url(&generated.sequence.prompt, generated.sequence.seed) {
+            dom::set_body_data("regenerateUrl", &link);
+        }
         self.sequence_json = Some(json);
         set_share_enabled(true);
         let spec = ObjectSpec::from_model(object);
@@ -491,6 +494,7 @@ pub async fn run() -> Result<(), String> {
     install_view_toggles(&viewer)?;
     install_keyboard(&viewer)?;
     open_shared_link(&viewer);
+    open_regenerate_link(&viewer);
     start_render_loop(viewer)?;
     Ok(())
 }
@@ -631,6 +635,7 @@ fn start_motion(
         "sequenceFingerprint",
         "contactFrames",
         "generationCancelled",
+        "regenerateUrl",
     ] {
         dom::remove_body_data(key);
     }
@@ -774,6 +779,59 @@ async fn generate_in_slices(
     ))
 }
 
+/// The regenerate link of `prompt` and `seed` on this page's origin, with this build's model
+/// version.
+fn regenerate_url(prompt: &str, seed: u64) -> Option<String> {
+    let origin = dom::window().ok()?.location().origin().ok()?;
+    Some(format!(
+        "{origin}/#{}",
+        crate::regenerate::fragment(prompt, seed, pipeline::MODEL_VERSION)
+    ))
+}
+
+/// On a regenerate link (`#prompt=…&seed=…&v=…`), fills the form and generates. A link from
+/// another model version fills the form but does not generate: it says that this version may
+/// make a different sequence, and Generate makes it with this one. Sets
+/// `data-regenerate-error` when the link is broken or from another version.
+fn open_regenerate_link(viewer: &Rc<RefCell<Viewer>>) {
+    let Some(location) = dom::window().ok().map(|w| w.location()) else {
+        return;
+    };
+    if location.pathname().is_ok_and(|p| p.starts_with("/s/")) {
+        return;
+    }
+    let Ok(hash) = location.hash() else {
+        return;
+    };
+    let link = match crate::regenerate::parse(&hash) {
+        Ok(Some(link)) => link,
+        Ok(None) => return,
+        Err(message) => {
+            let message = format!("this regenerate link is broken: {message}");
+            dom::set_text("status", &message);
+            dom::set_body_data("regenerateError", &message);
+            return;
+        }
+    };
+    if let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
+        text_box.set_value(&link.prompt);
+    }
+    if let Ok(seed) = dom::element::<web_sys::HtmlInputElement>("seed") {
+        seed.set_value(&link.seed.to_string());
+    }
+    if link.version != pipeline::MODEL_VERSION {
+        let message = format!(
+            "this link was made by model version {}; this is version {}, which may generate a different sequence. Press Generate to make it with this version.",
+            link.version,
+            pipeline::MODEL_VERSION
+        );
+        dom::set_text("status", &message);
+        dom::set_body_data("regenerateError", &message);
+        return;
+    }
+    generate_from_prompt(viewer);
+}
+
 /// Enables or disables the Share button (enabled while a sequence is shown).
 fn set_share_enabled(enabled: bool) {
     if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("share") {
@@ -796,10 +854,16 @@ fn install_share(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
             let message = match share_sequence(&json).await {
                 Ok((link, copied)) => {
                     dom::set_body_data("shareUrl", &link);
+                    let regenerate = dom::document()
+                        .ok()
+                        .and_then(|d| d.body())
+                        .and_then(|b| b.dataset().get("regenerateUrl"))
+                        .map(|r| format!(" · without the server, this link regenerates it: {r}"))
+                        .unwrap_or_default();
                     if copied {
-                        format!("Link copied: {link}")
+                        format!("Link copied: {link}{regenerate}")
                     } else {
-                        format!("Share link (copy it from here): {link}")
+                        format!("Share link (copy it from here): {link}{regenerate}")
                     }
                 }
                 Err(e) => format!("cannot share: {e}"),

@@ -93,11 +93,15 @@ pub struct Generated {
     pub synthesis_fingerprint: String,
 }
 
+/// The model version written into generated sequences and regenerate links: the same prompt,
+/// seed and version give the same sequence, byte for byte.
+pub const MODEL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// The name and version written into generated sequences.
 pub fn generator(models: &WorldModels<'_>) -> Generator {
     Generator {
         name: "interdreamer".into(),
-        version: env!("CARGO_PKG_VERSION").into(),
+        version: MODEL_VERSION.into(),
         object_motion: format!("world_model:{}", models.variant.id()),
     }
 }
