@@ -119,15 +119,18 @@ fn test_dirs(data: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(dirs)
 }
 
+/// The variants named by `ids` (`contact_vertices`, ...), or all of them when none is named.
+pub fn parse_variants(ids: &[String]) -> anyhow::Result<Vec<ActionVariant>> {
+    if ids.is_empty() {
+        return Ok(ActionVariant::ALL.to_vec());
+    }
+    ids.iter()
+        .map(|v| ActionVariant::from_id(v).with_context(|| format!("unknown variant `{v}`")))
+        .collect()
+}
+
 pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result<()> {
-    let variants: Vec<ActionVariant> = if args.variants.is_empty() {
-        ActionVariant::ALL.to_vec()
-    } else {
-        args.variants
-            .iter()
-            .map(|v| ActionVariant::from_id(v).with_context(|| format!("unknown variant `{v}`")))
-            .collect::<anyhow::Result<_>>()?
-    };
+    let variants = parse_variants(&args.variants)?;
     let shape = ModelShape::ROLLOUT;
     let mut models = Vec::new();
     for v in &variants {

@@ -417,14 +417,7 @@ pub fn score_variant(
 /// `interdreamer eval interaction`.
 pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::Result<()> {
     let prompts = read_prompts(&args.prompts)?;
-    let variants: Vec<ActionVariant> = if args.variants.is_empty() {
-        ActionVariant::ALL.to_vec()
-    } else {
-        args.variants
-            .iter()
-            .map(|v| ActionVariant::from_id(v).with_context(|| format!("unknown variant `{v}`")))
-            .collect::<anyhow::Result<_>>()?
-    };
+    let variants = crate::eval_world::parse_variants(&args.variants)?;
     let mut objects = ObjectCache::new(&args.assets.objects);
     let mut rows = Vec::new();
     for variant in variants {

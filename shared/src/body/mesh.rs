@@ -222,7 +222,8 @@ impl BodyMesh {
     pub fn skin_vertex(&self, joints: &JointTransforms, index: usize) -> Option<Vec3> {
         let p = *self.rest_positions.get(index)?;
         let s = self.skin.get(index)?;
-        let (linear, translation) = Deltas::new(joints).blend(s);
+        // The same blend as `Deltas::blend`, straight from `joints` (no copy of all 24).
+        let (linear, translation) = blend(&joints.delta_linear, &joints.delta_translation, s);
         Some(p + linear * p + translation)
     }
 
@@ -274,20 +275,23 @@ impl Deltas {
 
     #[inline(always)]
     fn blend(&self, s: &SkinInfluences) -> (Mat3, Vec3) {
-        let mut linear = Mat3::ZERO;
-        let mut translation = Vec3::ZERO;
-        for (&j, &w) in s.joints.iter().zip(&s.weights) {
-            if w == 0.0 {
-                continue;
-            }
-            if let (Some(l), Some(t)) = (
-                self.linear.get(j as usize),
-                self.translation.get(j as usize),
-            ) {
-                linear += *l * w;
-                translation += *t * w;
-            }
-        }
-        (linear, translation)
+        blend(&self.linear, &self.translation, s)
     }
+}
+
+/// The skinning weights' blend of the joints' linear parts and translations for one vertex.
+#[inline(always)]
+fn blend(linears: &[Mat3], translations: &[Vec3], s: &SkinInfluences) -> (Mat3, Vec3) {
+    let mut linear = Mat3::ZERO;
+    let mut translation = Vec3::ZERO;
+    for (&j, &w) in s.joints.iter().zip(&s.weights) {
+        if w == 0.0 {
+            continue;
+        }
+        if let (Some(l), Some(t)) = (linears.get(j as usize), translations.get(j as usize)) {
+            linear += *l * w;
+            translation += *t * w;
+        }
+    }
+    (linear, translation)
 }

@@ -241,14 +241,24 @@ pub struct Interaction {
 /// Body vertices and object samples this close to the other touch, in the stored contacts.
 pub const CONTACT_LABEL_RADIUS_M: f32 = 0.02;
 
+/// The contact-mesh vertices of each [`BodyPart`], in [`BodyPart::ALL`] order.
+fn part_vertices(body: &BodyModel) -> Vec<Vec<u32>> {
+    BodyPart::ALL
+        .iter()
+        .map(|&p| body.contact.coarse_part_vertices(p))
+        .collect()
+}
+
+/// The index of `part` in [`BodyPart::ALL`].
+fn part_index(part: BodyPart) -> Option<usize> {
+    BodyPart::ALL.iter().position(|&p| p == part)
+}
+
 /// The contact-mesh vertices allowed to hold contact per frame: those of the parts of the
 /// motion's active hold, press and strike intervals (sitting, lying and standing on are left to
 /// the penetration term: the object is not pulled onto the body that rests on it).
 pub fn contact_candidates(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<u32>> {
-    let part_vertices: Vec<(BodyPart, Vec<u32>)> = BodyPart::ALL
-        .iter()
-        .map(|&p| (p, body.contact.coarse_part_vertices(p)))
-        .collect();
+    let part_vertices = part_vertices(body);
     let mut out = vec![Vec::new(); motion.frame_count()];
     for interval in &motion.contacts {
         if interval.kind == ContactKind::Support {
@@ -256,10 +266,12 @@ pub fn contact_candidates(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<u32
         }
         let end = interval.end_frame.min(out.len());
         for frame in out.iter_mut().take(end).skip(interval.start_frame) {
-            for part in &interval.parts {
-                if let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| p == part) {
-                    frame.extend_from_slice(vertices);
-                }
+            for vertices in interval
+                .parts
+                .iter()
+                .filter_map(|&p| part_index(p).and_then(|i| part_vertices.get(i)))
+            {
+                frame.extend_from_slice(vertices);
             }
         }
     }
@@ -273,23 +285,32 @@ pub fn contact_candidates(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<u32
 /// The parts that hold the object per frame (their contact-mesh vertices), from the motion's
 /// hold intervals.
 pub fn holding_parts(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<Vec<u32>>> {
-    let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::new(); motion.frame_count()];
+    let part_vertices = part_vertices(body);
+    // Per frame, which parts hold (indices into `part_vertices`), then their vertex lists.
+    let mut holding: Vec<Vec<usize>> = vec![Vec::new(); motion.frame_count()];
     for interval in motion
         .contacts
         .iter()
         .filter(|c| c.kind == ContactKind::Hold)
     {
-        let end = interval.end_frame.min(out.len());
-        for frame in out.iter_mut().take(end).skip(interval.start_frame) {
-            for &part in &interval.parts {
-                let vertices = body.contact.coarse_part_vertices(part);
-                if !frame.contains(&vertices) {
-                    frame.push(vertices);
+        let end = interval.end_frame.min(holding.len());
+        for frame in holding.iter_mut().take(end).skip(interval.start_frame) {
+            for i in interval.parts.iter().filter_map(|&p| part_index(p)) {
+                if !frame.contains(&i) {
+                    frame.push(i);
                 }
             }
         }
     }
-    out
+    holding
+        .into_iter()
+        .map(|parts| {
+            parts
+                .into_iter()
+                .filter_map(|i| part_vertices.get(i).cloned())
+                .collect()
+        })
+        .collect()
 }
 
 /// Runs the world model and the refinement over `motion` with `object`, to the end.
