@@ -13,6 +13,7 @@ fn label(stage: &str) -> &str {
         "object" => "object",
         "models" => "world models",
         "motion" => "motion synthesis",
+        "retrieval" => "contact retrieval",
         "interaction" => "world model and refinement",
         other => other,
     }

@@ -291,6 +291,7 @@ pub fn motion(args: MotionArgs) -> anyhow::Result<()> {
             name: "interdreamer".into(),
             version: env!("CARGO_PKG_VERSION").into(),
             object_motion: "intended".into(),
+            initial_object_pose: None,
         };
         let sequence =
             Sequence::from_motion(&args.text, args.seed, &plan, &motion, &body.name, generator)?;

@@ -7,12 +7,17 @@ use std::time::Instant;
 
 use anyhow::Context;
 use interdreamer_core::body::BodyModel;
+use interdreamer_core::body::JOINT_COUNT;
 use interdreamer_core::metrics::InteractionMetrics;
+use interdreamer_core::metrics::interaction::{
+    ContactReference, contact_map_distance, part_contact_fractions,
+};
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::OptimConfig;
 use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
 use interdreamer_core::plan::Plan;
+use interdreamer_core::retrieval::ContactMapDb;
 use interdreamer_core::world::{ActionVariant, ModelShape};
 use serde::Serialize;
 
@@ -51,6 +56,31 @@ pub struct AssetArgs {
     /// The folder of the object assets (`<id>.idob`).
     #[arg(long, default_value = "static/assets/objects")]
     pub objects: PathBuf,
+    /// The contact-map database of the interaction retrieval.
+    #[arg(long, default_value = "static/assets/retrieval/contact_maps.idcm")]
+    pub contact_maps: PathBuf,
+    /// Skip the retrieval: the object's pose at first contact is the motion's placement.
+    #[arg(long)]
+    pub no_retrieval: bool,
+}
+
+impl AssetArgs {
+    /// The contact maps, or `None` with `--no-retrieval`.
+    pub fn load_contact_maps(&self) -> anyhow::Result<Option<ContactMapDb>> {
+        if self.no_retrieval {
+            return Ok(None);
+        }
+        let path = &self.contact_maps;
+        let bytes = std::fs::read(path).with_context(|| {
+            format!(
+                "cannot read the contact maps {} (build them with `interdreamer-train retrieval-db`, or pass --no-retrieval)",
+                path.display()
+            )
+        })?;
+        Ok(Some(
+            ContactMapDb::decode(&bytes).with_context(|| format!("decoding {}", path.display()))?,
+        ))
+    }
 }
 
 /// The loaded models of one variant.
@@ -139,6 +169,7 @@ impl ObjectCache {
 pub struct StageTimes {
     pub plan_ms: f64,
     pub motion_ms: f64,
+    pub retrieval_ms: f64,
     pub interaction_ms: f64,
     pub sequence_ms: f64,
     pub metrics_ms: f64,
@@ -147,17 +178,19 @@ pub struct StageTimes {
 impl StageTimes {
     /// Plan to sequence (the metrics are not part of generation).
     pub fn total_ms(&self) -> f64 {
-        self.plan_ms + self.motion_ms + self.interaction_ms + self.sequence_ms
+        self.plan_ms + self.motion_ms + self.retrieval_ms + self.interaction_ms + self.sequence_ms
     }
 }
 
 /// Runs the core pipeline after planning, timing each stage.
+#[allow(clippy::too_many_arguments)]
 pub fn run_pipeline(
     text: &str,
     seed: u64,
     plan: &Plan,
     body: &BodyModel,
     object: &ObjectModel,
+    maps: Option<&ContactMapDb>,
     models: &VariantModels,
     times: &mut StageTimes,
 ) -> anyhow::Result<Generated> {
@@ -168,6 +201,7 @@ pub fn run_pipeline(
         last = now;
         match stage {
             Stage::Motion => times.motion_ms = ms,
+            Stage::Retrieval => times.retrieval_ms = ms,
             Stage::Interaction => times.interaction_ms = ms,
             Stage::Sequence => times.sequence_ms = ms,
         }
@@ -178,6 +212,7 @@ pub fn run_pipeline(
         plan,
         body,
         object,
+        maps,
         models.world_models(),
         OptimConfig::default(),
         &mut on_stage,
@@ -200,6 +235,23 @@ pub fn run_score(
 }
 
 #[derive(Serialize)]
+struct RetrievalSummary {
+    candidates: usize,
+    /// Candidates within the trust region.
+    within_reach: usize,
+    /// Candidates whose fit does not penetrate the body.
+    feasible: usize,
+    /// How far the object moved from the motion's placement.
+    moved_mm: f32,
+    /// E_cont of the chosen map (mean squared pair distance, mm²).
+    contact_mm2: f64,
+    /// E_pene (sum of squared depths beyond the tolerance, mm²) at the motion's placement and
+    /// at the chosen pose.
+    penetration_intended_mm2: f64,
+    penetration_mm2: f64,
+}
+
+#[derive(Serialize)]
 struct Summary<'a> {
     object: &'a str,
     frames: usize,
@@ -215,6 +267,13 @@ struct Summary<'a> {
     floating_frames: usize,
     contact_frames: usize,
     optimised_frames: usize,
+    /// The contact-map record of the object's pose at first contact, or `intended`.
+    initial_object_pose: Option<String>,
+    /// What the retrieval did.
+    retrieval: Option<RetrievalSummary>,
+    /// CMD's contact map of the sequence: per SMPL part in contact at all, the fraction of frames
+    /// it is within 3 cm of the object.
+    part_contact: std::collections::BTreeMap<&'static str, f32>,
     sequence_fingerprint: String,
 }
 
@@ -224,6 +283,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
         .with_context(|| format!("unknown variant `{}`", args.variant))?;
     let models = VariantModels::load(&args.assets.models, variant)?;
     let mut objects = ObjectCache::new(&args.assets.objects);
+    let maps = args.assets.load_contact_maps()?;
     let planner = Planner::new(&args.llm)?;
     let mut times = StageTimes::default();
     let start = Instant::now();
@@ -231,14 +291,29 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
     times.plan_ms = start.elapsed().as_secs_f64() * 1e3;
     let object = objects.get(&plan.object)?;
     let generated = run_pipeline(
-        &args.text, args.seed, &plan, body, object, &models, &mut times,
+        &args.text,
+        args.seed,
+        &plan,
+        body,
+        object,
+        maps.as_ref(),
+        &models,
+        &mut times,
     )?;
     if let Some(out) = &args.out {
         std::fs::write(out, generated.sequence.to_json())
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
     let m = &run_score(body, object, &generated, &mut times)?;
+    let fractions = generated_contact_fractions(body, object, &generated)?;
+    let part_contact = interdreamer_core::body::JOINT_NAMES
+        .iter()
+        .zip(fractions)
+        .filter(|(_, f)| *f > 0.0)
+        .map(|(n, f)| (*n, (f * 1000.0).round() / 1000.0))
+        .collect();
     let summary = Summary {
+        part_contact,
         object: &plan.object,
         frames: generated.sequence.frame_count(),
         duration_s: generated.motion.duration_s(),
@@ -258,6 +333,16 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
             .filter(|c| !c.human_vertices.is_empty())
             .count(),
         optimised_frames: generated.interaction.report.optimised_frames,
+        initial_object_pose: generated.sequence.generator.initial_object_pose.clone(),
+        retrieval: generated.retrieval.as_ref().map(|r| RetrievalSummary {
+            candidates: r.candidates,
+            within_reach: r.within_reach,
+            feasible: r.feasible,
+            moved_mm: r.moved_m * 1e3,
+            contact_mm2: r.contact_energy * 1e6,
+            penetration_intended_mm2: r.intended_penetration_energy * 1e6,
+            penetration_mm2: r.penetration_energy * 1e6,
+        }),
         sequence_fingerprint: generated.sequence.fingerprint(),
     };
     println!("{}", serde_json::to_string(&summary)?);
@@ -280,6 +365,9 @@ pub struct EvalInteractionArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// The physics-simulated references of CMD (`interdreamer-train interaction-reference`).
+    #[arg(long, default_value = "static/assets/eval/interaction_reference.jsonl")]
+    pub reference: PathBuf,
     #[command(flatten)]
     pub assets: AssetArgs,
 }
@@ -304,34 +392,76 @@ pub struct VariantScores {
     pub floating_pct: f32,
     /// Median generation time per prompt, plan to sequence (ms, this build).
     pub median_generate_ms: f64,
+    /// CMD against the physics-simulated reference, the mean over the prompts that have a
+    /// reference of the same motion (`None` without any), and how many prompts had one.
+    pub cmd: Option<f32>,
+    pub cmd_prompts: usize,
+}
+
+/// The CMD references of a file of [`ContactReference`] lines; none when the file is missing.
+pub fn read_references(path: &Path) -> anyhow::Result<Vec<ContactReference>> {
+    let data = match std::fs::read_to_string(path) {
+        Ok(d) => d,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    };
+    data.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            serde_json::from_str(l).with_context(|| format!("{}:{}", path.display(), i + 1))
+        })
+        .collect()
+}
+
+/// CMD of a generated sequence against the reference of the same text, seed and motion, if any.
+pub fn cmd_against(
+    references: &[ContactReference],
+    text: &str,
+    seed: u64,
+    body: &BodyModel,
+    object: &ObjectModel,
+    generated: &Generated,
+) -> anyhow::Result<Option<f32>> {
+    let Some(reference) = references.iter().find(|r| {
+        r.text == text
+            && r.seed == seed
+            && r.motion_fingerprint == generated.synthesis_fingerprint
+            && Some(r.initial_object_pose.as_str())
+                == generated.sequence.generator.initial_object_pose.as_deref()
+    }) else {
+        return Ok(None);
+    };
+    let Ok(expected) = <[f32; JOINT_COUNT]>::try_from(reference.part_contact.as_slice()) else {
+        anyhow::bail!(
+            "the reference of `{text}` has {} parts",
+            reference.part_contact.len()
+        );
+    };
+    let got = generated_contact_fractions(body, object, generated)?;
+    Ok(Some(contact_map_distance(&got, &expected)))
+}
+
+/// [`part_contact_fractions`] of a generated sequence, on what is stored.
+pub fn generated_contact_fractions(
+    body: &BodyModel,
+    object: &ObjectModel,
+    generated: &Generated,
+) -> anyhow::Result<[f32; JOINT_COUNT]> {
+    let seq = &generated.sequence;
+    let poses: Vec<_> = (0..seq.frame_count()).filter_map(|f| seq.pose(f)).collect();
+    let path: Vec<_> = (0..seq.frame_count())
+        .filter_map(|f| seq.world_from_object(f))
+        .collect();
+    Ok(part_contact_fractions(body, object, &poses, &path)?)
 }
 
 /// Reads prompts from JSONL (`{"text": ...}`) or plain lines.
 pub fn read_prompts(path: &Path) -> anyhow::Result<Vec<String>> {
     let data =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut prompts = Vec::new();
-    for (i, line) in data.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        if line.starts_with('{') {
-            let value: serde_json::Value = serde_json::from_str(line)
-                .with_context(|| format!("{}:{}: not JSON", path.display(), i + 1))?;
-            let text = value
-                .get("text")
-                .and_then(|t| t.as_str())
-                .with_context(|| format!("{}:{}: no `text` field", path.display(), i + 1))?;
-            prompts.push(text.to_string());
-        } else {
-            prompts.push(line.to_string());
-        }
-    }
-    if prompts.is_empty() {
-        anyhow::bail!("no prompts in {}", path.display());
-    }
-    Ok(prompts)
+    interdreamer_core::metrics::interaction::parse_prompt_list(&data)
+        .with_context(|| format!("prompts {}", path.display()))
 }
 
 fn median(values: &mut [f64]) -> f64 {
@@ -343,10 +473,13 @@ fn median(values: &mut [f64]) -> f64 {
 }
 
 /// Scores one variant on `prompts` with the built-in planner.
+#[allow(clippy::too_many_arguments)]
 pub fn score_variant(
     prompts: &[String],
     seed: u64,
     body: &BodyModel,
+    maps: Option<&ContactMapDb>,
+    references: &[ContactReference],
     models: &VariantModels,
     objects: &mut ObjectCache,
 ) -> anyhow::Result<VariantScores> {
@@ -359,6 +492,7 @@ pub fn score_variant(
     let mut failed = 0;
     let mut first_error = None;
     let mut times = Vec::new();
+    let mut cmds = Vec::new();
     for text in prompts {
         let start = Instant::now();
         let result = (|| -> anyhow::Result<(Generated, InteractionMetrics, f64)> {
@@ -369,8 +503,11 @@ pub fn score_variant(
                 plan_ms,
                 ..StageTimes::default()
             };
-            let g = run_pipeline(text, seed, &plan, body, object, models, &mut t)?;
+            let g = run_pipeline(text, seed, &plan, body, object, maps, models, &mut t)?;
             let m = run_score(body, object, &g, &mut t)?;
+            if let Some(cmd) = cmd_against(references, text, seed, body, object, &g)? {
+                cmds.push(cmd);
+            }
             Ok((g, m, t.total_ms()))
         })();
         match result {
@@ -411,6 +548,8 @@ pub fn score_variant(
             100.0 * floating as f32 / frames as f32
         },
         median_generate_ms: median(&mut times),
+        cmd: (!cmds.is_empty()).then(|| cmds.iter().sum::<f32>() / cmds.len() as f32),
+        cmd_prompts: cmds.len(),
     })
 }
 
@@ -419,6 +558,8 @@ pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::
     let prompts = read_prompts(&args.prompts)?;
     let variants = crate::eval_world::parse_variants(&args.variants)?;
     let mut objects = ObjectCache::new(&args.assets.objects);
+    let maps = args.assets.load_contact_maps()?;
+    let references = read_references(&args.reference)?;
     let mut rows = Vec::new();
     for variant in variants {
         let models = VariantModels::load(&args.assets.models, variant)?;
@@ -426,6 +567,8 @@ pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::
             &prompts,
             args.seed,
             body,
+            maps.as_ref(),
+            &references,
             &models,
             &mut objects,
         )?);
@@ -435,20 +578,35 @@ pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::
         return Ok(());
     }
     println!(
-        "text-to-interaction on {} ({} prompts, seed {})",
+        "text-to-interaction on {} ({} prompts, seed {}, {})",
         args.prompts.display(),
         prompts.len(),
-        args.seed
+        args.seed,
+        if maps.is_some() {
+            "with retrieval"
+        } else {
+            "without retrieval"
+        }
     );
     println!(
-        "  {:<17} {:>6} {:>11} {:>11} {:>7} {:>9} {:>9} {:>7}",
-        "variant", "failed", "hold med mm", "hold p95 mm", "Pene %", "floor mm", "float %", "ms"
+        "  {:<17} {:>6} {:>7} {:>11} {:>11} {:>7} {:>9} {:>9} {:>7}",
+        "variant",
+        "failed",
+        "CMD",
+        "hold med mm",
+        "hold p95 mm",
+        "Pene %",
+        "floor mm",
+        "float %",
+        "ms"
     );
     for r in &rows {
         println!(
-            "  {:<17} {:>6} {:>11.2} {:>11.2} {:>7.2} {:>9.2} {:>9.2} {:>7.1}",
+            "  {:<17} {:>6} {:>7} {:>11.2} {:>11.2} {:>7.2} {:>9.2} {:>9.2} {:>7.1}",
             r.variant,
             r.failed,
+            r.cmd
+                .map_or_else(|| "n/a".to_string(), |c| format!("{c:.4}")),
             r.hold_gap_median_mm,
             r.hold_gap_p95_mm,
             r.pene_pct,
@@ -459,6 +617,14 @@ pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::
         if let Some(e) = &r.first_error {
             println!("    first failure: {e}");
         }
+    }
+    if let Some(r) = rows.first() {
+        println!(
+            "  CMD against the physics-simulated reference on {} of {} prompts ({}; build it with `interdreamer-train interaction-reference`)",
+            r.cmd_prompts,
+            prompts.len(),
+            args.reference.display()
+        );
     }
     Ok(())
 }
@@ -498,6 +664,7 @@ pub struct BenchRow {
     pub runs: usize,
     pub plan_ms: f64,
     pub motion_ms: f64,
+    pub retrieval_ms: f64,
     pub interaction_ms: f64,
     pub sequence_ms: f64,
     /// Plan to sequence.
@@ -512,6 +679,7 @@ pub struct BenchRow {
 pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
     let models = VariantModels::load(&args.assets.models, ActionVariant::ContactVertices)?;
     let mut objects = ObjectCache::new(&args.assets.objects);
+    let maps = args.assets.load_contact_maps()?;
     let mut rows = Vec::new();
     for (name, prompt) in BENCH_PROMPTS {
         let mut samples: Vec<StageTimes> = Vec::new();
@@ -524,7 +692,16 @@ pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Resu
                 ..StageTimes::default()
             };
             let object = objects.get(&plan.object)?;
-            let g = run_pipeline(prompt, 1, &plan, body, object, &models, &mut t)?;
+            let g = run_pipeline(
+                prompt,
+                1,
+                &plan,
+                body,
+                object,
+                maps.as_ref(),
+                &models,
+                &mut t,
+            )?;
             run_score(body, object, &g, &mut t)?;
             if run > 0 {
                 samples.push(t);
@@ -542,6 +719,7 @@ pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Resu
             runs: samples.len(),
             plan_ms: med(|t| t.plan_ms),
             motion_ms: med(|t| t.motion_ms),
+            retrieval_ms: med(|t| t.retrieval_ms),
             interaction_ms: med(|t| t.interaction_ms),
             sequence_ms: med(|t| t.sequence_ms),
             total_ms: med(StageTimes::total_ms),
@@ -555,12 +733,13 @@ pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Resu
     }
     for r in &rows {
         println!(
-            "{} ({} frames, {:.1} s): plan {:.2} ms, motion {:.2} ms, interaction {:.2} ms, sequence {:.2} ms, total {:.2} ms (metrics {:.2} ms), median of {} runs; sequence {}",
+            "{} ({} frames, {:.1} s): plan {:.2} ms, motion {:.2} ms, retrieval {:.2} ms, interaction {:.2} ms, sequence {:.2} ms, total {:.2} ms (metrics {:.2} ms), median of {} runs; sequence {}",
             r.name,
             r.frames,
             r.duration_s,
             r.plan_ms,
             r.motion_ms,
+            r.retrieval_ms,
             r.interaction_ms,
             r.sequence_ms,
             r.total_ms,

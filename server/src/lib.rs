@@ -6,6 +6,7 @@
 pub mod config;
 pub mod error;
 pub mod planning;
+pub mod retrieval;
 pub mod share;
 pub mod t2m;
 pub mod web;
@@ -38,6 +39,7 @@ struct StateInner {
     planner: Planner,
     t2m: Option<t2m::T2mService>,
     share: Option<share::ShareStore>,
+    retrieval: retrieval::RetrievalData,
 }
 
 impl AppState {
@@ -73,6 +75,7 @@ impl AppState {
                 planner,
                 t2m,
                 share,
+                retrieval: retrieval::RetrievalData::default(),
             }),
         }
     }
@@ -89,6 +92,11 @@ impl AppState {
 
     pub fn planner(&self) -> &Planner {
         &self.inner.planner
+    }
+
+    /// The contact maps, read from the web root on first use.
+    pub fn retrieval(&self) -> &retrieval::RetrievalData {
+        &self.inner.retrieval
     }
 
     pub fn web_root(&self) -> &std::path::Path {
@@ -184,6 +192,8 @@ fn api_routes() -> Router<AppState> {
             post(share::create).layer(axum::extract::DefaultBodyLimit::max(share::MAX_SHARE_BYTES)),
         )
         .route("/share/{id}", get(share::fetch))
+        .route("/retrieval/class/{class}", get(retrieval::for_class))
+        .route("/retrieval/{category}", get(retrieval::for_category))
         .fallback(api_not_found)
 }
 

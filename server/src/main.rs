@@ -40,9 +40,9 @@ enum Command {
     /// Evaluations.
     #[command(subcommand)]
     Eval(EvalCommand),
-    /// Benchmarks that need no browser (the browser's twins are in the e2e tests).
-    #[command(subcommand, hide = true)]
-    Bench(BenchCommand),
+    /// Benchmarks that need no browser (the browser's twins are in the e2e tests); without a
+    /// subcommand, `bench generate`.
+    Bench(BenchArgs),
     /// Convert your own SMPL or SMPL-H model (`.npz` as distributed) into a body asset.
     ImportBody {
         /// The SMPL/SMPL-H `.npz` file.
@@ -69,6 +69,15 @@ enum EvalCommand {
     /// Generate every prompt of a list with each world-model variant and report the hold
     /// contact distance, Pene., floor penetration and floating (the paper's Table 1, left half).
     Interaction(generate::EvalInteractionArgs),
+}
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct BenchArgs {
+    #[command(subcommand)]
+    command: Option<BenchCommand>,
+    #[command(flatten)]
+    generate: generate::BenchGenerateArgs,
 }
 
 #[derive(Subcommand)]
@@ -164,11 +173,18 @@ async fn run() -> anyhow::Result<()> {
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
             generate::eval_interaction(args, &body)
         }
-        Command::Bench(BenchCommand::Generate(args)) => {
+        Command::Bench(BenchArgs {
+            command: Some(BenchCommand::WorldStep(args)),
+            ..
+        }) => bench_world::world_step(args),
+        Command::Bench(BenchArgs { command, generate }) => {
+            let args = match command {
+                Some(BenchCommand::Generate(args)) => args,
+                _ => generate,
+            };
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
             generate::bench_generate(args, &body)
         }
-        Command::Bench(BenchCommand::WorldStep(args)) => bench_world::world_step(args),
         Command::Motion(args) => cli::motion(args),
         Command::Generate(args) => {
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;

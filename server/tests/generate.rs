@@ -59,7 +59,25 @@ fn generate_writes_the_sequence_it_summarises() {
         touching > 30,
         "the box is held: {touching} frames of contact"
     );
-    for key in ["motion_ms", "interaction_ms", "sequence_ms"] {
+    // The object's pose at first contact came from the committed contact maps.
+    let initial = seq
+        .generator
+        .initial_object_pose
+        .as_deref()
+        .expect("initial pose");
+    assert!(initial.starts_with("retrieval:boxsmall/"), "{initial}");
+    assert_eq!(summary["initial_object_pose"].as_str(), Some(initial));
+    let moved = summary["retrieval"]["moved_mm"].as_f64().expect("moved");
+    assert!((0.0..=100.0).contains(&moved), "{moved}");
+    // CMD's contact map: the hands touch the box (SMPL parts 22 and 23 are the hands).
+    let parts = summary["part_contact"].as_object().expect("part contact");
+    assert!(parts.keys().any(|k| k.ends_with("hand")), "{parts:?}");
+    assert!(
+        parts
+            .values()
+            .all(|v| (0.0..=1.0).contains(&v.as_f64().unwrap_or(-1.0)))
+    );
+    for key in ["motion_ms", "retrieval_ms", "interaction_ms", "sequence_ms"] {
         let ms = summary["times_ms"][key].as_f64().expect("a stage time");
         assert!(ms > 0.0, "{key} = {ms}");
     }
@@ -113,4 +131,34 @@ fn the_dev_prompts_keep_held_objects_in_the_hands() {
     assert!(get("hold_gap_p95_mm") < 30.0, "{cv}");
     assert!(get("pene_pct") < 1.0, "{cv}");
     assert!(get("max_floor_penetration_mm") < 5.0, "{cv}");
+    // CMD against the committed physics-simulated references (`interdreamer-train
+    // interaction-reference`), all 40 of the same motion.
+    for row in rows {
+        assert_eq!(row["cmd_prompts"].as_u64(), Some(40), "{row}");
+        let cmd = row["cmd"].as_f64().expect("cmd");
+        assert!(cmd > 0.0 && cmd < 0.1, "{row}");
+    }
+}
+
+#[test]
+fn without_retrieval_the_motion_placement_stays_and_cmd_has_no_reference() {
+    let out = run(&[
+        "generate",
+        "--text",
+        "A person lifts the small box with both hands and carries it to the left.",
+        "--no-retrieval",
+    ]);
+    let summary: serde_json::Value =
+        serde_json::from_str(stdout_of(&out).trim().lines().last().expect("a line")).expect("JSON");
+    assert_eq!(summary["initial_object_pose"].as_str(), Some("intended"));
+    assert!(summary["retrieval"].is_null());
+    let out = run(&[
+        "generate",
+        "--text",
+        "pick up the box",
+        "--contact-maps",
+        "no/such/file.idcm",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("contact maps"));
 }

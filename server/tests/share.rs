@@ -29,6 +29,7 @@ fn sequence_json(prompt: &str, seed: u64) -> String {
         name: "interdreamer".into(),
         version: "test".into(),
         object_motion: "intended".into(),
+        initial_object_pose: None,
     };
     Sequence::from_motion(prompt, seed, &plan, &motion, &body.name, generator)
         .unwrap()

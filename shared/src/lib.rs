@@ -15,6 +15,7 @@ pub mod object;
 pub mod optim;
 pub mod pipeline;
 pub mod plan;
+pub mod retrieval;
 pub mod rng;
 pub mod sequence;
 pub mod world;

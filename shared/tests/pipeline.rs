@@ -11,6 +11,7 @@ use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::{FrameTarget, OptimConfig, OptimError, Refiner};
 use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
 use interdreamer_core::plan::plan_builtin;
+use interdreamer_core::retrieval::ContactMapDb;
 use interdreamer_core::world::{ActionVariant, ModelShape, StepPredictor};
 
 const BODY: &[u8] = include_bytes!(concat!(
@@ -25,6 +26,14 @@ const ROLLOUT: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../static/assets/models/world_contact_vertices_h4f12.onnx"
 ));
+const CONTACT_MAPS: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../static/assets/retrieval/contact_maps.idcm"
+));
+
+fn contact_maps() -> ContactMapDb {
+    ContactMapDb::decode(CONTACT_MAPS).expect("committed contact maps")
+}
 
 fn body() -> BodyModel {
     BodyModel::from_bytes(BODY).expect("body asset")
@@ -51,6 +60,16 @@ fn models() -> Models {
 }
 
 fn run(text: &str, seed: u64, body: &BodyModel, models: &Models) -> Generated {
+    run_with(text, seed, body, models, Some(&contact_maps()))
+}
+
+fn run_with(
+    text: &str,
+    seed: u64,
+    body: &BodyModel,
+    models: &Models,
+    maps: Option<&ContactMapDb>,
+) -> Generated {
     let plan = plan_builtin(text).expect("plans");
     let object = object(&plan.object);
     let mut stages = Vec::new();
@@ -60,6 +79,7 @@ fn run(text: &str, seed: u64, body: &BodyModel, models: &Models) -> Generated {
         &plan,
         body,
         &object,
+        maps,
         WorldModels {
             variant: ActionVariant::ContactVertices,
             initial: Some(&models.initial as &dyn StepPredictor),
@@ -69,7 +89,15 @@ fn run(text: &str, seed: u64, body: &BodyModel, models: &Models) -> Generated {
         &mut |s| stages.push(s),
     )
     .expect("generates");
-    assert_eq!(stages, [Stage::Motion, Stage::Interaction, Stage::Sequence]);
+    assert_eq!(
+        stages,
+        [
+            Stage::Motion,
+            Stage::Retrieval,
+            Stage::Interaction,
+            Stage::Sequence
+        ]
+    );
     generated
 }
 
@@ -104,8 +132,14 @@ fn a_five_step_prompt_gives_one_coherent_sequence() {
             .find(|s| s.kind == k)
             .expect("step present")
     };
-    // Before the pick-up the box rests where the motion put it.
+    // Before the pick-up the box rests where the retrieval put it (at its height on the floor).
     let rest = pose(0);
+    let retrieved = g.retrieval.as_ref().expect("a contact map was retrieved");
+    let offset = rest.translation - retrieved.world_from_object.translation;
+    assert!(
+        offset.x.abs() < 1e-3 && offset.z.abs() < 1e-3 && offset.y.abs() < 0.01,
+        "{offset}"
+    );
     for f in 0..step("pick_up").start_frame {
         assert!(pose(f).translation.distance(rest.translation) < 1e-4);
     }
@@ -442,6 +476,15 @@ fn the_interaction_stage_runs_step_by_step_to_the_same_result() {
     let plan = plan_builtin(text).expect("plans");
     let object = object(&plan.object);
     let motion = synthesize_motion(&plan, &body, &object, 2).expect("synthesises");
+    let motion = interdreamer_core::pipeline::retrieve_initial_pose(
+        &body,
+        &object,
+        Some(&contact_maps()),
+        motion,
+        2,
+    )
+    .expect("retrieves")
+    .motion;
     let world = WorldModels {
         variant: ActionVariant::ContactVertices,
         initial: Some(&models.initial as &dyn StepPredictor),
@@ -471,4 +514,110 @@ fn the_interaction_stage_runs_step_by_step_to_the_same_result() {
     let stepped = run.finish();
     assert_eq!(stepped, whole, "stepping changes nothing");
     assert!(whole.report.world_steps > 0);
+}
+
+#[test]
+fn retrieval_places_the_object_at_first_contact_from_a_contact_map() {
+    let body = body();
+    let models = models();
+    let maps = contact_maps();
+    let text = "A person picks up the small box with both hands and puts it down.";
+    let with = run_with(text, 3, &body, &models, Some(&maps));
+    let without = run_with(text, 3, &body, &models, None);
+    let r = with.retrieval.as_ref().expect("boxsmall has contact maps");
+    // The record is boxsmall's own, for both hands, and the sequence says so.
+    assert!(r.source.starts_with("boxsmall/"), "{}", r.source);
+    assert!(!r.transferred);
+    assert_eq!(
+        with.sequence.generator.initial_object_pose.as_deref(),
+        Some(format!("retrieval:{}", r.source).as_str())
+    );
+    assert_eq!(
+        without.sequence.generator.initial_object_pose.as_deref(),
+        Some("intended")
+    );
+    assert!(without.retrieval.is_none());
+    assert!(r.candidates >= 2, "{r:?}");
+    assert!(
+        r.contact_energy.is_finite() && r.contact_energy < 0.01,
+        "{r:?}"
+    );
+    let first = with
+        .motion
+        .contacts
+        .iter()
+        .map(|c| c.start_frame)
+        .min()
+        .expect("contacts");
+    assert_eq!(r.frame, first);
+    // Up to first contact the object's path is the motion's moved by the retrieval's correction:
+    // at the retrieved pose at first contact, and at the motion's height in every frame (it rests
+    // on the floor, so only its yaw and floor position change).
+    let object = object("boxsmall");
+    let at_contact = with.sequence.world_from_object(first).expect("pose");
+    assert!(
+        at_contact
+            .translation
+            .distance(r.world_from_object.translation)
+            < 1e-3
+    );
+    let shift_at_contact = at_contact.translation
+        - without
+            .sequence
+            .world_from_object(first)
+            .expect("pose")
+            .translation;
+    for f in 0..=first {
+        let pose = with.sequence.world_from_object(f).expect("pose");
+        let before = without.sequence.world_from_object(f).expect("pose");
+        let shift = pose.translation - before.translation;
+        assert!(
+            shift.distance(shift_at_contact) < 2e-3,
+            "frame {f}: the same correction"
+        );
+        let (lowest, placed) = (lowest_y(&object, &pose), lowest_y(&object, &before));
+        assert!(
+            (lowest - placed).abs() < 1e-3 && lowest >= -1e-4,
+            "frame {f}: lowest point {lowest}, placed at {placed}"
+        );
+    }
+    // It moved from the motion's placement, by a plausible amount.
+    let intended = without.sequence.world_from_object(0).expect("pose");
+    let moved = intended.translation.distance(
+        with.sequence
+            .world_from_object(0)
+            .expect("pose")
+            .translation,
+    );
+    assert!(moved > 1e-4 && moved < 0.2, "moved {moved} m");
+    // The grasp still holds.
+    let m = score(&body, &object, &with).expect("scores");
+    assert!(m.hold_gap_p95_m < 0.01, "hold p95 {}", m.hold_gap_p95_m);
+}
+
+#[test]
+fn a_category_without_records_borrows_its_class_records() {
+    let body = body();
+    let models = models();
+    let maps = contact_maps();
+    // boxmedium is held out of training whole (an unseen category), so it has no records.
+    assert!(maps.category("boxmedium").is_none());
+    let g = run_with(
+        "pick up the medium box with both hands",
+        1,
+        &body,
+        &models,
+        Some(&maps),
+    );
+    assert_eq!(g.sequence.object, "boxmedium");
+    let r = g.retrieval.as_ref().expect("class records");
+    assert!(r.transferred, "{r:?}");
+    assert!(!r.source.starts_with("boxmedium/"));
+    assert!(
+        g.sequence
+            .generator
+            .initial_object_pose
+            .as_deref()
+            .is_some_and(|s| s.ends_with(" transferred"))
+    );
 }

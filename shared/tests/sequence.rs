@@ -25,6 +25,7 @@ fn sequence(seed: u64) -> (Sequence, interdreamer_core::motion::HumanMotion) {
         name: "interdreamer".into(),
         version: "test".into(),
         object_motion: "intended".into(),
+        initial_object_pose: None,
     };
     let seq =
         Sequence::from_motion(PROMPT, seed, &plan, &motion, &body.name, generator).expect("valid");

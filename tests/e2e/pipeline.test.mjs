@@ -51,6 +51,7 @@ function native(bin, text, seed) {
   const line = execFileSync(bin, [
     'generate', '--text', text, '--seed', String(seed), '--out', out,
     '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
+    '--contact-maps', `${root}/assets/retrieval/contact_maps.idcm`,
   ], { encoding: 'utf8', timeout: 120_000 });
   const json = readFileSync(out, 'utf8');
   return { summary: JSON.parse(line.trim().split('\n').pop()), json, sequence: JSON.parse(json) };
@@ -78,6 +79,11 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     const b = cli.sequence;
     assert.equal(a.generator.object_motion, 'world_model:contact_vertices');
     assert.equal(a.generator.object_motion, b.generator.object_motion);
+    // The object's pose at first contact was retrieved from the contact maps the server serves
+    // (GET /api/retrieval/{category}), the same record as the CLI drew from the committed file.
+    assert.match(a.generator.initial_object_pose, /^retrieval:boxsmall\/\d+\/\d+$/);
+    assert.equal(a.generator.initial_object_pose, b.generator.initial_object_pose);
+    assert.equal(`retrieval:${web.data.retrieval}`, a.generator.initial_object_pose);
     assert.equal(a.human.length, b.human.length, 'frame counts differ');
     assert.equal(a.object, b.object);
     assert.deepEqual(a.plan, b.plan);
@@ -128,7 +134,7 @@ test('generation benchmark: the page reports each stage time', async (t) => {
       for (let i = 0; i <= runs; i += 1) {
         const { data, sequence } = await generate(page, prompt);
         const times = stageTimes(data.stageTimes);
-        for (const k of ['plan', 'object', 'models', 'motion', 'interaction', 'sequence']) {
+        for (const k of ['plan', 'object', 'models', 'motion', 'retrieval', 'interaction', 'sequence']) {
           assert.ok(Number.isFinite(times[k]) && times[k] >= 0, `${k} in ${data.stageTimes}`);
         }
         assert.ok(times.interaction > 0, data.stageTimes);
@@ -140,9 +146,10 @@ test('generation benchmark: the page reports each stage time', async (t) => {
         frames: samples[0].frames,
         plan_ms: pick('plan'),
         motion_ms: pick('motion'),
+        retrieval_ms: pick('retrieval'),
         interaction_ms: pick('interaction'),
         sequence_ms: pick('sequence'),
-        total_ms: median(samples.map((s) => s.plan + s.motion + s.interaction + s.sequence)),
+        total_ms: median(samples.map((s) => s.plan + s.motion + s.retrieval + s.interaction + s.sequence)),
       };
     }
     const bin = process.env.INTERDREAMER_BENCH_BIN || process.env.INTERDREAMER_BIN;
@@ -150,6 +157,7 @@ test('generation benchmark: the page reports each stage time', async (t) => {
     const nativeRows = JSON.parse(execFileSync(bin, [
       'bench', 'generate', '--json', '--runs', '3',
       '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
+      '--contact-maps', `${root}/assets/retrieval/contact_maps.idcm`,
     ], { encoding: 'utf8', timeout: 300_000 }).trim().split('\n').pop());
     for (const r of nativeRows) {
       assert.equal(rows[r.name].frames, r.frames, `${r.name}: frame counts differ`);

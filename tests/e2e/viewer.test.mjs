@@ -274,11 +274,11 @@ test('example prompts fill the prompt box and generate; each stage shows its tim
   assert.match(carried.steps, /pick_up.*carry/);
 
   const d = await data(page);
-  assert.match(d.stageTimes, /^plan:\d+\.\d,object:\d+\.\d,models:\d+\.\d,motion:\d+\.\d,interaction:\d+\.\d,sequence:\d+\.\d$/, d.stageTimes);
+  assert.match(d.stageTimes, /^plan:\d+\.\d,object:\d+\.\d,models:\d+\.\d,motion:\d+\.\d,retrieval:\d+\.\d,interaction:\d+\.\d,sequence:\d+\.\d$/, d.stageTimes);
   const times = Object.fromEntries(d.stageTimes.split(',').map((s) => s.split(':')).map(([k, v]) => [k, Number(v)]));
   assert.ok(times.motion > 0, d.stageTimes);
   const progress = await page.locator('#progress').textContent();
-  assert.match(progress, /planning \d+\.\d ms · object \d+\.\d ms · world models \d+\.\d ms · motion synthesis \d+\.\d ms · world model and refinement \d+\.\d ms · sequence \d+\.\d ms/);
+  assert.match(progress, /planning \d+\.\d ms · object \d+\.\d ms · world models \d+\.\d ms · motion synthesis \d+\.\d ms · contact retrieval \d+\.\d ms · world model and refinement \d+\.\d ms · sequence \d+\.\d ms/);
   t.diagnostic(`${d.stageTimes} | ${progress}`);
 
   // Every other example generates a motion too.

@@ -60,6 +60,7 @@ pub fn to_sequence(seq: &HoiSequence, body: &BodyModel) -> Result<Sequence, Sequ
             Source::Simulated => "physics".into(),
             Source::Behave => "captured".into(),
         },
+        initial_object_pose: None,
     };
     let mut out = Sequence::from_motion(
         &seq.info.prompt,

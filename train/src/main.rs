@@ -110,6 +110,42 @@ enum Command {
         #[arg(long)]
         limit: Option<usize>,
     },
+    /// Build the contact-map database of the interaction retrieval from a dataset's sequences
+    /// (`gen` output or BEHAVE conversions); defaults to the assets' `retrieval/contact_maps.idcm`.
+    RetrievalDb {
+        /// Dataset folder.
+        #[arg(long)]
+        data: PathBuf,
+        /// Output file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The split read (`train`, `val`, `test` or `all`).
+        #[arg(long, default_value = "train")]
+        split: String,
+        /// Most records per (category, body parts).
+        #[arg(long, default_value_t = 12)]
+        per_key: usize,
+    },
+    /// The physics-simulated reference of CMD for a prompt list: each prompt's generated motion
+    /// simulated with rapier3d, its per-part contact fractions one JSON line each (what
+    /// `interdreamer eval interaction` compares with); defaults to the assets'
+    /// `eval/interaction_reference.jsonl`.
+    InteractionReference {
+        /// Prompts: JSON lines with a `text` field, or plain lines.
+        #[arg(long, default_value = "../shared/eval/planner_dev.jsonl")]
+        prompts: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The contact maps the generation uses (default: the assets').
+        #[arg(long)]
+        contact_maps: Option<PathBuf>,
+        /// Simulate without the retrieval (as `interdreamer eval interaction --no-retrieval`).
+        #[arg(long)]
+        no_retrieval: bool,
+    },
     /// Print a per-frame summary of a sequence folder.
     View {
         /// The sequence folder.
@@ -235,6 +271,76 @@ fn main() -> anyhow::Result<()> {
             eprintln!(
                 "export: wrote {} frames to {}",
                 doc.frame_count(),
+                out.display()
+            );
+        }
+        Command::RetrievalDb {
+            data,
+            out,
+            split,
+            per_key,
+        } => {
+            let (db, stats) =
+                interdreamer_train::retrieval_db::build(&data, &assets, &split, per_key)?;
+            let bytes = db.encode()?;
+            let out = out.unwrap_or_else(|| assets.join("retrieval").join("contact_maps.idcm"));
+            if let Some(dir) = out.parent() {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            std::fs::write(&out, &bytes)
+                .with_context(|| format!("cannot write {}", out.display()))?;
+            eprintln!(
+                "retrieval-db: {} records of {} categories from {} {split} sequences \
+                 ({} without contact, {} over the cap), {} bytes, fingerprint {}, to {}",
+                stats.records,
+                db.categories.len(),
+                stats.sequences,
+                stats.skipped,
+                stats.over_cap,
+                bytes.len(),
+                db.fingerprint()?,
+                out.display()
+            );
+        }
+        Command::InteractionReference {
+            prompts,
+            seed,
+            out,
+            contact_maps,
+            no_retrieval,
+        } => {
+            let text = std::fs::read_to_string(&prompts)
+                .with_context(|| format!("cannot read {}", prompts.display()))?;
+            let list = interdreamer_core::metrics::interaction::parse_prompt_list(&text)
+                .with_context(|| format!("prompts {}", prompts.display()))?;
+            let maps = if no_retrieval {
+                None
+            } else {
+                let path = contact_maps
+                    .unwrap_or_else(|| assets.join("retrieval").join("contact_maps.idcm"));
+                let bytes = std::fs::read(&path)
+                    .with_context(|| format!("cannot read {}", path.display()))?;
+                Some(interdreamer_core::retrieval::ContactMapDb::decode(&bytes)?)
+            };
+            let refs = interdreamer_train::interaction_reference::build(
+                &list,
+                seed,
+                &assets,
+                maps.as_ref(),
+            )?;
+            let out =
+                out.unwrap_or_else(|| assets.join("eval").join("interaction_reference.jsonl"));
+            let mut lines = String::new();
+            for r in &refs {
+                lines.push_str(&serde_json::to_string(r)?);
+                lines.push('\n');
+            }
+            std::fs::write(&out, lines)
+                .with_context(|| format!("cannot write {}", out.display()))?;
+            eprintln!(
+                "interaction-reference: {} prompts simulated, to {}",
+                refs.len(),
                 out.display()
             );
         }

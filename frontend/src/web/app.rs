@@ -22,6 +22,7 @@ use super::fetch;
 use super::gpu::{self, Tier};
 use super::plan_card;
 use super::renderer::{Layer, Renderer};
+use super::retrieval::{PageContactMaps, fetch_maps};
 use super::world::PageWorldModels;
 use crate::camera::OrbitCamera;
 use crate::motion_view;
@@ -144,6 +145,10 @@ struct Viewer {
     motion_request: u64,
     /// The world models, fetched on the first generation.
     world: Option<Rc<PageWorldModels>>,
+    /// The contact maps of each object category generated with so far.
+    contact_maps: PageContactMaps,
+    /// The object of the last generation, with its grid SDF built, for the next one.
+    last_object: Option<ObjectModel>,
     /// The sequence shown (generated or opened from a link), as JSON, for the Share button.
     sequence_json: Option<String>,
     timeline: Timeline,
@@ -472,6 +477,8 @@ pub async fn run() -> Result<(), String> {
         motion: None,
         motion_request: 0,
         world: None,
+        contact_maps: PageContactMaps::default(),
+        last_object: None,
         sequence_json: None,
         timeline: Timeline::find()?,
         signal_after_frame: None,
@@ -700,7 +707,23 @@ async fn generate_in_slices(
 ) -> Result<(pipeline::Generated, ObjectModel, f64), String> {
     let cancelled = || "cancelled".to_string();
     let started = dom::now_s();
-    let object = load_object_model(&plan.object).await;
+    // The object: fetched and decoded, and its grid SDF built here (retrieval and refinement
+    // query it), or the last generation's when it is the same.
+    let cached = viewer
+        .borrow()
+        .last_object
+        .as_ref()
+        .filter(|o| o.id == plan.object)
+        .cloned();
+    let object = match cached {
+        Some(object) => Ok(object),
+        None => load_object_model(&plan.object).await.inspect(|o| {
+            o.grid();
+        }),
+    };
+    if let Ok(o) = &object {
+        viewer.borrow_mut().last_object = Some(o.clone());
+    }
     stages.record("object", (dom::now_s() - started) * 1000.0);
     show_stages(stages, object.is_ok().then_some("models"));
     let object = object?;
@@ -719,6 +742,28 @@ async fn generate_in_slices(
     if !current(viewer) {
         return Err(cancelled());
     }
+    // The contact maps of this category: fetched once. Without them (the server is unreachable)
+    // the object's pose at first contact is the motion's placement, and the progress line and
+    // `data-retrieval` say so.
+    let cached = viewer.borrow().contact_maps.cached(&object.id);
+    let t = dom::now_s();
+    let maps = match cached {
+        Some(maps) => Ok(maps),
+        None => match fetch_maps(&object.id).await {
+            Ok(maps) => {
+                viewer
+                    .borrow_mut()
+                    .contact_maps
+                    .insert(&object.id, maps.clone());
+                Ok(maps)
+            }
+            Err(e) => Err(e),
+        },
+    };
+    let maps_fetch_s = dom::now_s() - t;
+    if !current(viewer) {
+        return Err(cancelled());
+    }
     show_stages(stages, Some("motion"));
     let body = viewer.borrow().body.clone();
     let mut work_s = 0.0;
@@ -728,11 +773,38 @@ async fn generate_in_slices(
     let motion_s = dom::now_s() - t;
     work_s += motion_s;
     stages.record("motion", motion_s * 1000.0);
+    show_stages(stages, Some("retrieval"));
+    yield_to_page().await;
+    if !current(viewer) {
+        return Err(cancelled());
+    }
+    let t = dom::now_s();
+    let prepared = pipeline::retrieve_initial_pose(
+        &body,
+        &object,
+        maps.as_ref().ok().map(|m| m.as_ref()),
+        motion,
+        seed,
+    )
+    .map_err(|e| e.to_string())?;
+    let retrieval_s = dom::now_s() - t;
+    work_s += retrieval_s;
+    stages.record("retrieval", (retrieval_s + maps_fetch_s) * 1000.0);
+    match (&maps, &prepared.retrieval) {
+        (Err(e), _) => dom::set_body_data("retrieval", &format!("unavailable: {e}")),
+        (Ok(_), Some(r)) => dom::set_body_data("retrieval", &r.source),
+        (Ok(_), None) => dom::set_body_data("retrieval", "intended"),
+    }
     show_stages(stages, Some("interaction"));
     let world = models.world_models();
-    let mut run =
-        pipeline::InteractionRun::new(&body, &object, &motion, world, OptimConfig::default())
-            .map_err(|e| e.to_string())?;
+    let mut run = pipeline::InteractionRun::new(
+        &body,
+        &object,
+        &prepared.motion,
+        world,
+        OptimConfig::default(),
+    )
+    .map_err(|e| e.to_string())?;
     let mut interaction_s = 0.0;
     loop {
         let slice = dom::now_s();
@@ -766,7 +838,7 @@ async fn generate_in_slices(
     work_s += interaction_s;
     stages.record("interaction", interaction_s * 1000.0);
     let t = dom::now_s();
-    let generated = pipeline::assemble(prompt, seed, plan, &body, motion, interaction, &world)
+    let generated = pipeline::assemble(prompt, seed, plan, &body, prepared, interaction, &world)
         .map_err(|e| e.to_string())?;
     let sequence_s = dom::now_s() - t;
     work_s += sequence_s;

@@ -7,6 +7,7 @@ mod fetch;
 mod gpu;
 mod plan_card;
 mod renderer;
+mod retrieval;
 mod world;
 
 use wasm_bindgen::prelude::*;

@@ -154,3 +154,121 @@ pub fn interaction_metrics(
     metrics.hold_gap_p95_m = quantile(&metrics.hold_gaps_m, 0.95);
     Ok(metrics)
 }
+
+/// CMD's contact radius (the paper's 0.03 m).
+pub const CMD_CONTACT_M: f32 = 0.03;
+
+/// The contact map of a sequence as CMD sees it: per SMPL part (24, [`crate::body::JOINT_COUNT`]
+/// order), the fraction of frames in which some contact-mesh vertex of the part is within
+/// [`CMD_CONTACT_M`] of the object's surface or inside it.
+pub fn part_contact_fractions(
+    body: &BodyModel,
+    object: &ObjectModel,
+    poses: &[Pose],
+    world_from_object: &[RigidTransform],
+) -> Result<[f32; crate::body::JOINT_COUNT], BodyError> {
+    let frames = poses.len().min(world_from_object.len());
+    let labels = body.contact.part_labels();
+    let aabb = object.mesh.aabb();
+    let lo = aabb.min - Vec3::splat(CMD_CONTACT_M);
+    let hi = aabb.max + Vec3::splat(CMD_CONTACT_M);
+    let mut skinned = vec![Vec3::ZERO; body.contact.vertex_count()];
+    let mut counts = [0usize; crate::body::JOINT_COUNT];
+    for f in 0..frames {
+        let joints = body.forward_kinematics(&poses[f]);
+        body.contact.skin_positions_into(&joints, &mut skinned)?;
+        let object_from_world = world_from_object[f].inverse();
+        let mut touching = [false; crate::body::JOINT_COUNT];
+        for (p, &label) in skinned.iter().zip(labels) {
+            let part = usize::from(label);
+            if part >= touching.len() || touching[part] {
+                continue;
+            }
+            let q = object_from_world.transform_point(*p);
+            if q.cmplt(lo).any() || q.cmpgt(hi).any() {
+                continue;
+            }
+            if object.signed_distance(q) <= CMD_CONTACT_M {
+                touching[part] = true;
+            }
+        }
+        for (c, t) in counts.iter_mut().zip(touching) {
+            *c += usize::from(t);
+        }
+    }
+    let mut out = [0.0; crate::body::JOINT_COUNT];
+    if frames > 0 {
+        for (o, c) in out.iter_mut().zip(counts) {
+            *o = c as f32 / frames as f32;
+        }
+    }
+    Ok(out)
+}
+
+/// CMD: the mean over the 24 parts of the difference of their contact fractions.
+pub fn contact_map_distance(
+    a: &[f32; crate::body::JOINT_COUNT],
+    b: &[f32; crate::body::JOINT_COUNT],
+) -> f32 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f32>() / a.len() as f32
+}
+
+/// The physics-simulated reference of one prompt for CMD (`interdreamer-train
+/// interaction-reference` writes one JSON line per prompt; `interdreamer eval interaction` reads
+/// them).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ContactReference {
+    pub text: String,
+    pub seed: u64,
+    pub object: String,
+    /// [`crate::motion::HumanMotion::fingerprint`] of the synthesised motion the reference
+    /// simulated: a reference is only compared with a generation of the same motion.
+    pub motion_fingerprint: String,
+    /// Where the object's pose at first contact came from (the sequence's
+    /// `generator.initial_object_pose`), so that both start from the same state.
+    pub initial_object_pose: String,
+    pub frames: usize,
+    /// [`part_contact_fractions`] of the simulated sequence.
+    pub part_contact: Vec<f32>,
+}
+
+/// Errors of a prompt list.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PromptListError {
+    #[error("line {line}: {message}")]
+    Line { line: usize, message: String },
+    #[error("no prompts")]
+    Empty,
+}
+
+/// A prompt list: JSON lines with a `text` field (the planner development set), or plain text,
+/// one prompt a line; blank lines are skipped.
+pub fn parse_prompt_list(data: &str) -> Result<Vec<String>, PromptListError> {
+    let mut prompts = Vec::new();
+    for (i, line) in data.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.starts_with('{') {
+            let value: serde_json::Value =
+                serde_json::from_str(line).map_err(|e| PromptListError::Line {
+                    line: i + 1,
+                    message: format!("not JSON: {e}"),
+                })?;
+            let text = value.get("text").and_then(|t| t.as_str()).ok_or_else(|| {
+                PromptListError::Line {
+                    line: i + 1,
+                    message: "no `text` field".into(),
+                }
+            })?;
+            prompts.push(text.to_string());
+        } else {
+            prompts.push(line.to_string());
+        }
+    }
+    if prompts.is_empty() {
+        return Err(PromptListError::Empty);
+    }
+    Ok(prompts)
+}

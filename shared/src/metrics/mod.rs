@@ -10,7 +10,10 @@ pub mod interaction;
 pub mod motion;
 pub mod steps;
 
-pub use interaction::{InteractionMetrics, interaction_metrics};
+pub use interaction::{
+    CMD_CONTACT_M, InteractionMetrics, contact_map_distance, interaction_metrics,
+    part_contact_fractions,
+};
 pub use motion::{
     FOOT_GROUND_M, FOOT_SKATE_M_PER_FRAME, MAX_JOINT_TURN_RAD_PER_S, MotionMetrics, motion_metrics,
 };

@@ -18,6 +18,7 @@ use crate::optim::{
     ContactAnchor, FIT_JOINTS, FrameReport, FrameTarget, OptimConfig, OptimError, Refiner,
 };
 use crate::plan::Plan;
+use crate::retrieval::{ContactMapDb, RetrievalError, Retrieved};
 use crate::sequence::{FrameContacts, Generator, Sequence, SequenceError};
 use crate::world::features::{decode_future, encode_step};
 use crate::world::{
@@ -53,6 +54,9 @@ pub enum PipelineError {
     /// The metrics could not be computed.
     #[error("interaction metrics: {0}")]
     Metrics(String),
+    /// The retrieval of the object's pose at first contact failed.
+    #[error(transparent)]
+    Retrieval(#[from] RetrievalError),
 }
 
 /// The stages of [`generate`], reported as each one ends so that a host with a clock can time
@@ -61,6 +65,8 @@ pub enum PipelineError {
 pub enum Stage {
     /// Text-to-motion.
     Motion,
+    /// The object's pose at first contact, from the contact maps.
+    Retrieval,
     /// World-model rollout with the refinement.
     Interaction,
     /// The sequence document.
@@ -72,6 +78,7 @@ impl Stage {
     pub fn id(self) -> &'static str {
         match self {
             Stage::Motion => "motion",
+            Stage::Retrieval => "retrieval",
             Stage::Interaction => "interaction",
             Stage::Sequence => "sequence",
         }
@@ -88,25 +95,51 @@ pub struct Generated {
     pub motion: HumanMotion,
     /// The interaction stage's result.
     pub interaction: Interaction,
-    /// [`HumanMotion::fingerprint`] of the motion as synthesised, before refinement (what
-    /// `interdreamer motion` prints).
+    /// [`HumanMotion::fingerprint`] of the motion as synthesised, before retrieval and
+    /// refinement (what `interdreamer motion` prints).
     pub synthesis_fingerprint: String,
+    /// The retrieval's choice; `None` when the object's pose at first contact is the motion's
+    /// placement (no contact, no contact maps, or none for this object).
+    pub retrieval: Option<Retrieved>,
+}
+
+/// The motion ready for the interaction stage: synthesised, with the object resting at the
+/// retrieved pose until first contact.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub motion: HumanMotion,
+    /// [`HumanMotion::fingerprint`] of the motion as synthesised.
+    pub synthesis_fingerprint: String,
+    pub retrieval: Option<Retrieved>,
 }
 
 /// The model version written into generated sequences and regenerate links: the same prompt,
 /// seed and version give the same sequence, byte for byte.
 pub const MODEL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// The name and version written into generated sequences.
-pub fn generator(models: &WorldModels<'_>) -> Generator {
+/// The name and version written into generated sequences, and where the object's pose at
+/// first contact came from.
+pub fn generator(models: &WorldModels<'_>, retrieval: Option<&Retrieved>) -> Generator {
     Generator {
         name: "interdreamer".into(),
         version: MODEL_VERSION.into(),
         object_motion: format!("world_model:{}", models.variant.id()),
+        initial_object_pose: Some(initial_object_pose_label(retrieval)),
     }
 }
 
-/// Text-to-interaction after planning: the motion of `plan`, the world-model rollout with the
+/// What `generator.initial_object_pose` says for a retrieval's outcome:
+/// `retrieval:<record>[ transferred]`, or `intended` without one.
+pub fn initial_object_pose_label(retrieval: Option<&Retrieved>) -> String {
+    match retrieval {
+        Some(r) if r.transferred => format!("retrieval:{} transferred", r.source),
+        Some(r) => format!("retrieval:{}", r.source),
+        None => "intended".into(),
+    }
+}
+
+/// Text-to-interaction after planning: the motion of `plan`, the retrieval of the object's pose
+/// at first contact from `maps` (skipped without them), the world-model rollout with the
 /// refinement, and the sequence. `on_stage` is called as each [`Stage`] ends.
 #[allow(clippy::too_many_arguments)]
 pub fn generate(
@@ -115,17 +148,46 @@ pub fn generate(
     plan: &Plan,
     body: &BodyModel,
     object: &ObjectModel,
+    maps: Option<&ContactMapDb>,
     models: WorldModels<'_>,
     config: OptimConfig,
     on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Generated, PipelineError> {
     let motion = synthesize_motion(plan, body, object, seed)?;
     on_stage(Stage::Motion);
-    let interaction = simulate_interaction(body, object, &motion, models, config)?;
+    let prepared = retrieve_initial_pose(body, object, maps, motion, seed)?;
+    on_stage(Stage::Retrieval);
+    let interaction = simulate_interaction(body, object, &prepared.motion, models, config)?;
     on_stage(Stage::Interaction);
-    let generated = assemble(prompt, seed, plan, body, motion, interaction, &models)?;
+    let generated = assemble(prompt, seed, plan, body, prepared, interaction, &models)?;
     on_stage(Stage::Sequence);
     Ok(generated)
+}
+
+/// The [`Stage::Retrieval`] of [`generate`]: the object's pose at first contact drawn from the
+/// contact maps ([`crate::retrieval::retrieve`]), with the object resting there from the first
+/// frame. Without maps, or with none for this object, the motion's placement stays.
+pub fn retrieve_initial_pose(
+    body: &BodyModel,
+    object: &ObjectModel,
+    maps: Option<&ContactMapDb>,
+    motion: HumanMotion,
+    seed: u64,
+) -> Result<Prepared, PipelineError> {
+    let synthesis_fingerprint = motion.fingerprint();
+    let mut motion = motion;
+    let retrieval = match maps {
+        Some(maps) => crate::retrieval::retrieve(body, object, maps, &motion, seed)?,
+        None => None,
+    };
+    if let Some(r) = &retrieval {
+        crate::retrieval::apply(&mut motion, r);
+    }
+    Ok(Prepared {
+        motion,
+        synthesis_fingerprint,
+        retrieval,
+    })
 }
 
 /// The [`Stage::Motion`] of [`generate`]: the built-in synthesiser on `body` with `object`.
@@ -145,24 +207,34 @@ pub fn synthesize_motion(
 }
 
 /// The [`Stage::Sequence`] of [`generate`]: the refined motion and the sequence document, from
-/// the synthesised `motion` and its `interaction`.
+/// the `prepared` motion and its `interaction`.
 pub fn assemble(
     prompt: &str,
     seed: u64,
     plan: &Plan,
     body: &BodyModel,
-    motion: HumanMotion,
+    prepared: Prepared,
     interaction: Interaction,
     models: &WorldModels<'_>,
 ) -> Result<Generated, PipelineError> {
-    let synthesis_fingerprint = motion.fingerprint();
+    let Prepared {
+        motion,
+        synthesis_fingerprint,
+        retrieval,
+    } = prepared;
     let mut refined = motion;
     refined.poses.clone_from(&interaction.poses);
     refined
         .intended_world_from_object
         .clone_from(&interaction.world_from_object);
-    let mut sequence =
-        Sequence::from_motion(prompt, seed, plan, &refined, &body.name, generator(models))?;
+    let mut sequence = Sequence::from_motion(
+        prompt,
+        seed,
+        plan,
+        &refined,
+        &body.name,
+        generator(models, retrieval.as_ref()),
+    )?;
     sequence.contacts.clone_from(&interaction.contacts);
     sequence.validate()?;
     Ok(Generated {
@@ -170,6 +242,7 @@ pub fn assemble(
         motion: refined,
         interaction,
         synthesis_fingerprint,
+        retrieval,
     })
 }
 
@@ -368,12 +441,7 @@ impl<'a> InteractionRun<'a> {
                 motion.intended_world_from_object.len()
             )));
         }
-        let first_contact = motion
-            .contacts
-            .iter()
-            .map(|c| c.start_frame)
-            .min()
-            .filter(|&f| f + 1 < frames);
+        let first_contact = crate::retrieval::first_contact(motion).map(|(frame, _)| frame);
         let start = first_contact.unwrap_or(frames);
         // The object rests until first contact: its known past is the intended pose there.
         let rest = motion

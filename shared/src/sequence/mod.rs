@@ -51,6 +51,12 @@ pub struct Generator {
     /// How the object motion was made: `intended` (the motion's kinematic guess, before the world
     /// model exists in the pipeline), `world_model`, `physics` or `captured`.
     pub object_motion: String,
+    /// Where the object's pose at first contact came from, for generated sequences:
+    /// `retrieval:<category>/<source sequence>/<frame>` (the contact-map record chosen, with
+    /// ` transferred` when it came from another category of the same class) or `intended` (the
+    /// motion's placement: no record matched). Absent in other documents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_object_pose: Option<String>,
 }
 
 /// A human pose: 24 local joint rotations (quaternions `[x, y, z, w]`, SMPL order) and the root
