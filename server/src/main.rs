@@ -3,6 +3,7 @@
 mod bench_world;
 mod cli;
 mod eval_world;
+mod export;
 mod generate;
 mod import_body;
 
@@ -34,6 +35,8 @@ enum Command {
     /// Text to interaction through the whole pipeline (plan, motion, world model with
     /// refinement); writes the sequence JSON and prints a one-line JSON summary.
     Generate(generate::GenerateArgs),
+    /// Write a sequence as a GLB: the skinned, animated human and the animated object.
+    Export(export::ExportArgs),
     /// Plan a description with the built-in planner and synthesise its motion; print a JSON
     /// summary (object, steps, frames, fingerprint).
     Motion(cli::MotionArgs),
@@ -186,6 +189,10 @@ async fn run() -> anyhow::Result<()> {
             generate::bench_generate(args, &body)
         }
         Command::Motion(args) => cli::motion(args),
+        Command::Export(args) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            export::run(args, &body)
+        }
         Command::Generate(args) => {
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
             generate::run(args, &body).await

@@ -6,6 +6,7 @@
 
 pub mod body;
 pub mod dataset;
+pub mod export;
 pub mod geometry;
 pub mod metrics;
 pub mod motion;

@@ -119,7 +119,8 @@ pub fn ensure_chromium() -> anyhow::Result<PathBuf> {
     find().context("apt-get installed chromium but /usr/bin/chromium is missing")
 }
 
-/// Installs the e2e harness's node packages (playwright-core, pngjs) from its lock file.
+/// Installs the e2e harness's node packages (playwright-core, pngjs, gltf-validator, three) from
+/// its lock file.
 pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
     if output(Command::new("node").arg("--version")).is_none() {
         bail!(

@@ -494,6 +494,7 @@ pub async fn run() -> Result<(), String> {
     install_prompt(&viewer)?;
     install_cancel(&viewer)?;
     install_share(&viewer)?;
+    install_export(&viewer)?;
     install_seed(&viewer)?;
     install_examples(&viewer)?;
     install_debug_controls(&viewer)?;
@@ -904,11 +905,87 @@ fn open_regenerate_link(viewer: &Rc<RefCell<Viewer>>) {
     generate_from_prompt(viewer);
 }
 
-/// Enables or disables the Share button (enabled while a sequence is shown).
+/// Enables or disables the buttons that act on the shown sequence (Share, Export GLB, Sequence
+/// JSON).
 fn set_share_enabled(enabled: bool) {
-    if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("share") {
-        button.set_disabled(!enabled);
+    for id in ["share", "export-glb", "export-json"] {
+        if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>(id) {
+            button.set_disabled(!enabled);
+        }
     }
+}
+
+/// The file name of an export of `sequence`: `interdreamer-<object>-seed<seed>.<ext>`.
+fn export_name(sequence: &Sequence, ext: &str) -> String {
+    let object: String = sequence
+        .object
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
+    format!("interdreamer-{object}-seed{}.{ext}", sequence.seed)
+}
+
+/// The export buttons: Export GLB writes the shown sequence as a GLB (the skinned, animated human
+/// and the object, `interdreamer_core::export::glb`, the same bytes as `interdreamer export`);
+/// Sequence JSON downloads the document itself. Sets `data-export-bytes`.
+fn install_export(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let glb: web_sys::EventTarget =
+        dom::element::<web_sys::HtmlButtonElement>("export-glb")?.into();
+    let v = viewer.clone();
+    listen(&glb, "click", false, move |_: web_sys::Event| {
+        let Some(json) = v.borrow().sequence_json.clone() else {
+            return;
+        };
+        let v = v.clone();
+        dom::set_text("status", "Exporting…");
+        wasm_bindgen_futures::spawn_local(async move {
+            let result = async {
+                let sequence = Sequence::from_json(&json).map_err(|e| e.to_string())?;
+                let cached = v
+                    .borrow()
+                    .last_object
+                    .as_ref()
+                    .filter(|o| o.id == sequence.object)
+                    .cloned();
+                let object = match cached {
+                    Some(o) => o,
+                    None => load_object_model(&sequence.object).await?,
+                };
+                let body = v.borrow().body.clone();
+                let bytes = interdreamer_core::export::sequence_to_glb(&sequence, &body, &object)
+                    .map_err(|e| e.to_string())?;
+                let name = export_name(&sequence, "glb");
+                dom::download(&bytes, "model/gltf-binary", &name)?;
+                Ok::<_, String>((name, bytes.len()))
+            }
+            .await;
+            match result {
+                Ok((name, len)) => {
+                    dom::set_body_data("exportBytes", &len.to_string());
+                    dom::set_text(
+                        "status",
+                        &format!("Exported {name} ({:.1} MB).", len as f64 / 1e6),
+                    );
+                }
+                Err(e) => dom::set_text("status", &format!("cannot export: {e}")),
+            }
+        });
+    })?;
+    let json_button: web_sys::EventTarget =
+        dom::element::<web_sys::HtmlButtonElement>("export-json")?.into();
+    let v = viewer.clone();
+    listen(&json_button, "click", false, move |_: web_sys::Event| {
+        let Some(json) = v.borrow().sequence_json.clone() else {
+            return;
+        };
+        let name = Sequence::from_json(&json)
+            .map(|s| export_name(&s, "json"))
+            .unwrap_or_else(|_| "interdreamer-sequence.json".into());
+        match dom::download(json.as_bytes(), "application/json", &name) {
+            Ok(()) => dom::set_text("status", &format!("Downloaded {name}.")),
+            Err(e) => dom::set_text("status", &format!("cannot download: {e}")),
+        }
+    })
 }
 
 /// The Share button: stores the shown sequence with `POST /api/share`, copies the link to the

@@ -95,3 +95,30 @@ pub fn set_window_string(name: &str, value: &str) {
         let _ = js_sys::Reflect::set(&window, &name.into(), &value.into());
     }
 }
+
+/// Offers `bytes` as a download named `name` (a Blob URL on a temporary link).
+pub fn download(bytes: &[u8], mime: &str, name: &str) -> Result<(), String> {
+    let parts = js_sys::Array::new();
+    parts.push(&js_sys::Uint8Array::from(bytes));
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime);
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options)
+        .map_err(|_| "cannot make the file".to_string())?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob)
+        .map_err(|_| "cannot make a link to the file".to_string())?;
+    let link: web_sys::HtmlAnchorElement = document()?
+        .create_element("a")
+        .map_err(|_| "cannot make a link".to_string())?
+        .dyn_into()
+        .map_err(|_| "cannot make a link".to_string())?;
+    link.set_href(&url);
+    link.set_download(name);
+    link.click();
+    // Freed a minute later (revoking it at once can cancel the download in some browsers).
+    let revoke = wasm_bindgen::closure::Closure::once_into_js(move || {
+        let _ = web_sys::Url::revoke_object_url(&url);
+    });
+    let _ = window()?
+        .set_timeout_with_callback_and_timeout_and_arguments_0(revoke.unchecked_ref(), 60_000);
+    Ok(())
+}
