@@ -35,7 +35,8 @@ enum Command {
     /// Text to interaction through the whole pipeline (plan, motion, world model with
     /// refinement); writes the sequence JSON and prints a one-line JSON summary.
     Generate(generate::GenerateArgs),
-    /// Write a sequence as a GLB: the skinned, animated human and the animated object.
+    /// Write a sequence as a GLB (the skinned, animated human and the animated object), a BVH
+    /// of the human or an SMPL-style `.npz`.
     Export(export::ExportArgs),
     /// Plan a description with the built-in planner and synthesise its motion; print a JSON
     /// summary (object, steps, frames, fingerprint).

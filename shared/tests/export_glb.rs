@@ -216,3 +216,84 @@ fn a_sequence_of_another_object_is_refused() {
         Err(ExportError::Input(m)) if m.contains("basketball")
     ));
 }
+
+#[test]
+fn the_bvh_plays_back_the_same_joint_positions() {
+    use interdreamer_core::export::sequence_to_bvh;
+    use interdreamer_core::motion::import::bvh;
+    let body = BodyModel::from_bytes(BODY).unwrap();
+    let (seq, _) = sequence(
+        &body,
+        "A person picks up the small box with both hands and puts it down.",
+    );
+    let text = sequence_to_bvh(&seq, &body).unwrap();
+    // Our own BVH parser (which follows the format's rules) reads it back.
+    let parsed = bvh::parse(&text).unwrap();
+    assert_eq!(parsed.frame_count(), seq.frame_count());
+    let mut worst: f32 = 0.0;
+    for f in [0, seq.frame_count() / 3, seq.frame_count() - 1] {
+        let positions = parsed.world_positions(f).unwrap();
+        let joints = body.forward_kinematics(&seq.pose(f).unwrap());
+        for (j, name) in interdreamer_core::body::JOINT_NAMES.iter().enumerate() {
+            let i = parsed
+                .joint_index(name)
+                .unwrap_or_else(|| panic!("{name} in the BVH"));
+            worst = worst.max((positions[i] / 100.0).distance(joints.world_positions[j]));
+        }
+    }
+    assert!(worst < 1e-4, "a joint is {worst} m off");
+}
+
+#[test]
+fn the_npz_holds_the_poses_translation_and_object_path_by_amass_and_behave_names() {
+    use interdreamer_core::dataset::hoi::from_axis_angle;
+    use interdreamer_core::dataset::npz::Npz;
+    use interdreamer_core::export::sequence_to_npz;
+    let body = BodyModel::from_bytes(BODY).unwrap();
+    let (seq, _) = sequence(
+        &body,
+        "A person lifts the small box and carries it to the left.",
+    );
+    let bytes = sequence_to_npz(&seq).unwrap();
+    let mut npz = Npz::new(&bytes).unwrap();
+    let poses = npz.array("poses").unwrap();
+    let trans = npz.array("trans").unwrap();
+    let angles = npz.array("obj_angles").unwrap();
+    let obj_trans = npz.array("obj_trans").unwrap();
+    let t = seq.frame_count();
+    assert_eq!(poses.shape, [t, 72]);
+    assert_eq!(trans.shape, [t, 3]);
+    assert_eq!(angles.shape, [t, 3]);
+    assert_eq!(obj_trans.shape, [t, 3]);
+    assert_eq!(npz.array("betas").unwrap().shape, [10]);
+    let fps = npz.array("mocap_framerate").unwrap();
+    assert_eq!(fps.data, [30.0]);
+    for f in [0, t / 2, t - 1] {
+        let pose = seq.pose(f).unwrap();
+        let row = poses.row(f).unwrap();
+        for j in 0..JOINT_COUNT {
+            let v = Vec3::new(
+                row[3 * j] as f32,
+                row[3 * j + 1] as f32,
+                row[3 * j + 2] as f32,
+            );
+            assert!(
+                from_axis_angle(v)
+                    .dot(pose.local_rotations[j].normalize())
+                    .abs()
+                    > 0.99999
+            );
+        }
+        let tr = trans.row(f).unwrap();
+        assert!(
+            Vec3::new(tr[0] as f32, tr[1] as f32, tr[2] as f32).distance(pose.root_translation)
+                < 1e-6
+        );
+        let path = seq.world_from_object(f).unwrap();
+        let a = angles.row(f).unwrap();
+        let q = from_axis_angle(Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32));
+        assert!(q.dot(path.rotation.normalize()).abs() > 0.99999);
+        let o = obj_trans.row(f).unwrap();
+        assert!(Vec3::new(o[0] as f32, o[1] as f32, o[2] as f32).distance(path.translation) < 1e-6);
+    }
+}

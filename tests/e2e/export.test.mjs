@@ -136,7 +136,7 @@ test('GLB export passes the Khronos glTF validator and loads in three.js', async
   }
 });
 
-test('Export GLB in the page downloads the same file as the CLI, and Sequence JSON the document', async (t) => {
+test('the page exports GLB, BVH and .npz byte for byte as the CLI does, and Sequence JSON the document', async (t) => {
   const server = await startServer();
   const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
   try {
@@ -152,6 +152,15 @@ test('Export GLB in the page downloads the same file as the CLI, and Sequence JS
     const [glbDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export-glb')]);
     assert.match(glbDownload.suggestedFilename(), /^interdreamer-boxsmall-seed1\.glb$/);
     const pageGlb = readFileSync(await glbDownload.path());
+    await page.waitForFunction((n) => document.body.dataset.exportBytes === n, String(pageGlb.length), { timeout: 10_000 });
+    const formats = {};
+    for (const ext of ['bvh', 'npz']) {
+      const [d] = await Promise.all([page.waitForEvent('download'), page.click(`#export-${ext}`)]);
+      assert.equal(d.suggestedFilename(), `interdreamer-boxsmall-seed1.${ext}`);
+      formats[ext] = readFileSync(await d.path());
+    }
+    assert.match(formats.bvh.toString('utf8'), /^HIERARCHY\nROOT pelvis\n/);
+    assert.equal(formats.npz.subarray(0, 2).toString('latin1'), 'PK', 'a zip archive');
     const [jsonDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export-json')]);
     assert.equal(readFileSync(await jsonDownload.path(), 'utf8'), json, 'the JSON download is the document');
     // The CLI's export of the page's document is the same file, byte for byte.
@@ -162,11 +171,17 @@ test('Export GLB in the page downloads the same file as the CLI, and Sequence JS
       '--objects', `${process.env.INTERDREAMER_WEB_ROOT}/assets/objects`,
     ], { encoding: 'utf8', timeout: 60_000 });
     const cliGlb = readFileSync(join(dir, 'cli.glb'));
+    for (const ext of ['bvh', 'npz']) {
+      execFileSync(process.env.INTERDREAMER_BIN, ['export', join(dir, 'seq.json'), '--out', join(dir, `cli.${ext}`)],
+        { encoding: 'utf8', timeout: 60_000 });
+      assert.ok(readFileSync(join(dir, `cli.${ext}`)).equals(formats[ext]), `the page and the CLI wrote different ${ext} files`);
+    }
     t.diagnostic(JSON.stringify({ page_bytes: pageGlb.length, cli_bytes: cliGlb.length }));
     assert.ok(pageGlb.equals(cliGlb), 'the page and the CLI wrote different GLB files');
     const report = await validator.validateBytes(new Uint8Array(pageGlb));
     assert.equal(report.issues.numErrors, 0);
-    assert.equal(await page.evaluate(() => document.body.dataset.exportBytes), String(pageGlb.length));
+    // The last export was the .npz.
+    assert.equal(await page.evaluate(() => document.body.dataset.exportBytes), String(formats.npz.length));
     assert.deepEqual(errors, []);
   } finally {
     await context.close();

@@ -905,10 +905,15 @@ fn open_regenerate_link(viewer: &Rc<RefCell<Viewer>>) {
     generate_from_prompt(viewer);
 }
 
-/// Enables or disables the buttons that act on the shown sequence (Share, Export GLB, Sequence
-/// JSON).
+/// Enables or disables the buttons that act on the shown sequence (Share and the exports).
 fn set_share_enabled(enabled: bool) {
-    for id in ["share", "export-glb", "export-json"] {
+    for id in [
+        "share",
+        "export-glb",
+        "export-bvh",
+        "export-npz",
+        "export-json",
+    ] {
         if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>(id) {
             button.set_disabled(!enabled);
         }
@@ -926,8 +931,9 @@ fn export_name(sequence: &Sequence, ext: &str) -> String {
 }
 
 /// The export buttons: Export GLB writes the shown sequence as a GLB (the skinned, animated human
-/// and the object, `interdreamer_core::export::glb`, the same bytes as `interdreamer export`);
-/// Sequence JSON downloads the document itself. Sets `data-export-bytes`.
+/// and the object, `interdreamer_core::export::glb`), BVH the human's motion and .npz the
+/// SMPL-style arrays, each the same bytes as `interdreamer export`; Sequence JSON downloads the
+/// document itself. Sets `data-export-bytes`.
 fn install_export(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     let glb: web_sys::EventTarget =
         dom::element::<web_sys::HtmlButtonElement>("export-glb")?.into();
@@ -971,6 +977,45 @@ fn install_export(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
             }
         });
     })?;
+    type Make = fn(&Sequence, &BodyModel) -> Result<Vec<u8>, String>;
+    let formats: [(&str, &str, &str, Make); 2] = [
+        ("export-bvh", "bvh", "text/plain", |s, b| {
+            interdreamer_core::export::sequence_to_bvh(s, b)
+                .map(String::into_bytes)
+                .map_err(|e| e.to_string())
+        }),
+        ("export-npz", "npz", "application/octet-stream", |s, _| {
+            interdreamer_core::export::sequence_to_npz(s).map_err(|e| e.to_string())
+        }),
+    ];
+    for (id, ext, mime, make) in formats {
+        let button: web_sys::EventTarget = dom::element::<web_sys::HtmlButtonElement>(id)?.into();
+        let v = viewer.clone();
+        listen(&button, "click", false, move |_: web_sys::Event| {
+            let Some(json) = v.borrow().sequence_json.clone() else {
+                return;
+            };
+            let body = v.borrow().body.clone();
+            let result = Sequence::from_json(&json)
+                .map_err(|e| e.to_string())
+                .and_then(|s| {
+                    let bytes = make(&s, &body)?;
+                    let name = export_name(&s, ext);
+                    dom::download(&bytes, mime, &name)?;
+                    Ok((name, bytes.len()))
+                });
+            match result {
+                Ok((name, len)) => {
+                    dom::set_body_data("exportBytes", &len.to_string());
+                    dom::set_text(
+                        "status",
+                        &format!("Exported {name} ({:.1} KB).", len as f64 / 1e3),
+                    );
+                }
+                Err(e) => dom::set_text("status", &format!("cannot export: {e}")),
+            }
+        })?;
+    }
     let json_button: web_sys::EventTarget =
         dom::element::<web_sys::HtmlButtonElement>("export-json")?.into();
     let v = viewer.clone();
