@@ -449,11 +449,12 @@ pub fn generated_contact_fractions(
     generated: &Generated,
 ) -> anyhow::Result<[f32; JOINT_COUNT]> {
     let seq = &generated.sequence;
-    let poses: Vec<_> = (0..seq.frame_count()).filter_map(|f| seq.pose(f)).collect();
-    let path: Vec<_> = (0..seq.frame_count())
-        .filter_map(|f| seq.world_from_object(f))
-        .collect();
-    Ok(part_contact_fractions(body, object, &poses, &path)?)
+    Ok(part_contact_fractions(
+        body,
+        object,
+        &seq.poses(),
+        &seq.object_path(),
+    )?)
 }
 
 /// Reads prompts from JSONL (`{"text": ...}`) or plain lines.

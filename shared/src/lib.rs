@@ -8,6 +8,7 @@ pub mod body;
 pub mod dataset;
 pub mod export;
 pub mod geometry;
+pub mod hash;
 pub mod metrics;
 pub mod motion;
 #[cfg(feature = "nn")]

@@ -7,7 +7,7 @@ use std::fmt::Write;
 
 use glam::{EulerRot, Vec3};
 
-use crate::body::{BodyModel, JOINT_COUNT, JOINT_NAMES, PARENTS, Pose};
+use crate::body::{BodyModel, JOINT_COUNT, JOINT_NAMES, PARENTS};
 use crate::sequence::Sequence;
 
 use super::ExportError;
@@ -75,7 +75,7 @@ fn write_joint(
 /// The BVH text of `sequence`'s human on `body`'s skeleton.
 pub fn sequence_to_bvh(sequence: &Sequence, body: &BodyModel) -> Result<String, ExportError> {
     let frames = sequence.frame_count();
-    let poses: Vec<Pose> = (0..frames).filter_map(|f| sequence.pose(f)).collect();
+    let poses = sequence.poses();
     if frames == 0 || poses.len() != frames {
         return Err(ExportError::Input("the sequence has no poses".into()));
     }

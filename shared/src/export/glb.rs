@@ -15,8 +15,7 @@
 use glam::{Mat4, Quat, Vec3};
 use serde_json::{Value, json};
 
-use crate::body::{BodyModel, JOINT_COUNT, JOINT_NAMES, PARENTS, Pose};
-use crate::geometry::RigidTransform;
+use crate::body::{BodyModel, JOINT_COUNT, JOINT_NAMES, PARENTS};
 use crate::object::ObjectModel;
 use crate::sequence::Sequence;
 
@@ -163,10 +162,8 @@ pub fn sequence_to_glb(
             sequence.object, object.id
         )));
     }
-    let poses: Vec<Pose> = (0..frames).filter_map(|f| sequence.pose(f)).collect();
-    let path: Vec<RigidTransform> = (0..frames)
-        .filter_map(|f| sequence.world_from_object(f))
-        .collect();
+    let poses = sequence.poses();
+    let path = sequence.object_path();
     if poses.len() != frames || path.len() != frames {
         return Err(ExportError::Input(
             "the sequence has frames without a pose".into(),

@@ -11,10 +11,9 @@
 //!
 //! World frame: metres, Y up. The object frame is the catalogue mesh's (upright, bottom on y = 0).
 
-use crate::body::{JOINT_COUNT, Pose};
+use crate::body::JOINT_COUNT;
 use crate::dataset::hoi::axis_angle;
 use crate::dataset::npz::{NpyData, encode_npz};
-use crate::geometry::RigidTransform;
 use crate::sequence::Sequence;
 
 use super::ExportError;
@@ -22,10 +21,8 @@ use super::ExportError;
 /// The `.npz` bytes of `sequence`.
 pub fn sequence_to_npz(sequence: &Sequence) -> Result<Vec<u8>, ExportError> {
     let frames = sequence.frame_count();
-    let poses: Vec<Pose> = (0..frames).filter_map(|f| sequence.pose(f)).collect();
-    let path: Vec<RigidTransform> = (0..frames)
-        .filter_map(|f| sequence.world_from_object(f))
-        .collect();
+    let poses = sequence.poses();
+    let path = sequence.object_path();
     if frames == 0 || poses.len() != frames || path.len() != frames {
         return Err(ExportError::Input("the sequence has no poses".into()));
     }

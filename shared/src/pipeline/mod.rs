@@ -254,14 +254,14 @@ pub fn score(
     generated: &Generated,
 ) -> Result<InteractionMetrics, PipelineError> {
     let sequence = &generated.sequence;
-    let poses: Vec<Pose> = (0..sequence.frame_count())
-        .filter_map(|f| sequence.pose(f))
-        .collect();
-    let path: Vec<RigidTransform> = (0..sequence.frame_count())
-        .filter_map(|f| sequence.world_from_object(f))
-        .collect();
-    interaction_metrics(body, object, &poses, &path, &generated.motion.contacts)
-        .map_err(|e| PipelineError::Metrics(e.to_string()))
+    interaction_metrics(
+        body,
+        object,
+        &sequence.poses(),
+        &sequence.object_path(),
+        &generated.motion.contacts,
+    )
+    .map_err(|e| PipelineError::Metrics(e.to_string()))
 }
 
 /// The world models of one action variant.

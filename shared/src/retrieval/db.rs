@@ -136,12 +136,7 @@ pub struct ContactMapDb {
 }
 
 fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    crate::hash::fnv1a64(bytes.iter().copied())
 }
 
 /// The coarse parts in a mask, in [`BodyPart::ALL`] order.

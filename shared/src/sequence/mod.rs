@@ -189,12 +189,7 @@ impl Sequence {
     /// A 64-bit FNV-1a hash of [`Self::to_json`] as 16 hex digits: equal documents, byte for
     /// byte, have equal fingerprints (the native and browser builds are compared by it).
     pub fn fingerprint(&self) -> String {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_json().bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        format!("{:016x}", crate::hash::fnv1a64(self.to_json().bytes()))
     }
 
     /// Number of frames.
@@ -211,6 +206,20 @@ impl Sequence {
         }
         pose.root_translation = Vec3::from_array(h.root_translation);
         Some(pose)
+    }
+
+    /// Every frame's pose, in order.
+    pub fn poses(&self) -> Vec<Pose> {
+        (0..self.frame_count())
+            .filter_map(|f| self.pose(f))
+            .collect()
+    }
+
+    /// Every frame's object pose (`world_from_object`), in order.
+    pub fn object_path(&self) -> Vec<RigidTransform> {
+        (0..self.object_poses.len())
+            .filter_map(|f| self.world_from_object(f))
+            .collect()
     }
 
     /// The object pose of frame `f`.

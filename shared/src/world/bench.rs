@@ -19,12 +19,7 @@ pub fn bench_inputs(shape: ModelShape, n: usize) -> (Vec<f32>, Vec<f32>) {
     (object, vertices)
 }
 
-/// FNV-1a 64 of `bytes`.
-fn fnv1a64(bytes: impl IntoIterator<Item = u8>) -> u64 {
-    bytes.into_iter().fold(0xcbf2_9ce4_8422_2325, |hash, byte| {
-        (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
+use crate::hash::fnv1a64;
 
 /// FNV-1a 64 over the little-endian bytes of `values`, as 16 hex digits.
 pub fn output_fingerprint(values: &[f32]) -> String {
@@ -40,10 +35,6 @@ mod tests {
 
     #[test]
     fn fingerprint_is_fnv1a_over_little_endian_bytes() {
-        // Published FNV-1a 64 test vectors.
-        assert_eq!(fnv1a64(*b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(*b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(*b"foobar"), 0x8594_4171_f739_67e8);
         // 1.0f32 is 3f800000, little-endian 00 00 80 3f.
         assert_eq!(
             output_fingerprint(&[1.0]),
