@@ -29,6 +29,13 @@ impl MeshData {
             (lo.min(p), hi.max(p))
         }))
     }
+
+    /// Adds `other`'s triangles to this mesh (its indices shifted past this mesh's vertices).
+    pub fn append(&mut self, other: &MeshData) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.indices.extend(other.indices.iter().map(|i| base + i));
+    }
 }
 
 /// A UV sphere of `radius` at `centre`, `rings` × `segments` quads, one colour.
@@ -234,6 +241,14 @@ pub fn object_mesh(
 pub const SKELETON_COLOR: [f32; 3] = [0.05, 0.85, 0.15];
 /// Linear RGB of the pelvis trajectory strip on the ground.
 pub const TRAJECTORY_COLOR: [f32; 3] = [0.95, 0.75, 0.05];
+/// Linear RGB of the object's centre path on the ground (beside the pelvis trajectory).
+pub const OBJECT_TRAJECTORY_COLOR: [f32; 3] = [0.10, 0.75, 0.85];
+/// Linear RGB of the body's contact vertices (red, as in the paper's figures).
+pub const HUMAN_CONTACT_COLOR: [f32; 3] = [1.0, 0.02, 0.02];
+/// Linear RGB of the object's contact points (blue, as in the paper's figures).
+pub const OBJECT_CONTACT_COLOR: [f32; 3] = [0.0, 0.08, 1.0];
+/// Half the edge of the cube drawn at each contact point, metres.
+const CONTACT_POINT_HALF_SIZE: f32 = 0.007;
 /// Half the edge of the cube drawn at each joint, metres.
 const JOINT_HALF_SIZE: f32 = 0.022;
 /// Half the thickness of the bar drawn along each bone, metres.
@@ -293,6 +308,23 @@ pub fn skeleton_mesh(joints_in_world: &[Vec3; JOINT_COUNT], color: [f32; 3]) -> 
             && let Some(p) = joints_in_world.get(*parent)
         {
             oriented_box(&mut mesh, *p, *c, BONE_HALF_WIDTH, color);
+        }
+    }
+    mesh
+}
+
+/// The contact overlay of one frame: a small cube at each touching body vertex (in
+/// [`HUMAN_CONTACT_COLOR`]) and at each touching object point (in [`OBJECT_CONTACT_COLOR`]),
+/// all in the world frame. Non-finite points are skipped.
+pub fn contact_points_mesh(human_in_world: &[Vec3], object_in_world: &[Vec3]) -> MeshData {
+    let mut mesh = MeshData::default();
+    let h = Vec3::Y * CONTACT_POINT_HALF_SIZE;
+    for (points, color) in [
+        (human_in_world, HUMAN_CONTACT_COLOR),
+        (object_in_world, OBJECT_CONTACT_COLOR),
+    ] {
+        for p in points.iter().filter(|p| p.is_finite()) {
+            oriented_box(&mut mesh, *p - h, *p + h, CONTACT_POINT_HALF_SIZE, color);
         }
     }
     mesh
@@ -527,6 +559,50 @@ mod tests {
             assert!(n.dot((p0 + p1 + p2) / 3.0 - centre) > 0.0);
             // Winding agrees with the normal (counter-clockwise seen from outside).
             assert!((p1 - p0).cross(p2 - p0).dot(n) > 0.0, "{tri:?}");
+        }
+    }
+
+    #[test]
+    fn contact_points_are_red_cubes_on_the_body_and_blue_cubes_on_the_object() {
+        let human = [Vec3::new(0.1, 1.0, 0.2), Vec3::new(0.3, 1.1, 0.2)];
+        let object = [Vec3::new(0.2, 1.0, 0.4), Vec3::NAN];
+        let mesh = contact_points_mesh(&human, &object);
+        // Three finite points, one box each.
+        assert_eq!(mesh.vertices.len(), 3 * BOX_VERTICES);
+        assert_eq!(mesh.indices.len(), 3 * 36);
+        assert!(
+            mesh.indices
+                .iter()
+                .all(|&i| (i as usize) < mesh.vertices.len())
+        );
+        for (k, centre) in human.iter().chain(&object[..1]).enumerate() {
+            let cube = &mesh.vertices[k * BOX_VERTICES..(k + 1) * BOX_VERTICES];
+            let color = if k < 2 {
+                HUMAN_CONTACT_COLOR
+            } else {
+                OBJECT_CONTACT_COLOR
+            };
+            assert!(cube.iter().all(|v| v.color == color), "cube {k}");
+            for v in cube {
+                let d = Vec3::from(v.position) - *centre;
+                assert!(
+                    d.abs().max_element() <= CONTACT_POINT_HALF_SIZE + 1e-6,
+                    "{d}"
+                );
+            }
+        }
+        assert!(contact_points_mesh(&[], &[]).vertices.is_empty());
+    }
+
+    #[test]
+    fn appending_meshes_keeps_each_triangle_on_its_own_vertices() {
+        let mut a = sphere(Vec3::ZERO, 1.0, 2, 3, [1.0; 3]);
+        let b = sphere(Vec3::X * 5.0, 1.0, 2, 3, [0.0; 3]);
+        let (na, ia) = (a.vertices.len(), a.indices.len());
+        a.append(&b);
+        assert_eq!(a.vertices.len(), na + b.vertices.len());
+        for (k, i) in a.indices[ia..].iter().enumerate() {
+            assert_eq!(a.vertices[*i as usize], b.vertices[b.indices[k] as usize]);
         }
     }
 

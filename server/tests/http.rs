@@ -23,6 +23,7 @@ fn web_root() -> tempfile::TempDir {
     std::fs::write(pkg.join("app_bg.0123456789abcdef.wasm.br"), b"BROTLI-BYTES").unwrap();
     std::fs::write(pkg.join("app_bg.0123456789abcdef.wasm.gz"), b"GZIP-BYTES").unwrap();
     std::fs::write(pkg.join("app.0123456789abcdef.js"), "export default 1;").unwrap();
+    std::fs::write(dir.path().join("sw.js"), "const CACHE = 'interdreamer-x';").unwrap();
     dir
 }
 
@@ -162,6 +163,22 @@ async fn cache_headers_are_immutable_for_hashed_files_and_no_cache_for_index() {
         let body = body_bytes(response).await;
         assert!(String::from_utf8(body).unwrap().contains("InterDreamer"));
     }
+}
+
+#[tokio::test]
+async fn the_service_worker_is_javascript_at_the_root_and_always_revalidated() {
+    // A browser only updates its worker when it sees a new /sw.js: never cache it as immutable.
+    let root = web_root();
+    let response = get(root.path(), "/sw.js", None).await;
+    assert_eq!(response.status(), StatusCode::OK);
+    assert_eq!(response.headers()[header::CACHE_CONTROL], "no-cache");
+    let ct = response.headers()[header::CONTENT_TYPE].to_str().unwrap();
+    assert!(ct.contains("javascript"), "{ct}");
+    assert!(
+        String::from_utf8(body_bytes(response).await)
+            .unwrap()
+            .contains("interdreamer-x")
+    );
 }
 
 #[tokio::test]

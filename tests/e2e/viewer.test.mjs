@@ -1,6 +1,6 @@
 // The viewer around a generated motion: timeline keys and buttons, playback speed, the seed field
-// and "new seed", example prompts, stage timings, and the view toggles (skeleton, trajectory,
-// follow camera), each checked from page signals or from the pixels of the canvas.
+// and "new seed", example prompts, stage timings, and the view toggles (skeleton, trajectories,
+// contact points, follow camera), each checked from page signals or from the pixels of the canvas.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -330,6 +330,77 @@ test('the skeleton and trajectory toggles draw over the body and on the ground',
   assert.ok(path.right - path.left > 2 * (path.bottom - path.top), JSON.stringify(path));
   await toggleView(page, 'show-trajectory', 'viewTrajectory', false);
   assert.equal(silhouette(await captureCanvas(page, 'viewer-trajectory-off'), isTrajectoryYellow).count, 0);
+  assert.deepEqual(errors, []);
+});
+
+// Unlit overlay colours of the contact points (red body vertices, blue object points, as in the
+// paper's figures) and of the object's trajectory (cyan); nothing else in the scene has them.
+const isContactRed = (r, g, b) => r > 200 && g < 90 && b < 90;
+const isContactBlue = (r, g, b) => b > 200 && r < 60 && g < 120;
+const isObjectPathCyan = (r, g, b) => g > 190 && b > 200 && r < 150;
+
+test('the contacts toggle marks touching body vertices red and object points blue; trajectories show the object path', async (t) => {
+  const { page, errors } = await openPage(browser, server.url + '/?autoplay=0&seed=1');
+  await waitForFrame(page);
+  await generate(page, 'a person picks up the small box with both hands and carries it to the left');
+  await page.waitForFunction(() => document.body.dataset.sequenceFingerprint, null, { timeout: 60_000 });
+  const sequence = JSON.parse(await page.evaluate(() => window.interdreamerSequence));
+  const touching = sequence.contacts.map((c) => c.human_vertices.length > 0 && c.object_points.length > 0);
+  // The middle of the longest run of frames in contact (the carry), and a frame with no contact.
+  let best = { start: 0, len: 0 };
+  for (let f = 0, start = 0; f <= touching.length; f++) {
+    if (f < touching.length && touching[f]) continue;
+    if (f - start > best.len) best = { start, len: f - start };
+    start = f + 1;
+  }
+  assert.ok(best.len > 10, `no contact run: ${JSON.stringify(best)}`);
+  const hold = best.start + Math.floor(best.len / 2);
+  const free = touching.indexOf(false);
+  assert.ok(free >= 0, 'every frame touches');
+  await hideOverlays(page);
+  await showFrame(page, hold);
+  const plain = await captureCanvas(page, 'viewer-contacts-off');
+  assert.equal(silhouette(plain, isContactRed).count, 0, 'red before contacts are shown');
+  assert.equal(silhouette(plain, isContactBlue).count, 0, 'blue before contacts are shown');
+  const body = silhouette(plain, isSkin);
+
+  await toggleView(page, 'show-contacts', 'viewContacts', true);
+  const shown = await captureCanvas(page, 'viewer-contacts');
+  const red = silhouette(shown, isContactRed);
+  const blue = silhouette(shown, isContactBlue);
+  const [humanCount, objectCount] = (await data(page)).contactPoints.split(',').map(Number);
+  t.diagnostic(JSON.stringify({ hold, free, humanCount, objectCount, red, blue, body }));
+  // Every stored contact of the frame is drawn, and the two sets sit together (hands on the box).
+  assert.equal(humanCount, sequence.contacts[hold].human_vertices.length);
+  assert.equal(objectCount, sequence.contacts[hold].object_points.length);
+  assert.ok(red.count > 30, `red pixels ${red.count}`);
+  assert.ok(blue.count > 30, `blue pixels ${blue.count}`);
+  const apart = Math.hypot(red.cx - blue.cx, red.cy - blue.cy);
+  assert.ok(apart < 0.25 * (body.bottom - body.top), `red and blue centroids ${apart.toFixed(0)} px apart`);
+  assert.ok(red.cy > body.top && red.cy < body.bottom, `the red points are not on the body: ${red.cy}`);
+
+  // A frame without contact shows none; the overlay follows the playhead.
+  await showFrame(page, free);
+  assert.equal((await data(page)).contactPoints, '0,0');
+  const none = await captureCanvas(page, 'viewer-contacts-free');
+  assert.equal(silhouette(none, isContactRed).count + silhouette(none, isContactBlue).count, 0);
+  await showFrame(page, hold);
+  await toggleView(page, 'show-contacts', 'viewContacts', false);
+  const off = await captureCanvas(page, 'viewer-contacts-toggled-off');
+  assert.equal(silhouette(off, isContactRed).count + silhouette(off, isContactBlue).count, 0);
+
+  // The trajectories: the object's path (cyan) beside the pelvis path (yellow).
+  assert.equal(silhouette(off, isObjectPathCyan).count, 0, 'cyan before the trajectories are shown');
+  await toggleView(page, 'show-trajectory', 'viewTrajectory', true);
+  const paths = await captureCanvas(page, 'viewer-object-trajectory');
+  const cyan = silhouette(paths, isObjectPathCyan);
+  const yellow = silhouette(paths, isTrajectoryYellow);
+  t.diagnostic(JSON.stringify({ cyan, yellow }));
+  assert.ok(cyan.count > 100, `object path pixels ${cyan.count}`);
+  assert.ok(yellow.count > 100, `pelvis path pixels ${yellow.count}`);
+  // A path on the ground (below the hips), not a dot: the box was carried some way.
+  assert.ok(cyan.cy > body.top + 0.5 * (body.bottom - body.top), `the object path is not low: ${cyan.cy}`);
+  assert.ok(Math.max(cyan.right - cyan.left, cyan.bottom - cyan.top) > 30, JSON.stringify(cyan));
   assert.deepEqual(errors, []);
 });
 

@@ -15,11 +15,13 @@ use interdreamer_core::object::{self, ObjectModel};
 use interdreamer_core::optim::OptimConfig;
 use interdreamer_core::pipeline;
 use interdreamer_core::plan::Plan;
-use interdreamer_core::sequence::Sequence;
+use interdreamer_core::sequence::{FrameContacts, Sequence};
 
 use super::dom;
 use super::fetch;
 use super::gpu::{self, Tier};
+use super::history::{History, NewEntry};
+use super::history_panel;
 use super::plan_card;
 use super::renderer::{Layer, Renderer};
 use super::retrieval::{PageContactMaps, fetch_maps};
@@ -28,8 +30,8 @@ use crate::camera::OrbitCamera;
 use crate::motion_view;
 use crate::playback::{Playback, TimelineKey};
 use crate::scene::{
-    self, BodyColoring, BodySkinner, MeshData, ObjectShape, SKELETON_COLOR, TRAJECTORY_COLOR,
-    Vertex,
+    self, BodyColoring, BodySkinner, MeshData, OBJECT_TRAJECTORY_COLOR, ObjectShape,
+    SKELETON_COLOR, TRAJECTORY_COLOR, Vertex,
 };
 use crate::seed;
 use crate::stages::StageTimes;
@@ -46,12 +48,14 @@ const FRAMES_BEFORE_DRAWN_SIGNAL: u32 = 3;
 /// Seed of the motion synthesiser unless the page URL gives `?seed=`.
 const DEFAULT_MOTION_SEED: u64 = 1;
 
-/// Mesh slots in the renderer: the body, the object (empty when none), the skeleton overlay
-/// and the pelvis trajectory (each empty while its toggle is off).
+/// Mesh slots in the renderer: the body, the object (empty when none), the skeleton overlay,
+/// the pelvis and object trajectories and the contact points (each empty while its toggle is
+/// off).
 const BODY_SLOT: usize = 0;
 const OBJECT_SLOT: usize = 1;
 const SKELETON_SLOT: usize = 2;
 const TRAJECTORY_SLOT: usize = 3;
+const CONTACT_SLOT: usize = 4;
 
 /// Width of the trajectory strip on the ground, metres.
 const TRAJECTORY_WIDTH: f32 = 0.05;
@@ -63,6 +67,12 @@ struct MotionPlayer {
     motion: HumanMotion,
     /// World position of the pelvis in each frame (the follow camera's goal, the trajectory).
     pelvis_path: Vec<Vec3>,
+    /// World position of the object's box centre in each frame (its trajectory).
+    object_path: Vec<Vec3>,
+    /// What touches in each frame (empty when the motion has no contact labels).
+    contacts: Vec<FrameContacts>,
+    /// The object's surface samples (object frame), which `contacts` index.
+    object_samples: Vec<Vec3>,
     playback: Playback,
     /// The frame whose body and object are in the GPU buffers.
     uploaded: Option<usize>,
@@ -160,9 +170,13 @@ struct Viewer {
     follow: bool,
     /// Put the follow camera straight on the pelvis next tick (after a seek), not smoothly.
     follow_snap: bool,
-    /// Whether the skeleton overlay and the pelvis trajectory are drawn.
+    /// Whether the skeleton overlay, the trajectories and the contact points are drawn.
     show_skeleton: bool,
     show_trajectory: bool,
+    show_contacts: bool,
+    /// A generation to keep in the local history once its first frame is presented (the
+    /// thumbnail is taken from that frame).
+    history_pending: Option<(NewEntry, String)>,
     /// The page clock at the last tick, seconds.
     last_tick_s: f64,
 }
@@ -219,6 +233,39 @@ impl Viewer {
         self.dirty = true;
     }
 
+    /// The contact overlay of the motion's `frame`: the touching body vertices (red) and object
+    /// points (blue) in the world. Sets `data-contact-points` to `<body>,<object>` counts.
+    fn contact_mesh(&self, frame: usize) -> MeshData {
+        let Some(player) = self.motion.as_ref() else {
+            return MeshData::default();
+        };
+        let (Some(contacts), Some(pose), Some(world_from_object)) = (
+            player.contacts.get(frame),
+            player.motion.poses.get(frame),
+            player.motion.intended_world_from_object.get(frame),
+        ) else {
+            dom::set_body_data("contactPoints", "0,0");
+            return MeshData::default();
+        };
+        let joints = self.body.forward_kinematics(pose);
+        let human: Vec<Vec3> = contacts
+            .human_vertices
+            .iter()
+            .filter_map(|&v| self.body.contact.skin_vertex(&joints, v as usize))
+            .collect();
+        let object: Vec<Vec3> = contacts
+            .object_points
+            .iter()
+            .filter_map(|&i| player.object_samples.get(i as usize))
+            .map(|p| world_from_object.transform_point(*p))
+            .collect();
+        dom::set_body_data(
+            "contactPoints",
+            &format!("{},{}", human.len(), object.len()),
+        );
+        scene::contact_points_mesh(&human, &object)
+    }
+
     /// Re-uploads the drawn meshes after the body colouring, the object, the motion or a view
     /// toggle changed.
     fn rebuild_scene(&mut self) -> Result<(), String> {
@@ -249,18 +296,36 @@ impl Viewer {
         ));
         meshes.push((
             match (&self.motion, self.show_trajectory) {
-                (Some(player), true) => scene::trajectory_strip(
-                    &player.pelvis_path,
-                    TRAJECTORY_WIDTH,
-                    TRAJECTORY_LIFT,
-                    TRAJECTORY_COLOR,
-                ),
+                (Some(player), true) => {
+                    let mut strips = scene::trajectory_strip(
+                        &player.pelvis_path,
+                        TRAJECTORY_WIDTH,
+                        TRAJECTORY_LIFT,
+                        TRAJECTORY_COLOR,
+                    );
+                    // The object's path a little higher, so that it shows where they overlap.
+                    strips.append(&scene::trajectory_strip(
+                        &player.object_path,
+                        TRAJECTORY_WIDTH,
+                        2.0 * TRAJECTORY_LIFT,
+                        OBJECT_TRAJECTORY_COLOR,
+                    ));
+                    strips
+                }
                 _ => MeshData::default(),
             },
             Layer::Flat,
         ));
-        debug_assert_eq!(meshes.len(), TRAJECTORY_SLOT + 1);
+        meshes.push((
+            match self.motion_frame() {
+                Some(frame) if self.show_contacts => self.contact_mesh(frame),
+                _ => MeshData::default(),
+            },
+            Layer::Overlay,
+        ));
+        debug_assert_eq!(meshes.len(), CONTACT_SLOT + 1);
         debug_assert_eq!(meshes.get(SKELETON_SLOT).map(|m| m.1), Some(Layer::Overlay));
+        debug_assert_eq!(meshes.get(TRAJECTORY_SLOT).map(|m| m.1), Some(Layer::Flat));
         self.renderer.set_meshes(&meshes);
         self.dirty = true;
         let frame = self.motion_frame();
@@ -299,19 +364,29 @@ impl Viewer {
                 .update_vertices(OBJECT_SLOT, &shape.vertices_at(world_from_object))?;
         }
         player.uploaded = Some(frame);
+        if self.show_contacts {
+            let contacts = self.contact_mesh(frame);
+            self.renderer
+                .set_mesh(CONTACT_SLOT, &contacts, Layer::Overlay)?;
+        }
+        let Some(player) = self.motion.as_mut() else {
+            return Ok(());
+        };
         self.timeline.show(player, frame);
         self.motion_frame_after_present = Some(frame);
         self.dirty = true;
         Ok(())
     }
 
-    /// Plays `motion` with `object` (the plan's object): frames the camera on it, uploads its
-    /// first frame and sets the page's motion signals.
+    /// Plays `motion` with `object` (the plan's object) and its per-frame `contacts` (may be
+    /// empty): frames the camera on it, uploads its first frame and sets the page's motion
+    /// signals.
     fn install_motion(
         &mut self,
         object: &ObjectModel,
         spec: &ObjectSpec,
         motion: HumanMotion,
+        contacts: Vec<FrameContacts>,
         autoplay: bool,
     ) -> Result<(), String> {
         let mut playback = Playback::new(motion.frame_count(), f64::from(FPS));
@@ -331,6 +406,12 @@ impl Viewer {
             .iter()
             .map(|pose| self.body.forward_kinematics(pose).world_positions[0])
             .collect();
+        let object_centre = object.mesh.aabb().center();
+        let object_path = motion
+            .intended_world_from_object
+            .iter()
+            .map(|t| t.transform_point(object_centre))
+            .collect();
         dom::set_body_data("motionFrames", &motion.frame_count().to_string());
         dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
         dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
@@ -342,6 +423,9 @@ impl Viewer {
         self.motion = Some(MotionPlayer {
             motion,
             pelvis_path,
+            object_path,
+            contacts,
+            object_samples: object.sample_points(),
             playback,
             uploaded: None,
         });
@@ -383,15 +467,223 @@ impl Viewer {
         if let Some(link) = regenerate_url(&generated.sequence.prompt, generated.sequence.seed) {
             dom::set_body_data("regenerateUrl", &link);
         }
+        self.history_pending = Some((
+            NewEntry {
+                prompt: generated.sequence.prompt.clone(),
+                seed: generated.sequence.seed,
+                object: generated.sequence.object.clone(),
+                frames: generated.sequence.frame_count() as u32,
+                created_ms: js_sys::Date::now(),
+                thumbnail: String::new(),
+            },
+            json.clone(),
+        ));
         self.sequence_json = Some(json);
         set_share_enabled(true);
         let spec = ObjectSpec::from_model(object);
         let fingerprint = generated.synthesis_fingerprint.clone();
-        self.install_motion(object, &spec, generated.motion, autoplay)?;
+        let contacts = generated.sequence.contacts.clone();
+        self.install_motion(object, &spec, generated.motion, contacts, autoplay)?;
         // The synthesised motion's fingerprint (install_motion sets the played one's).
         dom::set_body_data("motionFingerprint", &fingerprint);
         Ok(summary)
     }
+}
+
+impl Viewer {
+    /// Plays a stored sequence (a share link, a history entry) with its object: its prompt and
+    /// seed fill the form (as text, never as HTML), its plan fills the card, and
+    /// `data-sequence-fingerprint` is set. Stops any generation under way. Returns its frame
+    /// count.
+    fn show_sequence(
+        &mut self,
+        sequence: &Sequence,
+        object: &ObjectModel,
+        autoplay: bool,
+    ) -> Result<usize, String> {
+        if let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
+            text_box.set_value(&sequence.prompt);
+        }
+        if let Ok(seed) = dom::element::<web_sys::HtmlInputElement>("seed") {
+            seed.set_value(&sequence.seed.to_string());
+        }
+        dom::set_body_data("planObject", &sequence.plan.object);
+        plan_card::show(&crate::plan_view::PlanView::new(&sequence.plan))?;
+        self.motion_request = self.motion_request.wrapping_add(1);
+        show_cancel(false);
+        let spec = ObjectSpec::from_model(object);
+        self.install_motion(
+            object,
+            &spec,
+            sequence.to_motion(),
+            sequence.contacts.clone(),
+            autoplay,
+        )?;
+        dom::set_body_data("sequenceFingerprint", &sequence.fingerprint());
+        let json = sequence.to_json();
+        dom::set_window_string("interdreamerSequence", &json);
+        self.sequence_json = Some(json);
+        set_share_enabled(true);
+        Ok(sequence.frame_count())
+    }
+}
+
+thread_local! {
+    /// The local history, opened on first use.
+    static HISTORY: RefCell<Option<Rc<History>>> = const { RefCell::new(None) };
+}
+
+/// The local history (opened once).
+async fn history() -> Result<Rc<History>, String> {
+    if let Some(open) = HISTORY.with(|h| h.borrow().clone()) {
+        return Ok(open);
+    }
+    let opened = Rc::new(History::open().await?);
+    HISTORY.with(|h| *h.borrow_mut() = Some(opened.clone()));
+    Ok(opened)
+}
+
+/// Lists the local history in its panel; a failure is said in the panel's note and in
+/// `data-history-error`.
+async fn refresh_history() {
+    let listed = match history().await {
+        Ok(h) => h.list().await,
+        Err(e) => Err(e),
+    };
+    let shown = listed.and_then(|entries| history_panel::show(&entries, js_sys::Date::now()));
+    if let Err(message) = shown {
+        dom::set_text("history-empty", &message);
+        dom::set_body_data("historyError", &message);
+    }
+}
+
+/// Keeps a generation in the local history (pushing the oldest out past 50) and relists.
+async fn keep_in_history(entry: NewEntry, json: String) {
+    let kept = match history().await {
+        Ok(h) => h.add(entry, &json).await,
+        Err(e) => Err(e),
+    };
+    match kept {
+        Ok(id) => dom::set_body_data("historyLast", &id.to_string()),
+        Err(message) => {
+            let message = format!("this generation was not kept in the local history: {message}");
+            dom::set_body_data("historyError", &message);
+            dom::set_text("status", &message);
+        }
+    }
+    refresh_history().await;
+}
+
+/// A 160×90 JPEG `data:` URL of the canvas, cropped to fill. Called right after a frame is
+/// presented, in the same task, while the canvas still holds it.
+fn capture_thumbnail(source: &HtmlCanvasElement) -> Result<String, String> {
+    const W: f64 = 160.0;
+    const H: f64 = 90.0;
+    let canvas: HtmlCanvasElement = dom::document()?
+        .create_element("canvas")
+        .map_err(|_| "cannot create a canvas")?
+        .dyn_into()
+        .map_err(|_| "not a canvas")?;
+    canvas.set_width(W as u32);
+    canvas.set_height(H as u32);
+    let context: web_sys::CanvasRenderingContext2d = canvas
+        .get_context("2d")
+        .ok()
+        .flatten()
+        .ok_or("no 2D canvas")?
+        .dyn_into()
+        .map_err(|_| "not a 2D context")?;
+    let (sw, sh) = (f64::from(source.width()), f64::from(source.height()));
+    if sw < 1.0 || sh < 1.0 {
+        return Err("the canvas is empty".to_string());
+    }
+    let scale = (W / sw).max(H / sh);
+    let (cw, ch) = (W / scale, H / scale);
+    context
+        .draw_image_with_html_canvas_element_and_sw_and_sh_and_dx_and_dy_and_dw_and_dh(
+            source,
+            (sw - cw) / 2.0,
+            (sh - ch) / 2.0,
+            cw,
+            ch,
+            0.0,
+            0.0,
+            W,
+            H,
+        )
+        .map_err(|_| "cannot draw the canvas")?;
+    canvas
+        .to_data_url_with_type_and_encoder_options("image/jpeg", &JsValue::from_f64(0.8))
+        .map_err(|_| "cannot encode the thumbnail".to_string())
+}
+
+/// The History button and panel: shows and hides the panel, and opens or deletes an entry.
+/// Opening sets `data-history-opened` to its id once it plays.
+fn install_history(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
+    let toggle: web_sys::HtmlButtonElement = dom::element("history-toggle")?;
+    let t = toggle.clone();
+    listen(&toggle.into(), "click", false, move |_: web_sys::Event| {
+        let Ok(panel) = dom::element::<web_sys::HtmlElement>("history") else {
+            return;
+        };
+        let open = panel.hidden();
+        panel.set_hidden(!open);
+        let _ = t.set_attribute("aria-expanded", if open { "true" } else { "false" });
+        if open {
+            wasm_bindgen_futures::spawn_local(refresh_history());
+        }
+    })?;
+    let list: web_sys::EventTarget = dom::element::<web_sys::HtmlElement>("history-list")?.into();
+    let v = viewer.clone();
+    listen(&list, "click", false, move |event: web_sys::Event| {
+        let Some((action, id)) = history_panel::clicked(&event) else {
+            return;
+        };
+        let v = v.clone();
+        wasm_bindgen_futures::spawn_local(async move {
+            let done = match action.as_str() {
+                "delete" => delete_from_history(id).await,
+                _ => open_from_history(&v, id).await,
+            };
+            if let Err(message) = done {
+                dom::set_text("status", &message);
+                dom::set_body_data("historyError", &message);
+            }
+        });
+    })?;
+    wasm_bindgen_futures::spawn_local(refresh_history());
+    Ok(())
+}
+
+async fn delete_from_history(id: u32) -> Result<(), String> {
+    history().await?.delete(id).await?;
+    refresh_history().await;
+    dom::set_text("status", "Removed from the history.");
+    Ok(())
+}
+
+async fn open_from_history(viewer: &Rc<RefCell<Viewer>>, id: u32) -> Result<(), String> {
+    let json = history()
+        .await?
+        .sequence(id)
+        .await?
+        .ok_or_else(|| "this history entry is gone".to_string())?;
+    let sequence = Sequence::from_json(&json)
+        .map_err(|e| format!("this history entry cannot be opened: {e}"))?;
+    let object = load_object_model(&sequence.object).await?;
+    let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
+    let frames = viewer
+        .borrow_mut()
+        .show_sequence(&sequence, &object, autoplay)?;
+    dom::set_body_data("historyOpened", &id.to_string());
+    dom::set_text(
+        "status",
+        &format!(
+            "From your history: {frames} frames, seed {}.",
+            sequence.seed
+        ),
+    );
+    Ok(())
 }
 
 /// A body mesh to upload from skinned vertices and the render mesh's triangles.
@@ -487,6 +779,8 @@ pub async fn run() -> Result<(), String> {
         follow_snap: false,
         show_skeleton: false,
         show_trajectory: false,
+        show_contacts: false,
+        history_pending: None,
         last_tick_s: dom::now_s(),
     }));
     viewer.borrow_mut().rebuild_scene()?;
@@ -500,7 +794,11 @@ pub async fn run() -> Result<(), String> {
     install_debug_controls(&viewer)?;
     install_timeline(&viewer)?;
     install_view_toggles(&viewer)?;
+    install_history(&viewer)?;
     install_keyboard(&viewer)?;
+    wasm_bindgen_futures::spawn_local(async {
+        check_server().await;
+    });
     open_shared_link(&viewer);
     open_regenerate_link(&viewer);
     start_render_loop(viewer)?;
@@ -574,8 +872,158 @@ fn install_debug_controls(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     })
 }
 
-/// Plans the prompt with the built-in planner (in the page), shows the plan card, and starts
-/// synthesising its motion.
+/// What the page knows of its server: whether it answered `/api/config`, and whether an LLM
+/// planner is configured there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ServerState {
+    /// Not asked yet, or it did not answer (offline, or the server is gone).
+    Unreachable,
+    Reachable {
+        llm_planner: bool,
+    },
+}
+
+thread_local! {
+    static SERVER: std::cell::Cell<ServerState> = const { std::cell::Cell::new(ServerState::Unreachable) };
+}
+
+/// Asks `/api/config` and remembers the answer; sets `data-server` (`online` or `offline`)
+/// and `data-llm-planner` (`1` or `0`) on `<body>`.
+async fn check_server() -> ServerState {
+    let state = match fetch::bytes("/api/config").await {
+        Ok(bytes) => {
+            let llm_planner = serde_json::from_slice::<serde_json::Value>(&bytes)
+                .ok()
+                .and_then(|v| v.get("llm_planner").and_then(|b| b.as_bool()))
+                .unwrap_or(false);
+            ServerState::Reachable { llm_planner }
+        }
+        Err(_) => ServerState::Unreachable,
+    };
+    SERVER.with(|s| s.set(state));
+    let (server, llm) = match state {
+        ServerState::Reachable { llm_planner } => ("online", llm_planner),
+        ServerState::Unreachable => ("offline", false),
+    };
+    dom::set_body_data("server", server);
+    dom::set_body_data("llmPlanner", if llm { "1" } else { "0" });
+    state
+}
+
+/// Plans `text`: with the server's `/api/plan` when it has an LLM planner (it falls back to the
+/// built-in planner itself when the LLM fails), else with the built-in planner in the page.
+/// When the server stops answering, the built-in planner answers and the plan says why.
+async fn plan_prompt(text: &str) -> Result<Plan, String> {
+    let mut state = SERVER.with(|s| s.get());
+    if state == ServerState::Unreachable {
+        // It may be back (or this is the first generation before the startup check ended).
+        state = check_server().await;
+    }
+    if state != (ServerState::Reachable { llm_planner: true }) {
+        return interdreamer_core::plan::plan_builtin(text).map_err(|e| e.to_string());
+    }
+    let body = serde_json::json!({ "text": text }).to_string();
+    match fetch::post_json("/api/plan", &body).await {
+        Ok((200, answer)) => {
+            let plan: Plan = serde_json::from_str(&answer)
+                .map_err(|e| format!("the server's plan is not understood: {e}"))?;
+            plan.validate().map_err(|e| e.to_string())?;
+            Ok(plan)
+        }
+        Ok((status, answer)) if (400..500).contains(&status) => Err(api_error_message(&answer)
+            .unwrap_or_else(|| format!("the planner refused the text (HTTP {status})"))),
+        Ok((status, _)) => interdreamer_core::plan::plan_builtin(text)
+            .map(|p| p.with_fallback_reason(format!("the server answered HTTP {status}")))
+            .map_err(|e| e.to_string()),
+        Err(_) => {
+            SERVER.with(|s| s.set(ServerState::Unreachable));
+            dom::set_body_data("server", "offline");
+            interdreamer_core::plan::plan_builtin(text)
+                .map(|p| {
+                    p.with_fallback_reason(
+                        "LLM planning is unavailable: the server cannot be reached",
+                    )
+                })
+                .map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// Asks the service worker (once it controls the page) to keep every catalogue object and its
+/// contact maps, so that generation works offline with any object. Done once per page.
+fn warm_offline_cache() {
+    thread_local! {
+        static WARMED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+    if WARMED.with(|w| w.get()) {
+        return;
+    }
+    let Some(controller) = dom::window()
+        .ok()
+        .and_then(|w| w.navigator().service_worker().controller())
+    else {
+        // Not in control yet (the first visit's first generation): next time.
+        return;
+    };
+    let urls = js_sys::Array::new();
+    for category in &object::CATEGORIES {
+        urls.push(&JsValue::from_str(&format!(
+            "/assets/objects/{}.idob",
+            category.id
+        )));
+        urls.push(&JsValue::from_str(&format!(
+            "/api/retrieval/{}",
+            String::from(js_sys::encode_uri_component(category.id))
+        )));
+    }
+    // The worker answers `{type: "warmed", kept, of}` once done: `data-offline-warm` becomes
+    // `<kept>/<of>`.
+    let on_answer =
+        Closure::<dyn FnMut(web_sys::MessageEvent)>::new(|event: web_sys::MessageEvent| {
+            let data = event.data();
+            let field = |key: &str| {
+                js_sys::Reflect::get(&data, &key.into())
+                    .ok()
+                    .and_then(|v| v.as_f64())
+            };
+            let warmed = js_sys::Reflect::get(&data, &"type".into())
+                .ok()
+                .and_then(|v| v.as_string())
+                .is_some_and(|t| t == "warmed");
+            if let (true, Some(kept), Some(of)) = (warmed, field("kept"), field("of")) {
+                dom::set_body_data("offlineWarm", &format!("{kept}/{of}"));
+            }
+        });
+    if let Ok(window) = dom::window() {
+        window
+            .navigator()
+            .service_worker()
+            .set_onmessage(Some(on_answer.as_ref().unchecked_ref()));
+    }
+    // Lives as long as the page (set once).
+    on_answer.forget();
+    let message = js_sys::Object::new();
+    let set = |key: &str, value: &JsValue| js_sys::Reflect::set(&message, &key.into(), value);
+    if set("type", &JsValue::from_str("warm")).is_ok()
+        && set("urls", &urls).is_ok()
+        && controller.post_message(&message).is_ok()
+    {
+        WARMED.with(|w| w.set(true));
+        dom::set_body_data("offlineWarm", "asked");
+    }
+}
+
+/// The message of an API error answer (`{"error":{"message":…}}`).
+fn api_error_message(answer: &str) -> Option<String> {
+    serde_json::from_str::<serde_json::Value>(answer)
+        .ok()?
+        .pointer("/error/message")?
+        .as_str()
+        .map(str::to_string)
+}
+
+/// Plans the prompt (see [`plan_prompt`]), shows the plan card, and starts synthesising its
+/// motion.
 fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
     let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") else {
         return;
@@ -589,26 +1037,30 @@ fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
         }
     };
     dom::remove_body_data("stageTimes");
-    let mut stages = StageTimes::new();
-    let started = dom::now_s();
-    let planned = interdreamer_core::plan::plan_builtin(&text);
-    stages.record("plan", (dom::now_s() - started) * 1000.0);
-    show_stages(&stages, planned.is_ok().then_some("object"));
-    let shown = match planned {
-        Ok(plan) => {
-            dom::set_body_data("planObject", &plan.object);
-            let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
-            start_motion(viewer, text, plan, seed, stages);
-            shown
+    let viewer = viewer.clone();
+    wasm_bindgen_futures::spawn_local(async move {
+        let mut stages = StageTimes::new();
+        let started = dom::now_s();
+        dom::set_text("progress", "planning…");
+        let planned = plan_prompt(&text).await;
+        stages.record("plan", (dom::now_s() - started) * 1000.0);
+        show_stages(&stages, planned.is_ok().then_some("object"));
+        let shown = match planned {
+            Ok(plan) => {
+                dom::set_body_data("planObject", &plan.object);
+                let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
+                start_motion(&viewer, text, plan, seed, stages);
+                shown
+            }
+            Err(error) => {
+                dom::set_body_data("planObject", "");
+                plan_card::show_error(&error)
+            }
+        };
+        if let Err(message) = shown {
+            dom::show_fatal(&message);
         }
-        Err(error) => {
-            dom::set_body_data("planObject", "");
-            plan_card::show_error(&error.to_string())
-        }
-    };
-    if let Err(message) = shown {
-        dom::show_fatal(&message);
-    }
+    });
 }
 
 /// Loads the plan's object, synthesises the motion with `seed` and plays it, looping;
@@ -668,7 +1120,10 @@ fn start_motion(
             v.install_generated(generated, &object, seed, elapsed_ms, autoplay)
         });
         match installed {
-            Ok(summary) => dom::set_text("status", &summary),
+            Ok(summary) => {
+                dom::set_text("status", &summary);
+                warm_offline_cache();
+            }
             Err(message) => {
                 let message = format!("cannot generate the interaction: {message}");
                 v.timeline.clear("no motion");
@@ -1070,16 +1525,11 @@ fn install_share(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
 
 /// Posts the sequence; returns the absolute link and whether it reached the clipboard.
 async fn share_sequence(json: &str) -> Result<(String, bool), String> {
-    let (status, text) = fetch::post_json("/api/share", json).await?;
+    let (status, text) = fetch::post_json("/api/share", json)
+        .await
+        .map_err(|_| "sharing is unavailable: the server cannot be reached".to_string())?;
     if status != 201 {
-        let reason = serde_json::from_str::<serde_json::Value>(&text)
-            .ok()
-            .and_then(|v| {
-                v.pointer("/error/message")
-                    .and_then(|m| m.as_str())
-                    .map(str::to_string)
-            })
-            .unwrap_or_else(|| format!("HTTP {status}"));
+        let reason = api_error_message(&text).unwrap_or_else(|| format!("HTTP {status}"));
         return Err(reason);
     }
     let url = serde_json::from_str::<serde_json::Value>(&text)
@@ -1100,10 +1550,14 @@ async fn share_sequence(json: &str) -> Result<(String, bool), String> {
     Ok((link, copied))
 }
 
-/// Shows or hides the Cancel button (shown while a generation runs).
+/// Shows or hides the Cancel button (shown while a generation runs). It keeps its place in the
+/// layout while hidden (`visibility`, not `display`), so that nothing moves when it appears.
 fn show_cancel(shown: bool) {
     if let Ok(button) = dom::element::<web_sys::HtmlButtonElement>("cancel") {
-        button.set_hidden(!shown);
+        let _ = button
+            .style()
+            .set_property("visibility", if shown { "visible" } else { "hidden" });
+        button.set_disabled(!shown);
     }
 }
 
@@ -1152,23 +1606,8 @@ fn open_shared_link(viewer: &Rc<RefCell<Viewer>>) {
     wasm_bindgen_futures::spawn_local(async move {
         let loaded = load_shared(&id).await;
         let mut v = viewer.borrow_mut();
-        let result = loaded.and_then(|(sequence, object)| {
-            if let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
-                text_box.set_value(&sequence.prompt);
-            }
-            if let Ok(seed) = dom::element::<web_sys::HtmlInputElement>("seed") {
-                seed.set_value(&sequence.seed.to_string());
-            }
-            dom::set_body_data("planObject", &sequence.plan.object);
-            plan_card::show(&crate::plan_view::PlanView::new(&sequence.plan))?;
-            v.motion_request = v.motion_request.wrapping_add(1);
-            let spec = ObjectSpec::from_model(&object);
-            v.install_motion(&object, &spec, sequence.to_motion(), autoplay)?;
-            dom::set_body_data("sequenceFingerprint", &sequence.fingerprint());
-            v.sequence_json = Some(sequence.to_json());
-            set_share_enabled(true);
-            Ok(sequence.frame_count())
-        });
+        let result =
+            loaded.and_then(|(sequence, object)| v.show_sequence(&sequence, &object, autoplay));
         match result {
             Ok(frames) => {
                 dom::set_body_data("sharedSequence", &id);
@@ -1409,14 +1848,15 @@ fn install_examples(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     Ok(())
 }
 
-/// The view toggles: follow camera, skeleton overlay, pelvis trajectory. Each sets
-/// `data-view-follow`, `data-view-skeleton` or `data-view-trajectory` (`1` or `0`) on `<body>`
-/// once a frame showing the change is presented.
+/// The view toggles: follow camera, skeleton overlay, trajectories, contact points. Each sets
+/// `data-view-follow`, `data-view-skeleton`, `data-view-trajectory` or `data-view-contacts`
+/// (`1` or `0`) on `<body>` once a frame showing the change is presented.
 fn install_view_toggles(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     for (id, key) in [
         ("follow-camera", "viewFollow"),
         ("show-skeleton", "viewSkeleton"),
         ("show-trajectory", "viewTrajectory"),
+        ("show-contacts", "viewContacts"),
     ] {
         let toggle: web_sys::HtmlInputElement = dom::element(id)?;
         toggle.set_checked(false);
@@ -1432,6 +1872,10 @@ fn install_view_toggles(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
                 }
                 "viewSkeleton" => {
                     v.show_skeleton = on;
+                    v.rebuild_scene()
+                }
+                "viewContacts" => {
+                    v.show_contacts = on;
                     v.rebuild_scene()
                 }
                 _ => {
@@ -1607,6 +2051,11 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         }
         if let Some(frame) = v.motion_frame_after_present.take() {
             dom::set_body_data("motionFrame", &frame.to_string());
+        }
+        if let Some((mut entry, json)) = v.history_pending.take() {
+            // A missing thumbnail does not stop the entry from being kept.
+            entry.thumbnail = capture_thumbnail(v.renderer.canvas()).unwrap_or_default();
+            wasm_bindgen_futures::spawn_local(keep_in_history(entry, json));
         }
         if v.frames_presented == FRAMES_BEFORE_DRAWN_SIGNAL {
             dom::set_body_data("frameDrawn", "1");

@@ -21,6 +21,38 @@ pub fn element<T: JsCast>(id: &str) -> Result<T, String> {
         .map_err(|_| format!("#{id} has the wrong element type"))
 }
 
+/// A new `<tag>` element with class `class` (none when empty) and `text` as its text content
+/// (none when empty): text, never markup.
+pub fn text_element(
+    doc: &Document,
+    tag: &str,
+    class: &str,
+    text: &str,
+) -> Result<web_sys::Element, String> {
+    let el = doc
+        .create_element(tag)
+        .map_err(|_| format!("cannot create <{tag}>"))?;
+    if !class.is_empty() {
+        el.set_class_name(class);
+    }
+    if !text.is_empty() {
+        el.set_text_content(Some(text));
+    }
+    Ok(el)
+}
+
+/// Appends `child` to `parent`; the error names `what` was being built.
+pub fn append(
+    parent: &web_sys::Element,
+    child: &web_sys::Element,
+    what: &str,
+) -> Result<(), String> {
+    parent
+        .append_child(child)
+        .map(|_| ())
+        .map_err(|_| format!("cannot build {what}"))
+}
+
 /// Sets `data-<key>` on `<body>`; tests and styles read these.
 pub fn set_body_data(key: &str, value: &str) {
     if let Some(body) = document().ok().and_then(|d| d.body()) {

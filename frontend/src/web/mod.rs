@@ -5,6 +5,8 @@ mod bench;
 mod dom;
 mod fetch;
 mod gpu;
+mod history;
+mod history_panel;
 mod plan_card;
 mod renderer;
 mod retrieval;

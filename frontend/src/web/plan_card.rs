@@ -7,19 +7,11 @@ use super::dom;
 use crate::plan_view::PlanView;
 
 fn text_element(doc: &Document, tag: &str, class: &str, text: &str) -> Result<Element, String> {
-    let el = doc
-        .create_element(tag)
-        .map_err(|_| format!("cannot create <{tag}>"))?;
-    el.set_class_name(class);
-    el.set_text_content(Some(text));
-    Ok(el)
+    dom::text_element(doc, tag, class, text)
 }
 
 fn append(parent: &Element, child: &Element) -> Result<(), String> {
-    parent
-        .append_child(child)
-        .map(|_| ())
-        .map_err(|_| "cannot build the plan card".to_string())
+    dom::append(parent, child, "the plan card")
 }
 
 fn row(doc: &Document, list: &Element, label: &str, value: &str) -> Result<(), String> {

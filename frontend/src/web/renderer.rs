@@ -250,32 +250,48 @@ impl Renderer {
     pub fn set_meshes(&mut self, meshes: &[(MeshData, Layer)]) {
         self.meshes = meshes
             .iter()
-            .map(|(m, layer)| {
-                if m.indices.is_empty() || m.vertices.is_empty() {
-                    return None;
-                }
-                let vertices: Vec<GpuVertex> = m.vertices.iter().map(GpuVertex::from).collect();
-                Some(GpuMesh {
-                    layer: *layer,
-                    vertices: self.gpu.device.create_buffer_init(
-                        &wgpu::util::BufferInitDescriptor {
-                            label: Some("mesh vertices"),
-                            contents: bytemuck::cast_slice(&vertices),
-                            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                        },
-                    ),
-                    vertex_count: vertices.len(),
-                    indices: self.gpu.device.create_buffer_init(
-                        &wgpu::util::BufferInitDescriptor {
-                            label: Some("mesh indices"),
-                            contents: bytemuck::cast_slice(&m.indices),
-                            usage: wgpu::BufferUsages::INDEX,
-                        },
-                    ),
-                    index_count: m.indices.len() as u32,
-                })
-            })
+            .map(|(m, layer)| self.upload(m, *layer))
             .collect();
+    }
+
+    /// Replaces the mesh in slot `slot` only (new buffers, so the vertex count may change).
+    /// Fails when there is no such slot.
+    pub fn set_mesh(&mut self, slot: usize, mesh: &MeshData, layer: Layer) -> Result<(), String> {
+        let uploaded = self.upload(mesh, layer);
+        let Some(entry) = self.meshes.get_mut(slot) else {
+            return Err(format!("no mesh slot {slot}"));
+        };
+        *entry = uploaded;
+        Ok(())
+    }
+
+    /// GPU buffers for one mesh, or `None` for an empty one (nothing to draw).
+    fn upload(&self, m: &MeshData, layer: Layer) -> Option<GpuMesh> {
+        if m.indices.is_empty() || m.vertices.is_empty() {
+            return None;
+        }
+        let vertices: Vec<GpuVertex> = m.vertices.iter().map(GpuVertex::from).collect();
+        Some(GpuMesh {
+            layer,
+            vertices: self
+                .gpu
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh vertices"),
+                    contents: bytemuck::cast_slice(&vertices),
+                    usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                }),
+            vertex_count: vertices.len(),
+            indices: self
+                .gpu
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("mesh indices"),
+                    contents: bytemuck::cast_slice(&m.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+            index_count: m.indices.len() as u32,
+        })
     }
 
     /// Overwrites the vertices of mesh slot `slot` (same count and triangles, new positions,
