@@ -26,6 +26,8 @@ pub struct ServeConfig {
     pub llm: crate::planning::LlmConfig,
     #[command(flatten)]
     pub t2m: crate::t2m::T2mConfig,
+    #[command(flatten)]
+    pub rate_limits: crate::rate_limit::RateLimitConfig,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -6,6 +6,7 @@
 pub mod config;
 pub mod error;
 pub mod planning;
+pub mod rate_limit;
 pub mod retrieval;
 pub mod share;
 pub mod t2m;
@@ -173,13 +174,30 @@ async fn plan_text(
     ))
 }
 
+/// `route` behind `limiter`'s rate limit, when there is one.
+fn limited(
+    route: axum::routing::MethodRouter<AppState>,
+    limiter: &Option<Arc<rate_limit::RateLimiter>>,
+) -> axum::routing::MethodRouter<AppState> {
+    match limiter {
+        Some(limiter) => route.layer(middleware::from_fn_with_state(
+            limiter.clone(),
+            rate_limit::limit,
+        )),
+        None => route,
+    }
+}
+
 /// The API under `/api`. Unknown API routes answer 404 in JSON, never the HTML app.
-fn api_routes() -> Router<AppState> {
+fn api_routes(limits: &rate_limit::RateLimits) -> Router<AppState> {
     Router::new()
         .route("/config", get(public_config))
         .route(
             "/plan",
-            post(plan_text).layer(axum::extract::DefaultBodyLimit::max(MAX_PLAN_REQUEST_BYTES)),
+            limited(
+                post(plan_text).layer(axum::extract::DefaultBodyLimit::max(MAX_PLAN_REQUEST_BYTES)),
+                &limits.plan,
+            ),
         )
         .route(
             "/t2m",
@@ -189,7 +207,11 @@ fn api_routes() -> Router<AppState> {
         )
         .route(
             "/share",
-            post(share::create).layer(axum::extract::DefaultBodyLimit::max(share::MAX_SHARE_BYTES)),
+            limited(
+                post(share::create)
+                    .layer(axum::extract::DefaultBodyLimit::max(share::MAX_SHARE_BYTES)),
+                &limits.share,
+            ),
         )
         .route("/share/{id}", get(share::fetch))
         .route("/retrieval/class/{class}", get(retrieval::for_class))
@@ -197,12 +219,18 @@ fn api_routes() -> Router<AppState> {
         .fallback(api_not_found)
 }
 
-/// The whole application router.
+/// The whole application router, without rate limits (see [`app_with_limits`]).
 pub fn app(state: AppState) -> Router {
+    app_with_limits(state, rate_limit::RateLimits::none())
+}
+
+/// The whole application router, with `limits` on planning and sharing. Serve it with
+/// `into_make_service_with_connect_info::<SocketAddr>()` so that the limits see each client.
+pub fn app_with_limits(state: AppState, limits: rate_limit::RateLimits) -> Router {
     let static_files = web::static_files(state.web_root());
     Router::new()
         .route("/healthz", get(healthz))
-        .nest("/api", api_routes())
+        .nest("/api", api_routes(&limits))
         .with_state(state)
         .fallback_service(static_files)
         .layer(middleware::from_fn(web::security_headers))

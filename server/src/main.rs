@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand};
 use interdreamer_server::config::{LogFormat, ServeConfig};
 use interdreamer_server::planning::Planner;
 use interdreamer_server::t2m::T2mService;
-use interdreamer_server::{AppState, app};
+use interdreamer_server::{AppState, app_with_limits};
 use tracing_subscriber::EnvFilter;
 
 #[derive(Parser)]
@@ -132,18 +132,20 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         t2m = t2m.is_some(),
         "serving"
     );
-    let app = app(AppState::with_all(
-        config.web_root,
-        planner,
-        t2m,
-        Some(shares),
-    ));
-    axum::serve(listener, app)
-        .with_graceful_shutdown(async {
-            let _ = tokio::signal::ctrl_c().await;
-        })
-        .await
-        .context("server failed")
+    let limits = interdreamer_server::rate_limit::RateLimits::from_config(&config.rate_limits);
+    let app = app_with_limits(
+        AppState::with_all(config.web_root, planner, t2m, Some(shares)),
+        limits,
+    );
+    axum::serve(
+        listener,
+        app.into_make_service_with_connect_info::<std::net::SocketAddr>(),
+    )
+    .with_graceful_shutdown(async {
+        let _ = tokio::signal::ctrl_c().await;
+    })
+    .await
+    .context("server failed")
 }
 
 fn main() -> anyhow::Result<()> {

@@ -4,7 +4,13 @@
 //! returned survives a crash or `kill -9` right after. Ids are 128 random bits from the operating
 //! system, written as 26 base-32 characters: not guessable by counting. Documents are validated
 //! as [`Sequence`]s before they are stored, and stored byte for byte.
+//!
+//! Reads are served from memory: shares never change, so each one read or written is kept (up to
+//! [`CACHE_BYTES`], oldest out first) with its gzip form, made once, which `GET` sends to clients
+//! that accept gzip (every browser). A hot share costs no database read and no compression.
 
+use std::collections::{HashMap, VecDeque};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -20,6 +26,8 @@ use crate::{AppError, AppState};
 
 /// The largest sequence `POST /api/share` accepts, in bytes.
 pub const MAX_SHARE_BYTES: usize = 1 << 20;
+/// How many bytes of shares (plain and gzip) the read cache keeps.
+pub const CACHE_BYTES: usize = 64 << 20;
 /// Characters in a share id.
 pub const ID_CHARS: usize = 26;
 const ALPHABET: &[u8; 32] = b"abcdefghijkmnpqrstuvwxyz23456789";
@@ -44,6 +52,61 @@ pub enum ShareError {
 #[derive(Clone)]
 pub struct ShareStore {
     conn: Arc<Mutex<Connection>>,
+    cache: Arc<Mutex<ReadCache>>,
+}
+
+/// A stored document as it is sent: the bytes, and their gzip form.
+#[derive(Debug, Clone)]
+pub struct SharedDocument {
+    pub json: Bytes,
+    pub gzip: Bytes,
+}
+
+impl SharedDocument {
+    fn new(json: &str) -> Self {
+        let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        // Writing to a Vec cannot fail; if it somehow did, the plain form is sent instead.
+        let gzip = encoder
+            .write_all(json.as_bytes())
+            .and_then(|()| encoder.finish())
+            .map(Bytes::from)
+            .unwrap_or_default();
+        Self {
+            json: Bytes::copy_from_slice(json.as_bytes()),
+            gzip,
+        }
+    }
+
+    fn size(&self) -> usize {
+        self.json.len() + self.gzip.len()
+    }
+}
+
+/// Shares by id, oldest first out past [`CACHE_BYTES`].
+#[derive(Default)]
+struct ReadCache {
+    by_id: HashMap<String, SharedDocument>,
+    order: VecDeque<String>,
+    bytes: usize,
+}
+
+impl ReadCache {
+    fn insert(&mut self, id: &str, document: SharedDocument) {
+        if self.by_id.contains_key(id) || document.size() > CACHE_BYTES {
+            return;
+        }
+        self.bytes += document.size();
+        self.by_id.insert(id.to_string(), document);
+        self.order.push_back(id.to_string());
+        while self.bytes > CACHE_BYTES {
+            let Some(oldest) = self.order.pop_front() else {
+                break;
+            };
+            if let Some(gone) = self.by_id.remove(&oldest) {
+                self.bytes -= gone.size();
+            }
+        }
+    }
 }
 
 /// A database location from `--database-url`: `sqlite://PATH`, `sqlite:PATH` or a plain path.
@@ -105,6 +168,7 @@ impl ShareStore {
         )?;
         Ok(Self {
             conn: Arc::new(Mutex::new(conn)),
+            cache: Arc::default(),
         })
     }
 
@@ -123,13 +187,37 @@ impl ShareStore {
             )?;
             tx.commit()?;
             if inserted == 1 {
+                drop(conn);
+                if let Ok(mut cache) = self.cache.lock() {
+                    cache.insert(&id, SharedDocument::new(json));
+                }
                 return Ok(id);
             }
             // A collision of 128 random bits: draw again.
         }
     }
 
-    /// The document stored under `id`.
+    /// The document stored under `id`, as it is sent (from the read cache, or read and cached).
+    pub fn document(&self, id: &str) -> Result<Option<SharedDocument>, ShareError> {
+        if let Some(hit) = self
+            .cache
+            .lock()
+            .ok()
+            .and_then(|c| c.by_id.get(id).cloned())
+        {
+            return Ok(Some(hit));
+        }
+        let Some(json) = self.get(id)? else {
+            return Ok(None);
+        };
+        let document = SharedDocument::new(&json);
+        if let Ok(mut cache) = self.cache.lock() {
+            cache.insert(id, document.clone());
+        }
+        Ok(Some(document))
+    }
+
+    /// The document stored under `id`, read from the database.
     pub fn get(&self, id: &str) -> Result<Option<String>, ShareError> {
         let conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
         Ok(conn
@@ -193,23 +281,62 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(Created { id, url })))
 }
 
-/// `GET /api/share/{id}`: the stored sequence, byte for byte.
+/// Whether an `Accept-Encoding` value allows gzip (`gzip`, not `gzip;q=0`).
+pub fn accepts_gzip(accept_encoding: &str) -> bool {
+    accept_encoding.split(',').any(|item| {
+        let mut parts = item.split(';');
+        let name = parts.next().unwrap_or_default().trim();
+        let refused = parts.any(|p| {
+            p.trim()
+                .strip_prefix("q=")
+                .and_then(|q| q.trim().parse::<f32>().ok())
+                .is_some_and(|q| q <= 0.0)
+        });
+        (name.eq_ignore_ascii_case("gzip") || name == "*") && !refused
+    })
+}
+
+/// `GET /api/share/{id}`: the stored sequence, byte for byte (gzip-encoded for clients that
+/// accept it).
 pub async fn fetch(
     State(state): State<AppState>,
     UrlPath(id): UrlPath<String>,
-) -> Result<([(axum::http::HeaderName, &'static str); 1], String), AppError> {
+    headers: axum::http::HeaderMap,
+) -> Result<axum::response::Response, AppError> {
+    use axum::http::header;
+    use axum::response::IntoResponse;
     if !is_valid_id(&id) {
         return Err(AppError::NotFound("no such share".into()));
     }
     let store = store(&state)?;
-    let found = tokio::task::spawn_blocking(move || store.get(&id))
-        .await
-        .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))??;
-    match found {
-        Some(json) => Ok((
-            [(axum::http::header::CONTENT_TYPE, "application/json")],
-            json,
-        )),
-        None => Err(AppError::NotFound("no such share".into())),
-    }
+    let found = match store
+        .cache
+        .lock()
+        .ok()
+        .and_then(|c| c.by_id.get(&id).cloned())
+    {
+        Some(hit) => Some(hit),
+        None => tokio::task::spawn_blocking(move || store.document(&id))
+            .await
+            .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))??,
+    };
+    let Some(document) = found else {
+        return Err(AppError::NotFound("no such share".into()));
+    };
+    let gzip = headers
+        .get(header::ACCEPT_ENCODING)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(accepts_gzip)
+        && !document.gzip.is_empty();
+    let vary = (header::VARY, "accept-encoding");
+    let json = (header::CONTENT_TYPE, "application/json");
+    Ok(if gzip {
+        (
+            [json, vary, (header::CONTENT_ENCODING, "gzip")],
+            document.gzip,
+        )
+            .into_response()
+    } else {
+        ([json, vary], document.json).into_response()
+    })
 }

@@ -183,3 +183,64 @@ fn shares_survive_reopening_and_concurrent_writers() {
         std::path::PathBuf::from("/tmp/y.db")
     );
 }
+
+#[tokio::test]
+async fn a_share_is_sent_gzip_encoded_to_clients_that_accept_it_and_decodes_to_the_same_bytes() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    let state = state(dir.path());
+    let json = sequence_json(
+        "a person picks up the small box with both hands and carries it to the left",
+        3,
+    );
+    let (status, body) = send(&state, post(json.clone())).await;
+    assert_eq!(status, StatusCode::CREATED);
+    let id = serde_json::from_slice::<serde_json::Value>(&body).unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // From a fresh store too (the read cache empty), so both paths are covered.
+    let reopened = AppState::with_all(
+        dir.path(),
+        Planner::builtin_only(),
+        None,
+        Some(ShareStore::open(&dir.path().join("data/shares.db")).unwrap()),
+    );
+    for state in [&state, &reopened] {
+        for _ in 0..2 {
+            let request = Request::get(format!("/api/share/{id}"))
+                .header(header::ACCEPT_ENCODING, "br;q=1, gzip;q=0.8")
+                .body(Body::empty())
+                .unwrap();
+            let response = app(state.clone()).oneshot(request).await.unwrap();
+            assert_eq!(response.status(), StatusCode::OK);
+            assert_eq!(response.headers()[header::CONTENT_ENCODING], "gzip");
+            assert_eq!(response.headers()[header::VARY], "accept-encoding");
+            let gz = response.into_body().collect().await.unwrap().to_bytes();
+            assert!(gz.len() * 3 < json.len(), "{} of {}", gz.len(), json.len());
+            let mut plain = String::new();
+            flate2::read::GzDecoder::new(&gz[..])
+                .read_to_string(&mut plain)
+                .unwrap();
+            assert_eq!(plain, json);
+        }
+        // No gzip asked for (or refused with q=0): the bytes as stored.
+        for accept in [None, Some("gzip;q=0, identity")] {
+            let mut request = Request::get(format!("/api/share/{id}"));
+            if let Some(accept) = accept {
+                request = request.header(header::ACCEPT_ENCODING, accept);
+            }
+            let response = app(state.clone())
+                .oneshot(request.body(Body::empty()).unwrap())
+                .await
+                .unwrap();
+            assert!(response.headers().get(header::CONTENT_ENCODING).is_none());
+            let bytes = response.into_body().collect().await.unwrap().to_bytes();
+            assert_eq!(bytes, json.as_bytes());
+        }
+    }
+    assert!(share::accepts_gzip("deflate, gzip"));
+    assert!(share::accepts_gzip("*"));
+    assert!(!share::accepts_gzip("gzip;q=0"));
+    assert!(!share::accepts_gzip("br, deflate"));
+}

@@ -161,3 +161,39 @@ fn bad_documents_are_clear_errors() {
     let deep = "[".repeat(100_000);
     assert!(matches!(err(&deep), SequenceError::Json(_)));
 }
+
+#[test]
+fn documents_over_the_frame_text_and_contact_limits_are_refused_by_name() {
+    let (seq, _) = sequence(1);
+    let json = seq.to_json();
+    let err = |s: &str| match Sequence::from_json(s) {
+        Err(SequenceError::Invalid(message)) => message,
+        other => panic!("not refused as invalid: {other:?}"),
+    };
+    // MAX_FRAMES + 1 frames, written as compactly as JSON allows so that the document stays
+    // under the byte limit and the frame limit is what refuses it.
+    let frames = interdreamer_core::motion::MAX_FRAMES + 1;
+    let long = with(&json, |v| {
+        let mut frame = v["human"][0].clone();
+        frame["rotations"] = serde_json::json!(vec![[0, 0, 0, 1]; 24]);
+        frame["root_translation"] = serde_json::json!([0, 1, 0]);
+        v["human"] = serde_json::Value::Array(vec![frame; frames]);
+        let pose = serde_json::json!({"rotation": [0, 0, 0, 1], "translation": [0, 0, 0]});
+        v["object_poses"] = serde_json::Value::Array(vec![pose; frames]);
+        let none = serde_json::json!({"human_vertices": [], "object_points": []});
+        v["contacts"] = serde_json::Value::Array(vec![none; frames]);
+    });
+    assert!(long.len() < MAX_SEQUENCE_BYTES, "{} bytes", long.len());
+    let message = err(&long);
+    assert!(message.contains(&format!("{frames} frames")), "{message}");
+    // A prompt over the text limit.
+    let prompt = "a".repeat(interdreamer_core::sequence::MAX_TEXT_CHARS + 1);
+    let message = err(&with(&json, |v| v["prompt"] = prompt.into()));
+    assert!(message.contains("longer than"), "{message}");
+    // More contact indices in a frame than the limit.
+    let many: Vec<u32> = (0..=interdreamer_core::sequence::MAX_CONTACTS_PER_FRAME as u32).collect();
+    let message = err(&with(&json, |v| {
+        v["contacts"][0]["object_points"] = serde_json::json!(many)
+    }));
+    assert!(!message.is_empty());
+}

@@ -163,8 +163,59 @@ fn weld_exact(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u3
 
 type Soup = (Vec<Vec3>, Vec<[u32; 3]>);
 
+/// Checks that every accessor a mesh primitive names exists, before the `gltf` crate validates
+/// the document: its validation indexes the accessor of `POSITION` without a bounds check and
+/// panics on a file that names a missing one (found by `fuzz/fuzz_targets/mesh_import.rs`).
+fn check_primitive_accessors(bytes: &[u8]) -> Result<(), ImportError> {
+    let glb;
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        glb = gltf::Glb::from_slice(bytes).map_err(|e| ImportError::Gltf(e.to_string()))?;
+        &glb.json
+    } else {
+        bytes
+    };
+    let root: serde_json::Value =
+        serde_json::from_slice(json).map_err(|e| ImportError::Gltf(e.to_string()))?;
+    let accessors = root
+        .get("accessors")
+        .and_then(|a| a.as_array())
+        .map_or(0, Vec::len);
+    let primitives = root
+        .get("meshes")
+        .and_then(|m| m.as_array())
+        .into_iter()
+        .flatten()
+        .filter_map(|mesh| mesh.get("primitives").and_then(|p| p.as_array()))
+        .flatten();
+    for primitive in primitives {
+        let attributes = primitive
+            .get("attributes")
+            .and_then(|a| a.as_object())
+            .into_iter()
+            .flat_map(|a| a.values());
+        let targets = primitive
+            .get("targets")
+            .and_then(|t| t.as_array())
+            .into_iter()
+            .flatten()
+            .filter_map(|t| t.as_object())
+            .flat_map(|t| t.values());
+        for index in attributes.chain(targets).chain(primitive.get("indices")) {
+            if let Some(i) = index.as_u64()
+                && i >= accessors as u64
+            {
+                return Err(ImportError::Gltf(format!(
+                    "a mesh primitive names accessor {i}, but the file has {accessors}"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads every triangle primitive of a glTF (JSON or GLB) with its node transforms applied.
 fn read_gltf(bytes: &[u8]) -> Result<Soup, ImportError> {
+    check_primitive_accessors(bytes)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| ImportError::Gltf(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for buffer in gltf.buffers() {
@@ -236,11 +287,28 @@ fn check_accessor(acc: &gltf::Accessor, buffers: &[Vec<u8>]) -> Result<(), Impor
     if view_end > buf.len() {
         return Err(bad);
     }
+    // The `gltf` reader computes `count - 1`, asserts `stride >= size` in debug builds and
+    // does not bound sparse substitutions: refuse all three here (the first found by fuzzing).
     if acc.count() == 0 {
-        return Ok(());
+        return Err(ImportError::Gltf(format!(
+            "accessor {} is empty",
+            acc.index()
+        )));
+    }
+    if acc.sparse().is_some() {
+        return Err(ImportError::Gltf(format!(
+            "accessor {} is sparse, which is not supported",
+            acc.index()
+        )));
     }
     let elem = acc.size();
-    let stride = view.stride().unwrap_or(elem).max(elem);
+    if view.stride().is_some_and(|s| s < elem) {
+        return Err(ImportError::Gltf(format!(
+            "accessor {}: its buffer view's stride is smaller than an element",
+            acc.index()
+        )));
+    }
+    let stride = view.stride().unwrap_or(elem);
     let last = (acc.count() - 1)
         .checked_mul(stride)
         .and_then(|x| x.checked_add(acc.offset()))
@@ -272,6 +340,18 @@ fn read_primitive(
         return Err(ImportError::TooManyVertices);
     }
     if let Some(idx) = prim.indices() {
+        if idx.dimensions() != gltf::accessor::Dimensions::Scalar
+            || !matches!(
+                idx.data_type(),
+                gltf::accessor::DataType::U8
+                    | gltf::accessor::DataType::U16
+                    | gltf::accessor::DataType::U32
+            )
+        {
+            return Err(ImportError::Gltf(
+                "indices must be unsigned integer scalars".into(),
+            ));
+        }
         check_accessor(&idx, buffers)?;
         if idx.count() / 3 + triangles.len() > MAX_TRIANGLES {
             return Err(ImportError::TooManyTriangles);
