@@ -429,3 +429,80 @@ fn wrists_never_snap_when_a_held_object_turns_past_their_twist_limit() {
         "the held object never made the arms move: {worst}"
     );
 }
+
+/// Smallest distance from the posed contact mesh to the object's box over the motion (every
+/// third frame), metres.
+fn clearance_to_object_box(body: &BodyModel, motion: &HumanMotion, object: &ObjectSpec) -> f32 {
+    let mut skinned = vec![Vec3::ZERO; body.contact.vertex_count()];
+    let mut nearest = f32::INFINITY;
+    for (pose, world_from_object) in motion
+        .poses
+        .iter()
+        .zip(&motion.intended_world_from_object)
+        .step_by(3)
+    {
+        let joints = body.forward_kinematics(pose);
+        body.contact
+            .skin_positions_into(&joints, &mut skinned)
+            .expect("skinning");
+        let object_from_world = world_from_object.inverse();
+        for &v in &skinned {
+            let p = object_from_world.transform_point(v);
+            let outside = (object.min_in_object - p)
+                .max(p - object.max_in_object)
+                .max(Vec3::ZERO);
+            nearest = nearest.min(outside.length());
+        }
+    }
+    nearest
+}
+
+#[test]
+fn walking_past_an_object_in_any_direction_keeps_clear_of_it() {
+    // "A person walks 2.5 m backward past the box without touching it": the script never
+    // touches the object, so the synthesiser places it, and it must not be in the way.
+    let body = body();
+    let rig = Rig::new(&body.skeleton).expect("rig");
+    for id in ["boxlarge", "largetable", "whitechair", "yogamat"] {
+        let object = spec(id);
+        for direction in [
+            Direction::Forward,
+            Direction::Backward,
+            Direction::Left,
+            Direction::Right,
+        ] {
+            for distance in [1.5f32, 2.5, 3.5] {
+                let p = plan(
+                    id,
+                    vec![Action::Walk {
+                        direction,
+                        distance_m: Some(distance),
+                        steps: None,
+                        duration_s: None,
+                    }],
+                );
+                let motion = synthesize(&p, &rig, &object, 3).expect("walk synthesises");
+                assert!(motion.contacts.is_empty(), "{id}: no contact intervals");
+                let first = motion.intended_world_from_object[0];
+                assert!(
+                    motion
+                        .intended_world_from_object
+                        .iter()
+                        .all(|w| *w == first),
+                    "{id}: an untouched object stays put"
+                );
+                let gap = clearance_to_object_box(&body, &motion, &object);
+                assert!(
+                    gap > 0.1,
+                    "{id} {direction:?} {distance} m: the body passes {gap:.3} m from the object"
+                );
+                // Still near enough to be walked past, not parked far away.
+                let last = motion.poses.last().expect("frames");
+                let pelvis_end = body.forward_kinematics(last).world_positions[0];
+                let at = first.translation;
+                let d = Vec3::new(pelvis_end.x - at.x, 0.0, pelvis_end.z - at.z).length();
+                assert!(d < 3.5, "{id} {direction:?}: object {d:.2} m from the end");
+            }
+        }
+    }
+}

@@ -64,12 +64,55 @@ pub fn synthesize(
     b.hold_still(6);
     b.close_all_contacts();
     if !b.placed {
-        // The script never touched the object: leave it on the floor ahead, out of the way.
-        let (p, h) = (b.cur.pelvis, b.cur.heading);
-        let at = Vec3::new(p.x, 0.0, p.z) + forward(h) * 1.5;
+        // The script never touched the object: leave it on the floor, out of the way.
+        let (at, h) = untouched_placement(&b.frames, b.cur.pelvis, b.cur.heading, object);
         b.place_object(grasp::placed(object, at, h));
     }
     b.finish(seed, steps)
+}
+
+/// How far the pelvis path keeps from an untouched object's bounding circle, metres: the
+/// striding feet and the swinging hands reach about 0.4 m from the pelvis.
+const UNTOUCHED_CLEARANCE_M: f32 = 0.6;
+
+/// Where an object the script never touches rests (its bottom centre on the floor) and its yaw.
+/// It sits 1.5 m ahead of where the person ends, unless the pelvis passed closer than
+/// [`UNTOUCHED_CLEARANCE_M`] to it on the way (walking backwards ends facing the path just
+/// walked); then it goes beside the middle of the path instead, on the left of the direction
+/// walked.
+fn untouched_placement(
+    frames: &[FrameTargets],
+    end_pelvis: Vec3,
+    end_heading: f32,
+    object: &ObjectSpec,
+) -> (Vec3, f32) {
+    let ground = |p: Vec3| Vec3::new(p.x, 0.0, p.z);
+    let size = object.size();
+    let radius = 0.5 * (size.x * size.x + size.z * size.z).sqrt();
+    let keep = UNTOUCHED_CLEARANCE_M + radius;
+    let clear_of_path = |at: Vec3| frames.iter().all(|f| ground(f.pelvis).distance(at) >= keep);
+    let ahead = ground(end_pelvis) + forward(end_heading) * 1.5;
+    if clear_of_path(ahead) {
+        return (ahead, end_heading);
+    }
+    let start = frames.first().map_or(end_pelvis, |f| f.pelvis);
+    let travel = ground(end_pelvis) - ground(start);
+    let along = if travel.length() > 1e-3 {
+        travel.normalize()
+    } else {
+        forward(end_heading)
+    };
+    let beside = Vec3::new(along.z, 0.0, -along.x);
+    let middle = 0.5 * (ground(start) + ground(end_pelvis));
+    // The path is straight or nearly so; step further out if it is not.
+    let mut at = middle + beside * keep;
+    for _ in 0..8 {
+        if clear_of_path(at) {
+            break;
+        }
+        at += beside * 0.25;
+    }
+    (at, end_heading)
 }
 
 /// Seeded personal style: gait, tempo and preferences.
