@@ -6,7 +6,10 @@ use std::path::Path;
 
 use interdreamer_train::assets::default_assets_dir;
 use interdreamer_train::generate::grammar::{ActionKind, combos};
-use interdreamer_train::generate::{GenConfig, UNSEEN_CATEGORIES, combo_split, generate, split_of};
+use interdreamer_train::generate::{
+    GenConfig, MIN_PUSHED_TRAVEL_M, PlanCheck, UNSEEN_CATEGORIES, combo_split, generate,
+    plan_check, split_of,
+};
 use interdreamer_train::sequence::{HoiSequence, SequenceDir};
 use interdreamer_train::sim::SimConfig;
 
@@ -69,6 +72,36 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         .map(|g| g["sequences"].as_u64().unwrap())
         .sum();
     assert_eq!((per_cat, per_action), (5, 5));
+    // Each sequence's plan check follows from its counts, and the statistics count them.
+    let index = String::from_utf8(fa["index.jsonl"].clone()).unwrap();
+    let mut not_met = 0;
+    let mut checks: BTreeMap<String, u64> = BTreeMap::new();
+    for line in index.lines() {
+        let row: serde_json::Value = serde_json::from_str(line).unwrap();
+        let kind = ActionKind::ALL
+            .into_iter()
+            .find(|k| k.id() == row["action"])
+            .unwrap();
+        let expected = plan_check(
+            kind,
+            row["grasps"].as_u64().unwrap() as usize,
+            row["object_travel_m"].as_f64().unwrap() as f32,
+            row["contact_frames"].as_u64().unwrap() as usize,
+        );
+        assert_eq!(row["plan_check"], expected.id(), "{line}");
+        if expected != PlanCheck::Met {
+            not_met += 1;
+        }
+        *checks.entry(expected.id().to_string()).or_default() += 1;
+    }
+    assert_eq!(stats["plan_not_met"], not_met);
+    let mut counted: BTreeMap<String, u64> = BTreeMap::new();
+    for group in stats["per_action"].as_object().unwrap().values() {
+        for (check, n) in group["plan_check"].as_object().unwrap() {
+            *counted.entry(check.clone()).or_default() += n.as_u64().unwrap();
+        }
+    }
+    assert_eq!(counted, checks);
 
     let mut exported_count = 0;
     // Every sequence reads back with consistent shapes; the object is simulated (frame 0 is the
@@ -188,4 +221,50 @@ fn the_grammar_crosses_categories_with_every_action_and_holds_out_whole_combinat
         .filter(|&i| split_of(cats[seen.0].id, seen.1.id(), 7, i).0 == "train")
         .count();
     assert!((800..=900).contains(&train), "{train} of 1000 in train");
+}
+
+#[test]
+fn the_plan_check_names_what_the_physics_failed_to_do() {
+    use ActionKind::*;
+    for kind in [Carry, Lift, PutDown, Throw, HandOver, Rotate, Pull] {
+        assert_eq!(
+            plan_check(kind, 0, 1.0, 40),
+            PlanCheck::NoGrasp,
+            "{}",
+            kind.id()
+        );
+        assert_eq!(
+            plan_check(kind, 1, 0.0, 40),
+            PlanCheck::Met,
+            "{}",
+            kind.id()
+        );
+    }
+    for kind in [Push, Kick] {
+        assert_eq!(
+            plan_check(kind, 0, 0.05, 40),
+            PlanCheck::NotMoved,
+            "{}",
+            kind.id()
+        );
+        assert_eq!(plan_check(kind, 0, f32::NAN, 40), PlanCheck::NotMoved);
+        assert_eq!(
+            plan_check(kind, 0, MIN_PUSHED_TRAVEL_M + 0.01, 40),
+            PlanCheck::Met
+        );
+    }
+    assert_eq!(plan_check(NoContact, 0, 0.0, 1), PlanCheck::Touched);
+    assert_eq!(plan_check(NoContact, 0, 0.0, 0), PlanCheck::Met);
+    // Sitting makes no claim these counts can check.
+    assert_eq!(plan_check(Sit, 0, 0.0, 0), PlanCheck::Met);
+    let ids: std::collections::BTreeSet<_> = [
+        PlanCheck::Met,
+        PlanCheck::NoGrasp,
+        PlanCheck::NotMoved,
+        PlanCheck::Touched,
+    ]
+    .iter()
+    .map(|c| c.id())
+    .collect();
+    assert_eq!(ids.len(), 4);
 }

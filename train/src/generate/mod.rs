@@ -61,6 +61,67 @@ struct SeqStats {
     grasps: usize,
     object_travel_m: f32,
     contact_frames: usize,
+    /// [`PlanCheck::id`] of [`plan_check`].
+    plan_check: &'static str,
+}
+
+/// Whether the simulated sequence did what its plan says, as far as counts can tell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanCheck {
+    /// It did, or the plan makes no claim the counts can check (sitting).
+    Met,
+    /// The plan holds the object (carry, lift, put down, throw, hand over, rotate, pull), but
+    /// no grip was made: the hand never came within the grasp distance.
+    NoGrasp,
+    /// The plan pushes or kicks the object, but it moved less than [`MIN_PUSHED_TRAVEL_M`].
+    NotMoved,
+    /// The plan says "without touching it", but some frame carries contact labels.
+    Touched,
+}
+
+impl PlanCheck {
+    /// Its id in `index.jsonl` and `stats.json`.
+    pub fn id(self) -> &'static str {
+        match self {
+            PlanCheck::Met => "met",
+            PlanCheck::NoGrasp => "no_grasp",
+            PlanCheck::NotMoved => "not_moved",
+            PlanCheck::Touched => "touched",
+        }
+    }
+}
+
+/// A pushed or kicked object that travels less than this (start to end, metres) was not moved.
+pub const MIN_PUSHED_TRAVEL_M: f32 = 0.1;
+
+/// The check of one sequence of family `kind` from its grip count, the object's travel (metres,
+/// first frame to last) and its number of frames with contact labels.
+pub fn plan_check(
+    kind: ActionKind,
+    grasps: usize,
+    object_travel_m: f32,
+    contact_frames: usize,
+) -> PlanCheck {
+    match kind {
+        ActionKind::Carry
+        | ActionKind::Lift
+        | ActionKind::PutDown
+        | ActionKind::Throw
+        | ActionKind::HandOver
+        | ActionKind::Rotate
+        | ActionKind::Pull
+            if grasps == 0 =>
+        {
+            PlanCheck::NoGrasp
+        }
+        ActionKind::Push | ActionKind::Kick
+            if object_travel_m.is_nan() || object_travel_m < MIN_PUSHED_TRAVEL_M =>
+        {
+            PlanCheck::NotMoved
+        }
+        ActionKind::NoContact if contact_frames > 0 => PlanCheck::Touched,
+        _ => PlanCheck::Met,
+    }
 }
 
 #[derive(Debug, Default, Clone, Serialize)]
@@ -70,6 +131,8 @@ struct Group {
     grasps: usize,
     contact_frames: usize,
     mean_object_travel_m: f32,
+    /// Sequences per [`PlanCheck::id`] (only the outcomes seen).
+    plan_check: BTreeMap<&'static str, usize>,
 }
 
 impl Group {
@@ -80,6 +143,7 @@ impl Group {
         self.frames += s.frames;
         self.grasps += s.grasps;
         self.contact_frames += s.contact_frames;
+        *self.plan_check.entry(s.plan_check).or_default() += 1;
     }
 }
 
@@ -90,6 +154,8 @@ struct Stats {
     seed: u64,
     sequences: usize,
     failed: usize,
+    /// Sequences whose [`plan_check`] is not [`PlanCheck::Met`].
+    plan_not_met: usize,
     frames: usize,
     mean_duration_s: f32,
     combos: usize,
@@ -234,6 +300,7 @@ fn one(
             (Some(a), Some(b)) => a.translation.distance(b.translation),
             _ => 0.0,
         };
+        let contact_frames = human_contacts.iter().filter(|c| !c.is_empty()).count();
         let stats = SeqStats {
             id: id.clone(),
             category: category.id.to_string(),
@@ -243,7 +310,8 @@ fn one(
             frames,
             grasps: out.grasps.len(),
             object_travel_m: travel,
-            contact_frames: human_contacts.iter().filter(|c| !c.is_empty()).count(),
+            contact_frames,
+            plan_check: plan_check(kind, out.grasps.len(), travel, contact_frames).id(),
         };
         let plan_json: serde_json::Value =
             serde_json::from_str(&plan.to_json(false)).unwrap_or(serde_json::Value::Null);
@@ -377,6 +445,9 @@ pub fn generate(assets: &Path, cfg: &GenConfig) -> anyhow::Result<usize> {
     for s in results.iter().flatten() {
         stats.sequences += 1;
         stats.frames += s.frames;
+        if s.plan_check != PlanCheck::Met.id() {
+            stats.plan_not_met += 1;
+        }
         stats
             .per_category
             .entry(s.category.clone())
