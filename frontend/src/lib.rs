@@ -5,6 +5,7 @@
 //! wasm32 only.
 
 pub mod camera;
+pub mod frame_stats;
 pub mod history_policy;
 pub mod motion_view;
 pub mod plan_view;

@@ -171,6 +171,40 @@ test('generation benchmark: the page reports each stage time', async (t) => {
   }
 });
 
+test('playback benchmark: the 20 s sequence plays on the WebGL2 path, with the page\'s work per frame', async (t) => {
+  // Speed is reported, not asserted (a benchmark): the page's work per presented frame (advance,
+  // skinning upload, draw submission: what a laptop CPU pays for 60 fps) and the present
+  // intervals, from data-frame-stats, over the second window of 120 frames (the first warms up).
+  // Here the GPU is SwiftShader on the same two cores, so the intervals are a lower bound.
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
+  try {
+    await waitForFrame(page);
+    const { data, sequence } = await generate(page, BENCH[1][1]);
+    assert.ok(sequence.human.length >= 600, `${sequence.human.length} frames`);
+    assert.equal(data.frameStats, undefined, 'no frame statistics before playing');
+    const start = await page.evaluate(() => Number(document.body.dataset.motionFrame));
+    await page.click('#play-pause');
+    await page.waitForFunction(
+      () => JSON.parse(document.body.dataset.frameStats || '{"window":0}').window >= 2,
+      null,
+      { timeout: 120_000 },
+    );
+    const stats = await page.evaluate(() => JSON.parse(document.body.dataset.frameStats));
+    const frame = await page.evaluate(() => Number(document.body.dataset.motionFrame));
+    assert.equal(stats.frames, 120);
+    assert.ok(stats.work_ms_p50 > 0 && stats.work_ms_p50 <= stats.work_ms_p95, JSON.stringify(stats));
+    assert.ok(stats.work_ms_p95 <= stats.work_ms_max, JSON.stringify(stats));
+    assert.ok(stats.interval_ms_p50 > 0 && stats.fps > 0, JSON.stringify(stats));
+    assert.notEqual(frame, start, 'the playhead moved');
+    const gpu = await page.evaluate(() => document.body.dataset.backend);
+    assert.equal(gpu, 'webgl2');
+    t.diagnostic(`playback of ${sequence.human.length} frames (${gpu}): ${JSON.stringify(stats)}`);
+    assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+});
+
 test('generation never freezes the page, shows its progress, and can be cancelled', async () => {
   const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
   try {

@@ -27,6 +27,7 @@ use super::renderer::{Layer, Renderer};
 use super::retrieval::{PageContactMaps, fetch_maps};
 use super::world::PageWorldModels;
 use crate::camera::OrbitCamera;
+use crate::frame_stats::FrameStats;
 use crate::motion_view;
 use crate::playback::{Playback, TimelineKey};
 use crate::scene::{
@@ -179,6 +180,11 @@ struct Viewer {
     history_pending: Option<(NewEntry, String)>,
     /// The page clock at the last tick, seconds.
     last_tick_s: f64,
+    /// Work and present intervals of the frames presented while a motion plays, written to
+    /// `data-frame-stats` a window at a time (the playback benchmark reads it).
+    frame_stats: FrameStats,
+    /// The page clock at the last present during playback, seconds (`None` when not playing).
+    last_present_s: Option<f64>,
 }
 
 impl Viewer {
@@ -782,6 +788,8 @@ pub async fn run() -> Result<(), String> {
         show_contacts: false,
         history_pending: None,
         last_tick_s: dom::now_s(),
+        frame_stats: FrameStats::default(),
+        last_present_s: None,
     }));
     viewer.borrow_mut().rebuild_scene()?;
     install_input(&viewer)?;
@@ -2026,6 +2034,12 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
         dom::set_body_data("motionError", &message);
         dom::set_text("status", &message);
     }
+    // A pause ends the frame window: the interval across it is not a frame time.
+    if !v.motion.as_ref().is_some_and(|p| p.playback.is_playing())
+        && v.last_present_s.take().is_some()
+    {
+        v.frame_stats.reset();
+    }
     if v.follow {
         let goal = v.follow_goal();
         let before = v.camera.target;
@@ -2046,6 +2060,18 @@ fn tick(viewer: &Rc<RefCell<Viewer>>) {
     if v.renderer.render(&camera) {
         v.dirty = false;
         v.frames_presented = v.frames_presented.saturating_add(1);
+        let playing = v.motion.as_ref().is_some_and(|p| p.playback.is_playing());
+        if playing {
+            let presented = dom::now_s();
+            if let Some(previous) = v.last_present_s
+                && let Some(summary) = v
+                    .frame_stats
+                    .record((presented - now) * 1000.0, (presented - previous) * 1000.0)
+            {
+                dom::set_body_data("frameStats", &summary.to_json());
+            }
+            v.last_present_s = Some(presented);
+        }
         if let Some((key, value)) = v.signal_after_frame.take() {
             dom::set_body_data(key, &value);
         }
