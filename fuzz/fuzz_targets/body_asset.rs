@@ -1,9 +1,10 @@
 //! The body asset decoder (`body.bin`, or a converted SMPL model).
 #![no_main]
 
-use interdreamer_core::body::BodyModel;
-use libfuzzer_sys::fuzz_target;
+#[path = "../checks.rs"]
+#[allow(dead_code)] // each target uses one of the checks
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = BodyModel::from_bytes(data);
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    checks::body_asset(data);
 });

@@ -1,12 +1,10 @@
 //! The BVH importer's parser: motion files from anyone.
 #![no_main]
 
-use interdreamer_core::motion::import::bvh;
-use libfuzzer_sys::fuzz_target;
+#[path = "../checks.rs"]
+#[allow(dead_code)] // each target uses one of the checks
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let _ = bvh::parse(text);
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    checks::bvh_import(data);
 });

@@ -2,14 +2,10 @@
 //! plan must be valid.
 #![no_main]
 
-use interdreamer_core::plan::parse_llm_response;
-use libfuzzer_sys::fuzz_target;
+#[path = "../checks.rs"]
+#[allow(dead_code)] // each target uses one of the checks
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    if let Ok(plan) = parse_llm_response(text) {
-        plan.validate().expect("an accepted plan is valid");
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    checks::llm_response(data);
 });

@@ -2,13 +2,10 @@
 //! vertices and in-range triangles.
 #![no_main]
 
-use interdreamer_core::object::import_mesh;
-use libfuzzer_sys::fuzz_target;
+#[path = "../checks.rs"]
+#[allow(dead_code)] // each target uses one of the checks
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok((mesh, _format)) = import_mesh(data) {
-        let n = mesh.positions().len();
-        assert!(mesh.positions().iter().all(|v| v.is_finite()));
-        assert!(mesh.triangles().iter().flatten().all(|&i| (i as usize) < n));
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    checks::mesh_import(data);
 });

@@ -2,25 +2,10 @@
 //! arrays the importers ask for.
 #![no_main]
 
-use interdreamer_core::dataset::npz::Npz;
-use libfuzzer_sys::fuzz_target;
+#[path = "../checks.rs"]
+#[allow(dead_code)] // each target uses one of the checks
+mod checks;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(mut npz) = Npz::new(data) else {
-        return;
-    };
-    for key in [
-        "poses",
-        "trans",
-        "obj_angles",
-        "obj_trans",
-        "v_template",
-        "weights",
-        "f",
-    ] {
-        if let Ok(array) = npz.array(key) {
-            let len: usize = array.shape.iter().product();
-            assert_eq!(array.data.len(), len);
-        }
-    }
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    checks::npz_import(data);
 });
