@@ -100,7 +100,11 @@ enum Command {
         /// Fraction of static, untouched windows kept.
         #[arg(long, default_value_t = 0.15)]
         keep_static: f32,
-        /// Noise on past object poses (metres).
+        /// One rigid offset of all past object poses of a sample (metres, standard deviation).
+        #[arg(long, default_value_t = 0.0)]
+        history_offset_m: f32,
+        /// Independent noise on each past object pose, after the offset (metres, standard
+        /// deviation).
         #[arg(long, default_value_t = 0.003)]
         history_noise_m: f32,
         /// Threads for building samples.
@@ -109,6 +113,17 @@ enum Command {
         /// Read at most this many sequences per split.
         #[arg(long)]
         limit: Option<usize>,
+        /// Keep the epoch whose weights give the lowest 1 s rollout error over this many val
+        /// sequences (0: the lowest one-step val MSE).
+        #[arg(long, default_value_t = 0)]
+        select_sequences: usize,
+        /// Also train on steps after the model's own rollouts, from this many train sequences
+        /// (0: never).
+        #[arg(long, default_value_t = 0)]
+        rollout_sequences: usize,
+        /// The first epoch that trains on own-rollout steps.
+        #[arg(long, default_value_t = 4)]
+        rollout_from_epoch: usize,
     },
     /// Build the contact-map database of the interaction retrieval from a dataset's sequences
     /// (`gen` output or BEHAVE conversions); defaults to the assets' `retrieval/contact_maps.idcm`.
@@ -192,9 +207,13 @@ fn main() -> anyhow::Result<()> {
             time_limit_s,
             stride,
             keep_static,
+            history_offset_m,
             history_noise_m,
             threads,
             limit,
+            select_sequences,
+            rollout_sequences,
+            rollout_from_epoch,
         } => {
             use interdreamer_core::world::{ActionVariant, MAX_CONTACT_VERTICES, ModelShape};
             let variant = ActionVariant::from_id(&variant)
@@ -213,6 +232,7 @@ fn main() -> anyhow::Result<()> {
                     variant,
                     stride,
                     keep_static,
+                    history_offset_m,
                     history_noise_m,
                     seed,
                 },
@@ -230,6 +250,9 @@ fn main() -> anyhow::Result<()> {
                 },
                 threads,
                 limit,
+                select_sequences,
+                rollout_sequences,
+                rollout_from_epoch,
             };
             let card = interdreamer_train::world_job::run(&job)?;
             println!(

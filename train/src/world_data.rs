@@ -29,15 +29,25 @@ pub struct SampleConfig {
     /// Fraction of windows kept where the object does not move and nothing touches it (they
     /// are common and easy).
     pub keep_static: f32,
-    /// Standard deviation of the noise added to past object poses (metres; radians ×
-    /// [`ROTATION_NOISE_PER_M`]), so that the model learns to recover from its own rollout
-    /// errors. The targets stay the true poses.
+    /// Standard deviation of one rigid offset applied to all of a sample's past object poses
+    /// alike, in the object's frame (metres; radians × [`ROTATION_NOISE_PER_M`]). A rollout's
+    /// error looks like this: within one window the predicted poses are off from the truth by
+    /// nearly the same motion, so the points on a held object stay put on it (independent noise
+    /// makes them seem to slide, which breaks the prior's attachment test,
+    /// [`interdreamer_core::world::prior::ATTACH_DRIFT`]). The targets stay the true poses.
+    /// (Measured: 3 mm of it instead of independent noise made 1 s rollouts worse, 74 against
+    /// 57 mm; the committed models use 0.)
+    pub history_offset_m: f32,
+    /// Standard deviation of independent noise added to each past pose, after the offset
+    /// (metres; radians × [`ROTATION_NOISE_PER_M`]), so that the model learns to recover from
+    /// errors in its past. The targets stay the true poses.
     pub history_noise_m: f32,
     /// Seed of the window and noise choices.
     pub seed: u64,
 }
 
-/// Rotation noise (radians) per metre of [`SampleConfig::history_noise_m`].
+/// Rotation noise (radians) per metre of [`SampleConfig::history_offset_m`] and
+/// [`SampleConfig::history_noise_m`].
 pub const ROTATION_NOISE_PER_M: f32 = 5.0;
 
 /// The sequence folders of `dir` whose `info.json` split is `split` (`train`, `val`, `test`),
@@ -84,9 +94,11 @@ fn gaussian(rng: &mut Rng) -> f32 {
     libm::sqrtf(-2.0 * libm::logf(u1)) * libm::cosf(std::f32::consts::TAU * u2)
 }
 
-fn perturb(pose: &RigidTransform, sigma: f32, rng: &mut Rng) -> RigidTransform {
+/// A random rigid motion: a Gaussian translation of standard deviation `sigma` per axis and a
+/// rotation of Gaussian angle (`sigma` × [`ROTATION_NOISE_PER_M`]) about a random axis.
+fn random_offset(sigma: f32, rng: &mut Rng) -> RigidTransform {
     if sigma <= 0.0 {
-        return *pose;
+        return RigidTransform::IDENTITY;
     }
     let dt = Vec3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * sigma;
     let axis = Vec3::new(gaussian(rng), gaussian(rng), gaussian(rng));
@@ -95,7 +107,25 @@ fn perturb(pose: &RigidTransform, sigma: f32, rng: &mut Rng) -> RigidTransform {
         Some(a) => Quat::from_axis_angle(a, angle),
         None => Quat::IDENTITY,
     };
-    RigidTransform::new(dq * pose.rotation, pose.translation + dt)
+    RigidTransform::new(dq, dt)
+}
+
+/// The past poses as a rollout might have predicted them: each `world_from_object` moved by
+/// one shared offset in the object's frame, then by its own jitter (see
+/// [`SampleConfig::history_offset_m`]).
+pub fn perturb_history(
+    past: &[RigidTransform],
+    offset_m: f32,
+    jitter_m: f32,
+    rng: &mut Rng,
+) -> Vec<RigidTransform> {
+    let object_from_offset = random_offset(offset_m, rng);
+    past.iter()
+        .map(|world_from_object| {
+            let jitter = random_offset(jitter_m, rng);
+            world_from_object.mul(&object_from_offset).mul(&jitter)
+        })
+        .collect()
 }
 
 /// The samples of one sequence.
@@ -118,10 +148,12 @@ pub fn sequence_samples(
     while t + f < frames {
         let keep = !is_static(seq, t + 1 - h, t + f) || rng.next_f32() < cfg.keep_static;
         if keep {
-            let past: Vec<RigidTransform> = seq.world_from_object[t + 1 - h..=t]
-                .iter()
-                .map(|p| perturb(p, cfg.history_noise_m, &mut rng))
-                .collect();
+            let past = perturb_history(
+                &seq.world_from_object[t + 1 - h..=t],
+                cfg.history_offset_m,
+                cfg.history_noise_m,
+                &mut rng,
+            );
             let input = encode_step(cfg.shape, object, &points, &past, t)?;
             let target = encode_target(
                 cfg.shape,

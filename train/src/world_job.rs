@@ -7,13 +7,26 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use anyhow::Context;
+use interdreamer_core::body::BodyModel;
+use interdreamer_core::geometry::RigidTransform;
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::world::{ActionVariant, ModelShape};
+use interdreamer_core::world::eval::window_starts;
+use interdreamer_core::world::{
+    ActionPoints, ActionVariant, ModelShape, RolloutError, STEP_FRAMES, StepInput, StepPredictor,
+    encode_step, encode_target, rollout,
+};
 use serde::Serialize;
 
 use crate::assets::{load_body, load_object};
-use crate::world_data::{SampleConfig, build_samples};
-use crate::world_model::{FitConfig, StopReason, export_onnx, fit, save_weights};
+use crate::sequence::{HoiSequence, SequenceDir};
+use crate::world_data::{SampleConfig, build_samples, sequence_dirs};
+use crate::world_model::{
+    FitConfig, FitHooks, StopReason, WorldModelError, WorldModelNet, WorldSample, export_onnx,
+    fit_with, predict, save_weights,
+};
+
+/// Rollout length of the checkpoint selection, frames (1 s, as `interdreamer eval world-model`).
+pub const SELECT_FRAMES: usize = 30;
 
 /// What to train.
 #[derive(Debug, Clone)]
@@ -32,7 +45,23 @@ pub struct WorldJob {
     pub threads: usize,
     /// Read at most this many sequences per split.
     pub limit: Option<usize>,
+    /// Keep the epoch whose weights roll the object out best over the first this many val
+    /// sequences ([`ValRollouts`]); 0 keeps the epoch with the lowest one-step val MSE.
+    pub select_sequences: usize,
+    /// Train also on steps whose past is the model's own rollout ([`OwnRollouts`]) from this many
+    /// train sequences (0: never).
+    pub rollout_sequences: usize,
+    /// The first epoch that trains on them; they are redrawn every [`ROLLOUT_REDRAW_EPOCHS`].
+    pub rollout_from_epoch: usize,
 }
+
+/// Epochs between redraws of the own-rollout samples.
+pub const ROLLOUT_REDRAW_EPOCHS: usize = 3;
+/// The longest own rollout before a sample, in steps of [`STEP_FRAMES`].
+pub const MAX_OWN_STEPS: usize = 4;
+/// Own rollouts that end farther than this from the truth (metres) give no sample: their target
+/// would ask for a jump, not a recovery.
+pub const MAX_OWN_DRIFT_M: f32 = 0.1;
 
 /// One point of the loss curve.
 #[derive(Debug, Clone, Serialize)]
@@ -43,6 +72,8 @@ pub struct CurvePoint {
     pub train_mse: f32,
     /// Validation MSE.
     pub val_mse: f32,
+    /// Mean translation error of 1 s val rollouts, mm (when selecting by rollouts).
+    pub val_rollout_mm: Option<f32>,
     /// Learning rate of the epoch.
     pub learning_rate: f64,
 }
@@ -72,8 +103,10 @@ pub struct ModelCard {
     pub val_samples: usize,
     /// Sampling stride (frames).
     pub stride: usize,
-    /// History noise (metres).
+    /// History noise (metres, independent per past pose).
     pub history_noise_m: f32,
+    /// History offset (metres, one rigid offset shared by a sample's past poses).
+    pub history_offset_m: f32,
     /// Seed of sampling and training.
     pub seed: u64,
     /// Adam learning rate.
@@ -86,6 +119,17 @@ pub struct ModelCard {
     pub best_epoch: usize,
     /// Validation MSE of the kept weights.
     pub best_val_mse: f32,
+    /// How the kept epoch was chosen: `val_mse`, or `val_rollout` (the lowest mean translation
+    /// error of 1 s rollouts from 4 true past frames over `select_sequences` val sequences).
+    pub selection: String,
+    /// Val sequences of the rollout selection (0 with `val_mse`).
+    pub select_sequences: usize,
+    /// The kept weights' mean val rollout translation error, mm (with `val_rollout`).
+    pub best_val_rollout_mm: Option<f32>,
+    /// Train sequences whose own-rollout steps joined training (0: none).
+    pub rollout_sequences: usize,
+    /// The first epoch that trained on them.
+    pub rollout_from_epoch: usize,
     /// Why training stopped.
     pub stop: String,
     /// Training time, seconds.
@@ -144,6 +188,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         job.limit,
     )?;
     let mut val_cfg = job.samples;
+    val_cfg.history_offset_m = 0.0;
     val_cfg.history_noise_m = 0.0;
     let val = build_samples(
         &job.data,
@@ -164,10 +209,80 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
     if train.is_empty() {
         anyhow::bail!("no training samples under {}", job.data.display());
     }
-    let t1 = Instant::now();
-    let result = fit(&train, &val, &job.fit, &mut |e| {
+    let rollouts = if job.select_sequences > 0 {
+        let r = ValRollouts::load(
+            &job.data,
+            &body,
+            &objects,
+            job.samples.variant,
+            shape,
+            job.select_sequences,
+        )?;
         eprintln!(
-            "epoch {:3}: train {:.5} val {:.5} (lr {:.1e}, {} steps, {:.1} ms/step, {:.0} s)",
+            "world-model: checkpoints chosen by {} rollouts of {} frames over {} val sequences",
+            r.windows(),
+            SELECT_FRAMES,
+            r.sequences.len()
+        );
+        Some(r)
+    } else {
+        None
+    };
+    let mut score = |model: &WorldModelNet| -> Result<f32, WorldModelError> {
+        match &rollouts {
+            Some(r) => r.mean_trans_err_mm(model),
+            None => Ok(0.0),
+        }
+    };
+    let own = if job.rollout_sequences > 0 && shape.history >= 2 {
+        let r = OwnRollouts::load(
+            &job.data,
+            &body,
+            &objects,
+            &job.samples,
+            job.rollout_sequences,
+        )?;
+        eprintln!(
+            "world-model: from epoch {} on, also {} steps after own rollouts of 1 to {} steps from {} train sequences",
+            job.rollout_from_epoch,
+            r.windows(),
+            MAX_OWN_STEPS,
+            r.sequences.len()
+        );
+        Some(r)
+    } else {
+        None
+    };
+    let mut draw =
+        |model: &WorldModelNet, epoch: usize| -> Result<Vec<WorldSample>, WorldModelError> {
+            let t = Instant::now();
+            let out = match &own {
+                Some(r) => r.samples(model)?,
+                None => Vec::new(),
+            };
+            eprintln!(
+                "epoch {epoch:3}: drew {} own-rollout samples in {:.0} s",
+                out.len(),
+                t.elapsed().as_secs_f64()
+            );
+            Ok(out)
+        };
+    let hooks = FitHooks {
+        select: rollouts.is_some().then_some(&mut score as _),
+        redraw: own.is_some().then_some((
+            job.rollout_from_epoch,
+            ROLLOUT_REDRAW_EPOCHS,
+            &mut draw as _,
+        )),
+    };
+    let t1 = Instant::now();
+    let result = fit_with(&train, &val, &job.fit, hooks, &mut |e| {
+        let rollout = e
+            .selection
+            .map(|mm| format!(", val rollout {mm:.1} mm"))
+            .unwrap_or_default();
+        eprintln!(
+            "epoch {:3}: train {:.5} val {:.5}{rollout} (lr {:.1e}, {} steps, {:.1} ms/step, {:.0} s)",
             e.epoch, e.train_mse, e.val_mse, e.learning_rate, e.steps, e.step_ms, e.elapsed_s
         );
     })?;
@@ -194,6 +309,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         train_samples: train.len(),
         val_samples: val.len(),
         stride: job.samples.stride,
+        history_offset_m: job.samples.history_offset_m,
         history_noise_m: job.samples.history_noise_m,
         seed: job.fit.seed,
         learning_rate: job.fit.learning_rate,
@@ -201,6 +317,19 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         epochs: result.epochs.len(),
         best_epoch: result.best_epoch,
         best_val_mse: result.best_val_mse,
+        selection: if rollouts.is_some() {
+            "val_rollout"
+        } else {
+            "val_mse"
+        }
+        .to_string(),
+        select_sequences: rollouts.as_ref().map_or(0, |r| r.sequences.len()),
+        rollout_sequences: own.as_ref().map_or(0, |r| r.sequences.len()),
+        rollout_from_epoch: job.rollout_from_epoch,
+        best_val_rollout_mm: result
+            .epochs
+            .get(result.best_epoch)
+            .and_then(|e| e.selection),
         stop: match result.stop {
             StopReason::Epochs => "epochs",
             StopReason::EarlyStop => "early_stop",
@@ -217,6 +346,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
                 epoch: e.epoch,
                 train_mse: e.train_mse,
                 val_mse: e.val_mse,
+                val_rollout_mm: e.selection,
                 learning_rate: e.learning_rate,
             })
             .collect(),
@@ -225,4 +355,221 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
     std::fs::write(&path, serde_json::to_string_pretty(&card)?)
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(card)
+}
+
+/// A network in training as a rollout step.
+struct NetStep<'a> {
+    model: &'a WorldModelNet,
+    shape: ModelShape,
+}
+
+impl StepPredictor for NetStep<'_> {
+    fn shape(&self) -> ModelShape {
+        self.shape
+    }
+
+    fn predict(&self, input: &StepInput) -> Result<Vec<f32>, RolloutError> {
+        predict(self.model, &input.object, &input.vertices, input.n)
+            .map_err(|e| RolloutError::Inference(e.to_string()))
+    }
+}
+
+/// One val sequence of the rollout selection.
+struct ValSequence {
+    object: Arc<ObjectModel>,
+    points: ActionPoints,
+    world_from_object: Vec<RigidTransform>,
+    starts: Vec<usize>,
+}
+
+/// The checkpoint selection of [`run`]: 1 s rollouts from 4 true past frames on val sequences,
+/// scored as `interdreamer eval world-model` scores the test split (mean translation error of the
+/// object origin over the window, then over windows), so that the kept weights are the ones that
+/// hold up when fed their own predictions, which a one-step MSE does not measure.
+pub struct ValRollouts {
+    sequences: Vec<ValSequence>,
+    shape: ModelShape,
+}
+
+impl ValRollouts {
+    /// The first `count` val sequences of `data` (id order) with their evaluation windows.
+    pub fn load(
+        data: &Path,
+        body: &BodyModel,
+        objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
+        variant: ActionVariant,
+        shape: ModelShape,
+        count: usize,
+    ) -> anyhow::Result<Self> {
+        let mut sequences = Vec::new();
+        for dir in sequence_dirs(data, "val")?.into_iter().take(count) {
+            let seq = HoiSequence::read_dir(&dir)?;
+            let starts = window_starts(&seq, shape.history, SELECT_FRAMES);
+            if starts.is_empty() {
+                continue;
+            }
+            sequences.push(ValSequence {
+                object: objects(&seq.info.category)?,
+                points: ActionPoints::new(variant, body, &seq.poses)?,
+                world_from_object: seq.world_from_object,
+                starts,
+            });
+        }
+        if sequences.is_empty() {
+            anyhow::bail!(
+                "no val sequence with a rollout window under {}",
+                data.display()
+            );
+        }
+        Ok(Self { sequences, shape })
+    }
+
+    /// Number of rollout windows.
+    pub fn windows(&self) -> usize {
+        self.sequences.iter().map(|s| s.starts.len()).sum()
+    }
+
+    /// Mean translation error of `model`'s rollouts, mm.
+    pub fn mean_trans_err_mm(&self, model: &WorldModelNet) -> Result<f32, WorldModelError> {
+        let step = NetStep {
+            model,
+            shape: self.shape,
+        };
+        let h = self.shape.history;
+        let mut total = 0.0f64;
+        let mut windows = 0usize;
+        for seq in &self.sequences {
+            for &t0 in &seq.starts {
+                let known = seq
+                    .world_from_object
+                    .get(t0 + 1 - h..=t0)
+                    .ok_or_else(|| WorldModelError::Shape(format!("no past at frame {t0}")))?;
+                let predicted = rollout(
+                    None,
+                    &step,
+                    &seq.object,
+                    &seq.points,
+                    known,
+                    t0,
+                    SELECT_FRAMES,
+                )
+                .map_err(|e| WorldModelError::Shape(e.to_string()))?;
+                let errors: Vec<f32> = predicted
+                    .iter()
+                    .zip(seq.world_from_object.iter().skip(t0 + 1))
+                    .map(|(p, truth)| p.translation.distance(truth.translation))
+                    .collect();
+                if errors.is_empty() {
+                    continue;
+                }
+                total += f64::from(errors.iter().sum::<f32>()) / errors.len() as f64;
+                windows += 1;
+            }
+        }
+        Ok((1000.0 * total / windows.max(1) as f64) as f32)
+    }
+}
+
+/// Training steps after the model's own rollout (DAgger-style), so that it learns to recover from
+/// its own errors rather than from noise: from each window start `t0` of a train sequence (every
+/// `stride` frames), the model rolls the object out for 1 to [`MAX_OWN_STEPS`] steps from the true
+/// past (the count cycles with the window), and the step after that, whose past now ends with
+/// predicted poses, gets the true future as its target (unless the rollout drifted more than
+/// [`MAX_OWN_DRIFT_M`]).
+pub struct OwnRollouts {
+    sequences: Vec<ValSequence>,
+    shape: ModelShape,
+}
+
+impl OwnRollouts {
+    /// The first `count` train sequences of `data` (id order) and their window starts.
+    pub fn load(
+        data: &Path,
+        body: &BodyModel,
+        objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
+        cfg: &SampleConfig,
+        count: usize,
+    ) -> anyhow::Result<Self> {
+        let shape = cfg.shape;
+        let mut sequences = Vec::new();
+        for dir in sequence_dirs(data, "train")?.into_iter().take(count) {
+            let seq = HoiSequence::read_dir(&dir)?;
+            let frames = seq.poses.len().min(seq.world_from_object.len());
+            let starts: Vec<usize> = (shape.history - 1..frames)
+                .step_by(cfg.stride.max(1))
+                .filter(|t0| t0 + STEP_FRAMES + shape.future < frames)
+                .collect();
+            if starts.is_empty() {
+                continue;
+            }
+            sequences.push(ValSequence {
+                object: objects(&seq.info.category)?,
+                points: ActionPoints::new(cfg.variant, body, &seq.poses[..frames])?,
+                world_from_object: seq.world_from_object[..frames].to_vec(),
+                starts,
+            });
+        }
+        Ok(Self { sequences, shape })
+    }
+
+    /// Number of window starts.
+    pub fn windows(&self) -> usize {
+        self.sequences.iter().map(|s| s.starts.len()).sum()
+    }
+
+    /// The samples for `model`'s current rollouts.
+    pub fn samples(&self, model: &WorldModelNet) -> Result<Vec<WorldSample>, WorldModelError> {
+        let step = NetStep {
+            model,
+            shape: self.shape,
+        };
+        let (h, f) = (self.shape.history, self.shape.future);
+        let err = |e: String| WorldModelError::Shape(e);
+        let mut out = Vec::new();
+        let mut cycle = 0usize;
+        for seq in &self.sequences {
+            let frames = seq.world_from_object.len();
+            for &t0 in &seq.starts {
+                cycle += 1;
+                let steps = 1 + cycle % MAX_OWN_STEPS;
+                let own = (steps * STEP_FRAMES).min(frames.saturating_sub(t0 + 1 + f));
+                if own == 0 {
+                    continue;
+                }
+                let known = seq
+                    .world_from_object
+                    .get(t0 + 1 - h..=t0)
+                    .ok_or_else(|| err(format!("no past at frame {t0}")))?;
+                let predicted = rollout(None, &step, &seq.object, &seq.points, known, t0, own)
+                    .map_err(|e| err(e.to_string()))?;
+                let Some(last) = predicted.last() else {
+                    continue;
+                };
+                let t = t0 + predicted.len();
+                if seq.world_from_object.get(t).is_none_or(|truth| {
+                    truth.translation.distance(last.translation) > MAX_OWN_DRIFT_M
+                }) {
+                    continue;
+                }
+                let mut past: Vec<RigidTransform> = known.to_vec();
+                past.extend_from_slice(&predicted);
+                let past = &past[past.len() - h..];
+                let input = encode_step(self.shape, &seq.object, &seq.points, past, t)
+                    .map_err(|e| err(e.to_string()))?;
+                let truth = seq
+                    .world_from_object
+                    .get(t + 1..=t + f)
+                    .ok_or_else(|| err(format!("no future after frame {t}")))?;
+                let target = encode_target(self.shape, &input.world_from_prior, truth)
+                    .map_err(|e| err(e.to_string()))?;
+                out.push(WorldSample {
+                    object: input.object,
+                    vertices: input.vertices,
+                    n: input.n,
+                    target,
+                });
+            }
+        }
+        Ok(out)
+    }
 }

@@ -268,3 +268,83 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
     .collect();
     assert_eq!(ids.len(), 4);
 }
+
+/// The trainer's rollout hooks (`interdreamer-train world-model --select-sequences`,
+/// `--rollout-sequences`) on generated sequences: the val rollout score covers every evaluation
+/// window and is a deterministic, finite error; own-rollout steps have the network's shapes, and
+/// rollouts that drift away (a fresh network's do) give no step.
+#[test]
+fn rollout_hooks_score_windows_and_draw_steps_after_own_rollouts() {
+    use interdreamer_core::world::eval::window_starts;
+    use interdreamer_core::world::{ActionVariant, ModelShape};
+    use interdreamer_train::world_data::SampleConfig;
+    use interdreamer_train::world_job::{OwnRollouts, ValRollouts, object_cache};
+    use interdreamer_train::world_model::{WorldModelDims, WorldModelNet, cpu_device};
+
+    let assets = default_assets_dir();
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = GenConfig {
+        sequences: 8,
+        ..config(dir.path(), 2)
+    };
+    assert_eq!(generate(&assets, &cfg).unwrap(), 8);
+    // Half the sequences become val, half train.
+    let mut val_windows = 0;
+    let shape = ModelShape::ROLLOUT;
+    let mut folders: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("info.json").is_file())
+        .collect();
+    folders.sort();
+    for (i, folder) in folders.iter().enumerate() {
+        let info = folder.join("info.json");
+        let mut value: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&info).unwrap()).unwrap();
+        let split = if i % 2 == 0 { "train" } else { "val" };
+        value["split"] = split.into();
+        std::fs::write(&info, serde_json::to_vec(&value).unwrap()).unwrap();
+        if split == "val" {
+            let seq = HoiSequence::read_dir(folder).unwrap();
+            val_windows += window_starts(&seq, shape.history, 30).len();
+        }
+    }
+    assert!(val_windows > 0);
+    let body = interdreamer_train::assets::load_body(&assets).unwrap();
+    let objects = object_cache(&assets);
+    let variant = ActionVariant::ContactVertices;
+    let val = ValRollouts::load(dir.path(), &body, &objects, variant, shape, 10).unwrap();
+    assert_eq!(val.windows(), val_windows);
+    let dims = WorldModelDims::new(shape.history, shape.future).unwrap();
+    let fresh = WorldModelNet::new(dims, &cpu_device(), 3);
+    let score = val.mean_trans_err_mm(&fresh).unwrap();
+    assert!(score.is_finite() && score > 0.0, "{score} mm");
+    assert_eq!(val.mean_trans_err_mm(&fresh).unwrap(), score);
+    let other = WorldModelNet::new(dims, &cpu_device(), 4);
+    assert_ne!(val.mean_trans_err_mm(&other).unwrap(), score);
+
+    let samples_cfg = SampleConfig {
+        shape,
+        variant,
+        stride: 6,
+        keep_static: 1.0,
+        history_noise_m: 0.0,
+        history_offset_m: 0.0,
+        seed: 0,
+    };
+    let own = OwnRollouts::load(dir.path(), &body, &objects, &samples_cfg, 10).unwrap();
+    assert!(own.windows() > 0);
+    let steps = own.samples(&fresh).unwrap();
+    assert!(
+        steps.len() < own.windows(),
+        "{} of {}",
+        steps.len(),
+        own.windows()
+    );
+    for s in &steps {
+        assert_eq!(s.object.len(), dims.object_width());
+        assert_eq!(s.vertices.len(), s.n * dims.vertex_width());
+        assert_eq!(s.target.len(), dims.output_width());
+        assert!(s.target.iter().all(|v| v.is_finite()));
+    }
+}

@@ -340,3 +340,95 @@ fn exported_onnx_equals_burn_predict_in_tract() {
         }
     }
 }
+
+#[test]
+fn history_noise_moves_the_whole_past_by_one_offset() {
+    use glam::{Quat, Vec3};
+    use interdreamer_core::geometry::RigidTransform;
+    use interdreamer_train::world_data::perturb_history;
+    // A carried object: it moves and turns from frame to frame, and a hand point rides on it.
+    let past: Vec<RigidTransform> = (0..4)
+        .map(|k| {
+            let k = k as f32;
+            RigidTransform::new(
+                Quat::from_rotation_y(0.2 * k) * Quat::from_rotation_x(0.1),
+                Vec3::new(0.05 * k, 0.8 + 0.01 * k, -0.03 * k),
+            )
+        })
+        .collect();
+    let on_object = Vec3::new(0.12, 0.05, -0.08);
+    let hand: Vec<Vec3> = past.iter().map(|w| w.transform_point(on_object)).collect();
+    let mut rng = Rng::new(7);
+    let noisy = perturb_history(&past, 0.003, 0.0, &mut rng);
+    // The hand stays at one place on the perturbed object (so a rollout-like past keeps its
+    // attachment), and that place is not the true one (there is an offset).
+    let seen: Vec<Vec3> = noisy
+        .iter()
+        .zip(&hand)
+        .map(|(w, p)| w.inverse().transform_point(*p))
+        .collect();
+    for s in &seen {
+        assert!(s.distance(seen[0]) < 1e-5, "{s} against {}", seen[0]);
+    }
+    let offset = seen[0].distance(on_object);
+    assert!(offset > 1e-4 && offset < 0.05, "offset {offset}");
+    // Jitter moves each pose on its own, by about its size.
+    let mut rng = Rng::new(7);
+    let jittered = perturb_history(&past, 0.003, 0.002, &mut rng);
+    let spread = jittered
+        .iter()
+        .zip(&hand)
+        .map(|(w, p)| w.inverse().transform_point(*p).distance(seen[0]))
+        .fold(0.0f32, f32::max);
+    assert!(spread > 1e-4 && spread < 0.03, "jitter spread {spread}");
+    // No noise: the poses themselves.
+    assert_eq!(perturb_history(&past, 0.0, 0.0, &mut rng), past);
+}
+
+/// `fit_with`'s hooks: the kept epoch is the one `select` scores lowest (not the lowest val MSE),
+/// and `redraw`'s samples join training from its first epoch on, redrawn on schedule from the
+/// weights of that moment.
+#[test]
+fn hooks_choose_the_kept_epoch_and_add_redrawn_samples() {
+    use interdreamer_train::world_model::{FitHooks, fit_with};
+    let dims = WorldModelDims::new(1, 2).expect("dims");
+    let train = learnable_samples(dims, 256, 1);
+    let val = learnable_samples(dims, 64, 2);
+    let cfg = config(dims, 5, 64, 4);
+    // The scores favour epoch 1, which is not the last (the val MSE keeps falling here).
+    let scores = [5.0f32, 1.0, 4.0, 3.0, 2.0];
+    let mut calls = 0usize;
+    let mut select = |_: &WorldModelNet| -> Result<f32, WorldModelError> {
+        calls += 1;
+        Ok(scores[calls - 1])
+    };
+    // 128 extra samples (2 batches) from epoch 2, redrawn every 2 epochs.
+    let mut drawn_at = Vec::new();
+    let extra = learnable_samples(dims, 128, 3);
+    let mut draw = |model: &WorldModelNet, epoch: usize| {
+        drawn_at.push((
+            epoch,
+            predict(model, &extra[0].object, &[], 0).expect("predict"),
+        ));
+        Ok(extra.clone())
+    };
+    let hooks = FitHooks {
+        select: Some(&mut select),
+        redraw: Some((2, 2, &mut draw)),
+    };
+    let result = fit_with(&train, &val, &cfg, hooks, &mut |_| {}).expect("fit");
+    assert_eq!(result.best_epoch, 1);
+    assert_eq!(result.best_val_mse, result.epochs[1].val_mse);
+    let selection: Vec<Option<f32>> = result.epochs.iter().map(|e| e.selection).collect();
+    assert_eq!(selection, scores.map(Some).to_vec());
+    let steps: Vec<usize> = result.epochs.iter().map(|e| e.steps).collect();
+    assert_eq!(steps, vec![4, 4, 6, 6, 6]);
+    let epochs: Vec<usize> = drawn_at.iter().map(|(e, _)| *e).collect();
+    assert_eq!(epochs, vec![2, 4]);
+    // Each draw saw the weights of its time: training moved them in between.
+    assert!(max_abs_diff(&drawn_at[0].1, &drawn_at[1].1) > 1e-4);
+    // The kept weights are epoch 1's, not the final ones.
+    let kept = mse(&result.model, &val);
+    assert!((kept - result.epochs[1].val_mse).abs() <= 1e-4 * kept.max(1.0));
+    assert!(result.epochs[4].val_mse < result.epochs[1].val_mse);
+}

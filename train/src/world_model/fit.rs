@@ -71,6 +71,28 @@ pub struct EpochLog {
     pub elapsed_s: f64,
     /// The learning rate this epoch ran with.
     pub learning_rate: f64,
+    /// The selection score of the epoch's weights ([`fit_with`]), when one was given: lower
+    /// is better.
+    pub selection: Option<f32>,
+}
+
+/// Scores a model in inference form for checkpoint selection (lower is better), for example its
+/// rollout error on validation sequences.
+pub type Selection<'a> = &'a mut dyn FnMut(&WorldModelNet) -> Result<f32, WorldModelError>;
+
+/// Training samples drawn from the model being trained (in inference form), for example steps
+/// whose past is the model's own rollout: the second argument is the epoch about to run.
+pub type Redraw<'a> =
+    &'a mut dyn FnMut(&WorldModelNet, usize) -> Result<Vec<WorldSample>, WorldModelError>;
+
+/// Optional hooks of [`fit_with`].
+#[derive(Default)]
+pub struct FitHooks<'a> {
+    /// Keep the epoch whose weights score lowest under this, not the one with the lowest val MSE.
+    pub select: Option<Selection<'a>>,
+    /// From epoch `from_epoch` on, every `every` epochs, replace the extra training samples with
+    /// what `draw` returns for the current weights (they join the fixed training set).
+    pub redraw: Option<(usize, usize, Redraw<'a>)>,
 }
 
 /// Why [`fit`] stopped.
@@ -84,10 +106,11 @@ pub enum StopReason {
     TimeLimit,
 }
 
-/// The outcome of [`fit`].
+/// The outcome of [`fit`] and [`fit_with`].
 #[derive(Debug, Clone)]
 pub struct FitResult {
-    /// The weights of the epoch with the lowest validation MSE, in inference form (`valid()`).
+    /// The weights of the epoch with the lowest validation MSE (or selection score, see
+    /// [`fit_with`]), in inference form (`valid()`).
     pub model: WorldModelNet,
     /// One entry per epoch run: the loss curve.
     pub epochs: Vec<EpochLog>,
@@ -303,6 +326,27 @@ pub fn fit(
     cfg: &FitConfig,
     log: &mut dyn FnMut(&EpochLog),
 ) -> Result<FitResult, WorldModelError> {
+    fit_with(train, val, cfg, FitHooks::default(), log)
+}
+
+/// [`fit`] with [`FitHooks`]:
+/// - `select`: keep the epoch whose weights score lowest under it instead of the one with the
+///   lowest validation MSE. The one-step validation MSE still drives the learning-rate halving and
+///   early stopping (it is smooth; a rollout score is not), and `patience` counts from its best;
+/// - `redraw`: train on extra samples drawn from the model itself (checked like `train`).
+///
+/// With no hooks this is [`fit`].
+pub fn fit_with(
+    train: &[WorldSample],
+    val: &[WorldSample],
+    cfg: &FitConfig,
+    hooks: FitHooks<'_>,
+    log: &mut dyn FnMut(&EpochLog),
+) -> Result<FitResult, WorldModelError> {
+    let FitHooks {
+        mut select,
+        mut redraw,
+    } = hooks;
     let dims = WorldModelDims::new(cfg.history, cfg.future)?;
     if train.is_empty() {
         return Err(WorldModelError::NoTrainingData);
@@ -332,12 +376,33 @@ pub fn fit(
     let mut subsample_rng = root.fork("world-model-subsample");
     let val_seed = root.fork("world-model-val").next_u64();
 
+    let mut extra: Vec<WorldSample> = Vec::new();
+    fn sample<'s>(
+        train: &'s [WorldSample],
+        extra: &'s [WorldSample],
+        i: usize,
+    ) -> Option<&'s WorldSample> {
+        match i.checked_sub(train.len()) {
+            None => train.get(i),
+            Some(j) => extra.get(j),
+        }
+    }
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut epochs = Vec::new();
-    let mut best: Option<(WorldModelNet, usize, f32)> = None;
+    // The kept weights, their epoch, val MSE and selection score (the val MSE without `select`).
+    let mut best: Option<(WorldModelNet, usize, f32, f32)> = None;
+    let mut best_mse: Option<(usize, f32)> = None;
     let mut stop = StopReason::Epochs;
     let mut learning_rate = cfg.learning_rate;
     for epoch in 0..cfg.epochs {
+        if let Some((from, every, draw)) = redraw.as_mut()
+            && epoch >= *from
+            && (epoch - *from) % (*every).max(1) == 0
+        {
+            extra = draw(&model.valid(), epoch)?;
+            check_samples(&extra, dims, "redrawn")?;
+            order = (0..train.len() + extra.len()).collect();
+        }
         for i in (1..order.len()).rev() {
             order.swap(i, shuffle_rng.below(i + 1));
         }
@@ -350,14 +415,17 @@ pub fn fit(
         let mut batches: Vec<Vec<usize>> = Vec::new();
         for group in order.chunks(cfg.batch_size * BUCKET_BATCHES) {
             let mut group = group.to_vec();
-            group.sort_by_key(|&i| train.get(i).map_or(0, |s| s.n));
+            group.sort_by_key(|&i| sample(train, &extra, i).map_or(0, |s| s.n));
             batches.extend(group.chunks(cfg.batch_size).map(<[usize]>::to_vec));
         }
         for i in (1..batches.len()).rev() {
             batches.swap(i, shuffle_rng.below(i + 1));
         }
         for chunk in &batches {
-            let samples: Vec<&WorldSample> = chunk.iter().filter_map(|&i| train.get(i)).collect();
+            let samples: Vec<&WorldSample> = chunk
+                .iter()
+                .filter_map(|&i| sample(train, &extra, i))
+                .collect();
             let batch = build_batch(&samples, dims, cfg.max_vertices, &mut subsample_rng);
             let loss = batch_loss(&model, &batch, dims, &device);
             let grads = GradientsParams::from_grads(loss.backward(), &model);
@@ -379,6 +447,10 @@ pub fn fit(
         let step_ms = epoch_start.elapsed().as_secs_f64() * 1000.0 / steps.max(1) as f64;
         let inference = model.valid();
         let val_mse = evaluate(&inference, selection, cfg, dims, val_seed)?;
+        let score = match select.as_mut() {
+            Some(select) => Some(select(&inference)?),
+            None => None,
+        };
         let entry = EpochLog {
             epoch,
             train_mse: (loss_sum / steps.max(1) as f64) as f32,
@@ -387,12 +459,16 @@ pub fn fit(
             step_ms,
             elapsed_s: start.elapsed().as_secs_f64(),
             learning_rate,
+            selection: score,
         };
         log(&entry);
         epochs.push(entry);
-        let improved = best.as_ref().is_none_or(|(_, _, mse)| val_mse < *mse);
-        if improved {
-            best = Some((inference, epoch, val_mse));
+        let key = score.unwrap_or(val_mse);
+        if best.as_ref().is_none_or(|(_, _, _, k)| key < *k) {
+            best = Some((inference, epoch, val_mse, key));
+        }
+        if best_mse.is_none_or(|(_, mse)| val_mse < mse) {
+            best_mse = Some((epoch, val_mse));
         } else {
             learning_rate = (learning_rate * 0.5).max(cfg.learning_rate * 0.01);
         }
@@ -400,13 +476,13 @@ pub fn fit(
             stop = StopReason::TimeLimit;
             break;
         }
-        let since_best = best.as_ref().map_or(0, |(_, e, _)| epoch - e);
+        let since_best = best_mse.map_or(0, |(e, _)| epoch - e);
         if cfg.patience > 0 && since_best >= cfg.patience {
             stop = StopReason::EarlyStop;
             break;
         }
     }
-    let (model, best_epoch, best_val_mse) = best.ok_or(WorldModelError::NoTrainingData)?;
+    let (model, best_epoch, best_val_mse, _) = best.ok_or(WorldModelError::NoTrainingData)?;
     Ok(FitResult {
         model,
         epochs,

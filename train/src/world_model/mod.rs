@@ -15,7 +15,10 @@ pub mod fit;
 pub mod network;
 
 pub use export::{export_onnx, load_weights, save_weights};
-pub use fit::{EpochLog, FitConfig, FitResult, StopReason, WorldSample, fit, predict};
+pub use fit::{
+    EpochLog, FitConfig, FitHooks, FitResult, Redraw, Selection, StopReason, WorldSample, fit,
+    fit_with, predict,
+};
 pub use network::{HEADS, LATENT, WorldModelDims, WorldModelNet};
 
 /// The burn CPU device used for training and inference (burn's `NdArray` backend, deprecated
