@@ -11,7 +11,7 @@ use interdreamer_core::geometry::RigidTransform;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::rng::Rng;
 use interdreamer_core::world::{
-    ActionPoints, ActionVariant, ModelShape, encode_step, encode_target,
+    ActionPoints, ActionVariant, ModelShape, WorldError, encode_step, encode_target,
 };
 
 use crate::sequence::{HoiSequence, SequenceDir};
@@ -128,6 +128,27 @@ pub fn perturb_history(
         .collect()
 }
 
+/// One training step at frame `t`: the inputs from the past object poses `past` (frames
+/// `t - H + 1 ..= t`, true or not) and the true future poses `future` (frames `t + 1 ..= t + F`)
+/// as the target, relative to the step's prior.
+pub fn step_sample(
+    shape: ModelShape,
+    object: &ObjectModel,
+    points: &ActionPoints,
+    past: &[RigidTransform],
+    t: usize,
+    future: &[RigidTransform],
+) -> Result<WorldSample, WorldError> {
+    let input = encode_step(shape, object, points, past, t)?;
+    let target = encode_target(shape, &input.world_from_prior, future)?;
+    Ok(WorldSample {
+        object: input.object,
+        vertices: input.vertices,
+        n: input.n,
+        target,
+    })
+}
+
 /// The samples of one sequence.
 pub fn sequence_samples(
     seq: &HoiSequence,
@@ -154,18 +175,14 @@ pub fn sequence_samples(
                 cfg.history_noise_m,
                 &mut rng,
             );
-            let input = encode_step(cfg.shape, object, &points, &past, t)?;
-            let target = encode_target(
+            out.push(step_sample(
                 cfg.shape,
-                &input.world_from_prior,
+                object,
+                &points,
+                &past,
+                t,
                 &seq.world_from_object[t + 1..=t + f],
-            )?;
-            out.push(WorldSample {
-                object: input.object,
-                vertices: input.vertices,
-                n: input.n,
-                target,
-            });
+            )?);
         }
         t += cfg.stride.max(1);
     }

@@ -13,13 +13,13 @@ use interdreamer_core::object::ObjectModel;
 use interdreamer_core::world::eval::window_starts;
 use interdreamer_core::world::{
     ActionPoints, ActionVariant, ModelShape, RolloutError, STEP_FRAMES, StepInput, StepPredictor,
-    encode_step, encode_target, rollout,
+    rollout,
 };
 use serde::Serialize;
 
 use crate::assets::{load_body, load_object};
 use crate::sequence::{HoiSequence, SequenceDir};
-use crate::world_data::{SampleConfig, build_samples, sequence_dirs};
+use crate::world_data::{SampleConfig, build_samples, sequence_dirs, step_sample};
 use crate::world_model::{
     FitConfig, FitHooks, StopReason, WorldModelError, WorldModelNet, WorldSample, export_onnx,
     fit_with, predict, save_weights,
@@ -46,9 +46,9 @@ pub struct WorldJob {
     /// Read at most this many sequences per split.
     pub limit: Option<usize>,
     /// Keep the epoch whose weights roll the object out best over the first this many val
-    /// sequences ([`ValRollouts`]); 0 keeps the epoch with the lowest one-step val MSE.
+    /// sequences ([`RolloutSet::val`]); 0 keeps the epoch with the lowest one-step val MSE.
     pub select_sequences: usize,
-    /// Train also on steps whose past is the model's own rollout ([`OwnRollouts`]) from this many
+    /// Train also on steps whose past is the model's own rollout ([`RolloutSet::own_rollout_samples`]) from this many
     /// train sequences (0: never).
     pub rollout_sequences: usize,
     /// The first epoch that trains on them; they are redrawn every [`ROLLOUT_REDRAW_EPOCHS`].
@@ -210,7 +210,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         anyhow::bail!("no training samples under {}", job.data.display());
     }
     let rollouts = if job.select_sequences > 0 {
-        let r = ValRollouts::load(
+        let r = RolloutSet::val(
             &job.data,
             &body,
             &objects,
@@ -222,20 +222,14 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
             "world-model: checkpoints chosen by {} rollouts of {} frames over {} val sequences",
             r.windows(),
             SELECT_FRAMES,
-            r.sequences.len()
+            r.sequences()
         );
         Some(r)
     } else {
         None
     };
-    let mut score = |model: &WorldModelNet| -> Result<f32, WorldModelError> {
-        match &rollouts {
-            Some(r) => r.mean_trans_err_mm(model),
-            None => Ok(0.0),
-        }
-    };
     let own = if job.rollout_sequences > 0 && shape.history >= 2 {
-        let r = OwnRollouts::load(
+        let r = RolloutSet::train(
             &job.data,
             &body,
             &objects,
@@ -247,33 +241,32 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
             job.rollout_from_epoch,
             r.windows(),
             MAX_OWN_STEPS,
-            r.sequences.len()
+            r.sequences()
         );
         Some(r)
     } else {
         None
     };
-    let mut draw =
-        |model: &WorldModelNet, epoch: usize| -> Result<Vec<WorldSample>, WorldModelError> {
+    let mut score = rollouts
+        .as_ref()
+        .map(|r| |model: &WorldModelNet| r.mean_trans_err_mm(model));
+    let mut draw = own.as_ref().map(|r| {
+        |model: &WorldModelNet, epoch: usize| {
             let t = Instant::now();
-            let out = match &own {
-                Some(r) => r.samples(model)?,
-                None => Vec::new(),
-            };
+            let out = r.own_rollout_samples(model)?;
             eprintln!(
                 "epoch {epoch:3}: drew {} own-rollout samples in {:.0} s",
                 out.len(),
                 t.elapsed().as_secs_f64()
             );
             Ok(out)
-        };
+        }
+    });
     let hooks = FitHooks {
-        select: rollouts.is_some().then_some(&mut score as _),
-        redraw: own.is_some().then_some((
-            job.rollout_from_epoch,
-            ROLLOUT_REDRAW_EPOCHS,
-            &mut draw as _,
-        )),
+        select: score.as_mut().map(|f| f as _),
+        redraw: draw
+            .as_mut()
+            .map(|f| (job.rollout_from_epoch, ROLLOUT_REDRAW_EPOCHS, f as _)),
     };
     let t1 = Instant::now();
     let result = fit_with(&train, &val, &job.fit, hooks, &mut |e| {
@@ -323,8 +316,8 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
             "val_mse"
         }
         .to_string(),
-        select_sequences: rollouts.as_ref().map_or(0, |r| r.sequences.len()),
-        rollout_sequences: own.as_ref().map_or(0, |r| r.sequences.len()),
+        select_sequences: rollouts.as_ref().map_or(0, RolloutSet::sequences),
+        rollout_sequences: own.as_ref().map_or(0, RolloutSet::sequences),
         rollout_from_epoch: job.rollout_from_epoch,
         best_val_rollout_mm: result
             .epochs
@@ -374,26 +367,32 @@ impl StepPredictor for NetStep<'_> {
     }
 }
 
-/// One val sequence of the rollout selection.
-struct ValSequence {
+/// One sequence of a [`RolloutSet`].
+struct RolloutSequence {
     object: Arc<ObjectModel>,
     points: ActionPoints,
     world_from_object: Vec<RigidTransform>,
     starts: Vec<usize>,
 }
 
-/// The checkpoint selection of [`run`]: 1 s rollouts from 4 true past frames on val sequences,
-/// scored as `interdreamer eval world-model` scores the test split (mean translation error of the
-/// object origin over the window, then over windows), so that the kept weights are the ones that
-/// hold up when fed their own predictions, which a one-step MSE does not measure.
-pub struct ValRollouts {
-    sequences: Vec<ValSequence>,
+/// Sequences and window starts that a network in training is rolled out on:
+/// - [`RolloutSet::val`] and [`RolloutSet::mean_trans_err_mm`]: the checkpoint selection of [`run`],
+///   1 s rollouts from 4 true past frames on val sequences, scored as `interdreamer eval
+///   world-model` scores the test split (mean translation error of the object origin over the
+///   window, then over windows), so that the kept weights are the ones that hold up when fed their
+///   own predictions, which a one-step MSE does not measure;
+/// - [`RolloutSet::train`] and [`RolloutSet::own_rollout_samples`]: training steps after the
+///   model's own rollout (DAgger-style), so that it learns to recover from its own errors rather
+///   than from noise.
+pub struct RolloutSet {
+    sequences: Vec<RolloutSequence>,
     shape: ModelShape,
 }
 
-impl ValRollouts {
-    /// The first `count` val sequences of `data` (id order) with their evaluation windows.
-    pub fn load(
+impl RolloutSet {
+    /// The first `count` val sequences of `data` (id order) with their evaluation windows
+    /// (`world::eval::window_starts`, [`SELECT_FRAMES`] long).
+    pub fn val(
         data: &Path,
         body: &BodyModel,
         objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
@@ -401,59 +400,120 @@ impl ValRollouts {
         shape: ModelShape,
         count: usize,
     ) -> anyhow::Result<Self> {
-        let mut sequences = Vec::new();
-        for dir in sequence_dirs(data, "val")?.into_iter().take(count) {
-            let seq = HoiSequence::read_dir(&dir)?;
-            let starts = window_starts(&seq, shape.history, SELECT_FRAMES);
-            if starts.is_empty() {
-                continue;
-            }
-            sequences.push(ValSequence {
-                object: objects(&seq.info.category)?,
-                points: ActionPoints::new(variant, body, &seq.poses)?,
-                world_from_object: seq.world_from_object,
-                starts,
-            });
-        }
-        if sequences.is_empty() {
+        let set = Self::load(
+            data,
+            "val",
+            body,
+            objects,
+            variant,
+            shape,
+            count,
+            |seq, _| window_starts(seq, shape.history, SELECT_FRAMES),
+        )?;
+        if set.sequences.is_empty() {
             anyhow::bail!(
                 "no val sequence with a rollout window under {}",
                 data.display()
             );
         }
+        Ok(set)
+    }
+
+    /// The first `count` train sequences of `data` (id order), with a window start every
+    /// `cfg.stride` frames that leaves room for one own step and a full future.
+    pub fn train(
+        data: &Path,
+        body: &BodyModel,
+        objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
+        cfg: &SampleConfig,
+        count: usize,
+    ) -> anyhow::Result<Self> {
+        let shape = cfg.shape;
+        Self::load(
+            data,
+            "train",
+            body,
+            objects,
+            cfg.variant,
+            shape,
+            count,
+            |_, frames| {
+                (shape.history - 1..frames)
+                    .step_by(cfg.stride.max(1))
+                    .filter(|t0| t0 + STEP_FRAMES + shape.future < frames)
+                    .collect()
+            },
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn load(
+        data: &Path,
+        split: &str,
+        body: &BodyModel,
+        objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
+        variant: ActionVariant,
+        shape: ModelShape,
+        count: usize,
+        starts: impl Fn(&HoiSequence, usize) -> Vec<usize>,
+    ) -> anyhow::Result<Self> {
+        let mut sequences = Vec::new();
+        for dir in sequence_dirs(data, split)?.into_iter().take(count) {
+            let seq = HoiSequence::read_dir(&dir)?;
+            let frames = seq.poses.len().min(seq.world_from_object.len());
+            let starts = starts(&seq, frames);
+            if starts.is_empty() {
+                continue;
+            }
+            sequences.push(RolloutSequence {
+                object: objects(&seq.info.category)?,
+                points: ActionPoints::new(variant, body, &seq.poses[..frames])?,
+                world_from_object: seq.world_from_object[..frames].to_vec(),
+                starts,
+            });
+        }
         Ok(Self { sequences, shape })
     }
 
-    /// Number of rollout windows.
+    /// Number of sequences with at least one window.
+    pub fn sequences(&self) -> usize {
+        self.sequences.len()
+    }
+
+    /// Number of window starts.
     pub fn windows(&self) -> usize {
         self.sequences.iter().map(|s| s.starts.len()).sum()
     }
 
-    /// Mean translation error of `model`'s rollouts, mm.
-    pub fn mean_trans_err_mm(&self, model: &WorldModelNet) -> Result<f32, WorldModelError> {
+    /// `model`'s rollout of `frames` frames from the true past at `t0`, with that past.
+    fn roll(
+        &self,
+        model: &WorldModelNet,
+        seq: &RolloutSequence,
+        t0: usize,
+        frames: usize,
+    ) -> Result<(Vec<RigidTransform>, Vec<RigidTransform>), WorldModelError> {
+        let h = self.shape.history;
+        let known = seq
+            .world_from_object
+            .get(t0 + 1 - h..=t0)
+            .ok_or_else(|| WorldModelError::Rollout(format!("no past at frame {t0}")))?;
         let step = NetStep {
             model,
             shape: self.shape,
         };
-        let h = self.shape.history;
+        let predicted = rollout(None, &step, &seq.object, &seq.points, known, t0, frames)
+            .map_err(|e| WorldModelError::Rollout(e.to_string()))?;
+        Ok((known.to_vec(), predicted))
+    }
+
+    /// Mean translation error of `model`'s [`SELECT_FRAMES`]-frame rollouts, mm.
+    pub fn mean_trans_err_mm(&self, model: &WorldModelNet) -> Result<f32, WorldModelError> {
         let mut total = 0.0f64;
         let mut windows = 0usize;
         for seq in &self.sequences {
             for &t0 in &seq.starts {
-                let known = seq
-                    .world_from_object
-                    .get(t0 + 1 - h..=t0)
-                    .ok_or_else(|| WorldModelError::Shape(format!("no past at frame {t0}")))?;
-                let predicted = rollout(
-                    None,
-                    &step,
-                    &seq.object,
-                    &seq.points,
-                    known,
-                    t0,
-                    SELECT_FRAMES,
-                )
-                .map_err(|e| WorldModelError::Shape(e.to_string()))?;
+                let (_, predicted) = self.roll(model, seq, t0, SELECT_FRAMES)?;
                 let errors: Vec<f32> = predicted
                     .iter()
                     .zip(seq.world_from_object.iter().skip(t0 + 1))
@@ -468,63 +528,16 @@ impl ValRollouts {
         }
         Ok((1000.0 * total / windows.max(1) as f64) as f32)
     }
-}
 
-/// Training steps after the model's own rollout (DAgger-style), so that it learns to recover from
-/// its own errors rather than from noise: from each window start `t0` of a train sequence (every
-/// `stride` frames), the model rolls the object out for 1 to [`MAX_OWN_STEPS`] steps from the true
-/// past (the count cycles with the window), and the step after that, whose past now ends with
-/// predicted poses, gets the true future as its target (unless the rollout drifted more than
-/// [`MAX_OWN_DRIFT_M`]).
-pub struct OwnRollouts {
-    sequences: Vec<ValSequence>,
-    shape: ModelShape,
-}
-
-impl OwnRollouts {
-    /// The first `count` train sequences of `data` (id order) and their window starts.
-    pub fn load(
-        data: &Path,
-        body: &BodyModel,
-        objects: &(dyn Fn(&str) -> anyhow::Result<Arc<ObjectModel>> + Sync),
-        cfg: &SampleConfig,
-        count: usize,
-    ) -> anyhow::Result<Self> {
-        let shape = cfg.shape;
-        let mut sequences = Vec::new();
-        for dir in sequence_dirs(data, "train")?.into_iter().take(count) {
-            let seq = HoiSequence::read_dir(&dir)?;
-            let frames = seq.poses.len().min(seq.world_from_object.len());
-            let starts: Vec<usize> = (shape.history - 1..frames)
-                .step_by(cfg.stride.max(1))
-                .filter(|t0| t0 + STEP_FRAMES + shape.future < frames)
-                .collect();
-            if starts.is_empty() {
-                continue;
-            }
-            sequences.push(ValSequence {
-                object: objects(&seq.info.category)?,
-                points: ActionPoints::new(cfg.variant, body, &seq.poses[..frames])?,
-                world_from_object: seq.world_from_object[..frames].to_vec(),
-                starts,
-            });
-        }
-        Ok(Self { sequences, shape })
-    }
-
-    /// Number of window starts.
-    pub fn windows(&self) -> usize {
-        self.sequences.iter().map(|s| s.starts.len()).sum()
-    }
-
-    /// The samples for `model`'s current rollouts.
-    pub fn samples(&self, model: &WorldModelNet) -> Result<Vec<WorldSample>, WorldModelError> {
-        let step = NetStep {
-            model,
-            shape: self.shape,
-        };
+    /// Steps after `model`'s own rollouts: from each window start `t0` the model rolls the
+    /// object out for 1 to [`MAX_OWN_STEPS`] steps from the true past (the count cycles with the
+    /// window), and the step after that, whose past now ends with predicted poses, gets the true
+    /// future as its target, unless the rollout drifted more than [`MAX_OWN_DRIFT_M`].
+    pub fn own_rollout_samples(
+        &self,
+        model: &WorldModelNet,
+    ) -> Result<Vec<WorldSample>, WorldModelError> {
         let (h, f) = (self.shape.history, self.shape.future);
-        let err = |e: String| WorldModelError::Shape(e);
         let mut out = Vec::new();
         let mut cycle = 0usize;
         for seq in &self.sequences {
@@ -536,38 +549,26 @@ impl OwnRollouts {
                 if own == 0 {
                     continue;
                 }
-                let known = seq
-                    .world_from_object
-                    .get(t0 + 1 - h..=t0)
-                    .ok_or_else(|| err(format!("no past at frame {t0}")))?;
-                let predicted = rollout(None, &step, &seq.object, &seq.points, known, t0, own)
-                    .map_err(|e| err(e.to_string()))?;
+                let (mut past, predicted) = self.roll(model, seq, t0, own)?;
                 let Some(last) = predicted.last() else {
                     continue;
                 };
                 let t = t0 + predicted.len();
-                if seq.world_from_object.get(t).is_none_or(|truth| {
-                    truth.translation.distance(last.translation) > MAX_OWN_DRIFT_M
-                }) {
+                let (Some(truth_now), Some(future)) = (
+                    seq.world_from_object.get(t),
+                    seq.world_from_object.get(t + 1..=t + f),
+                ) else {
+                    continue;
+                };
+                if truth_now.translation.distance(last.translation) > MAX_OWN_DRIFT_M {
                     continue;
                 }
-                let mut past: Vec<RigidTransform> = known.to_vec();
                 past.extend_from_slice(&predicted);
                 let past = &past[past.len() - h..];
-                let input = encode_step(self.shape, &seq.object, &seq.points, past, t)
-                    .map_err(|e| err(e.to_string()))?;
-                let truth = seq
-                    .world_from_object
-                    .get(t + 1..=t + f)
-                    .ok_or_else(|| err(format!("no future after frame {t}")))?;
-                let target = encode_target(self.shape, &input.world_from_prior, truth)
-                    .map_err(|e| err(e.to_string()))?;
-                out.push(WorldSample {
-                    object: input.object,
-                    vertices: input.vertices,
-                    n: input.n,
-                    target,
-                });
+                out.push(
+                    step_sample(self.shape, &seq.object, &seq.points, past, t, future)
+                        .map_err(|e| WorldModelError::Rollout(e.to_string()))?,
+                );
             }
         }
         Ok(out)

@@ -278,7 +278,7 @@ fn rollout_hooks_score_windows_and_draw_steps_after_own_rollouts() {
     use interdreamer_core::world::eval::window_starts;
     use interdreamer_core::world::{ActionVariant, ModelShape};
     use interdreamer_train::world_data::SampleConfig;
-    use interdreamer_train::world_job::{OwnRollouts, ValRollouts, object_cache};
+    use interdreamer_train::world_job::{RolloutSet, object_cache};
     use interdreamer_train::world_model::{WorldModelDims, WorldModelNet, cpu_device};
 
     let assets = default_assets_dir();
@@ -313,7 +313,7 @@ fn rollout_hooks_score_windows_and_draw_steps_after_own_rollouts() {
     let body = interdreamer_train::assets::load_body(&assets).unwrap();
     let objects = object_cache(&assets);
     let variant = ActionVariant::ContactVertices;
-    let val = ValRollouts::load(dir.path(), &body, &objects, variant, shape, 10).unwrap();
+    let val = RolloutSet::val(dir.path(), &body, &objects, variant, shape, 10).unwrap();
     assert_eq!(val.windows(), val_windows);
     let dims = WorldModelDims::new(shape.history, shape.future).unwrap();
     let fresh = WorldModelNet::new(dims, &cpu_device(), 3);
@@ -332,9 +332,9 @@ fn rollout_hooks_score_windows_and_draw_steps_after_own_rollouts() {
         history_offset_m: 0.0,
         seed: 0,
     };
-    let own = OwnRollouts::load(dir.path(), &body, &objects, &samples_cfg, 10).unwrap();
+    let own = RolloutSet::train(dir.path(), &body, &objects, &samples_cfg, 10).unwrap();
     assert!(own.windows() > 0);
-    let steps = own.samples(&fresh).unwrap();
+    let steps = own.own_rollout_samples(&fresh).unwrap();
     assert!(
         steps.len() < own.windows(),
         "{} of {}",

@@ -37,6 +37,9 @@ pub enum WorldModelError {
     /// A training configuration value is out of range.
     #[error("world model config: {0}")]
     Config(String),
+    /// Rolling a sequence out with the network failed (features, inference or data).
+    #[error("world model rollout: {0}")]
+    Rollout(String),
     /// `fit` was given no training samples.
     #[error("world model: no training samples")]
     NoTrainingData,
