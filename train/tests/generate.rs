@@ -7,8 +7,8 @@ use std::path::Path;
 use interdreamer_train::assets::default_assets_dir;
 use interdreamer_train::generate::grammar::{ActionKind, combos};
 use interdreamer_train::generate::{
-    GenConfig, MIN_PUSHED_TRAVEL_M, PlanCheck, UNSEEN_CATEGORIES, combo_split, generate,
-    plan_check, split_of,
+    GenConfig, MAX_PUSHED_TILT_DEG, MIN_PUSH_CONTACT_FRAMES, MIN_PUSHED_TRAVEL_M, Outcome,
+    PlanCheck, UNSEEN_CATEGORIES, combo_split, generate, plan_check, split_of,
 };
 use interdreamer_train::sequence::{HoiSequence, SequenceDir};
 use interdreamer_train::sim::SimConfig;
@@ -84,9 +84,12 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
             .unwrap();
         let expected = plan_check(
             kind,
-            row["grasps"].as_u64().unwrap() as usize,
-            row["object_travel_m"].as_f64().unwrap() as f32,
-            row["contact_frames"].as_u64().unwrap() as usize,
+            &Outcome {
+                grasps: row["grasps"].as_u64().unwrap() as usize,
+                object_travel_m: row["object_travel_m"].as_f64().unwrap() as f32,
+                contact_frames: row["contact_frames"].as_u64().unwrap() as usize,
+                object_tilt_deg: row["object_tilt_deg"].as_f64().map(|t| t as f32),
+            },
         );
         assert_eq!(row["plan_check"], expected.id(), "{line}");
         if expected != PlanCheck::Met {
@@ -223,18 +226,29 @@ fn the_grammar_crosses_categories_with_every_action_and_holds_out_whole_combinat
     assert!((800..=900).contains(&train), "{train} of 1000 in train");
 }
 
+/// An [`Outcome`] with `grasps` grips, `travel` metres of travel, `contact` contact frames and
+/// the object upright at the end.
+fn outcome(grasps: usize, travel: f32, contact: usize) -> Outcome {
+    Outcome {
+        grasps,
+        object_travel_m: travel,
+        contact_frames: contact,
+        object_tilt_deg: Some(2.0),
+    }
+}
+
 #[test]
 fn the_plan_check_names_what_the_physics_failed_to_do() {
     use ActionKind::*;
     for kind in [Carry, Lift, PutDown, Throw, HandOver, Rotate, Pull] {
         assert_eq!(
-            plan_check(kind, 0, 1.0, 40),
+            plan_check(kind, &outcome(0, 1.0, 40)),
             PlanCheck::NoGrasp,
             "{}",
             kind.id()
         );
         assert_eq!(
-            plan_check(kind, 1, 0.0, 40),
+            plan_check(kind, &outcome(1, 0.0, 40)),
             PlanCheck::Met,
             "{}",
             kind.id()
@@ -242,31 +256,54 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
     }
     for kind in [Push, Kick] {
         assert_eq!(
-            plan_check(kind, 0, 0.05, 40),
+            plan_check(kind, &outcome(0, 0.05, 40)),
             PlanCheck::NotMoved,
             "{}",
             kind.id()
         );
-        assert_eq!(plan_check(kind, 0, f32::NAN, 40), PlanCheck::NotMoved);
         assert_eq!(
-            plan_check(kind, 0, MIN_PUSHED_TRAVEL_M + 0.01, 40),
+            plan_check(kind, &outcome(0, f32::NAN, 40)),
+            PlanCheck::NotMoved
+        );
+        assert_eq!(
+            plan_check(kind, &outcome(0, MIN_PUSHED_TRAVEL_M + 0.01, 40)),
             PlanCheck::Met
         );
     }
-    assert_eq!(plan_check(NoContact, 0, 0.0, 1), PlanCheck::Touched);
-    assert_eq!(plan_check(NoContact, 0, 0.0, 0), PlanCheck::Met);
+    // A push needs half a second of contact and leaves the object upright (balls may roll).
+    let short = outcome(0, 0.45, MIN_PUSH_CONTACT_FRAMES - 1);
+    assert_eq!(plan_check(Push, &short), PlanCheck::Knocked);
+    assert_eq!(plan_check(Kick, &short), PlanCheck::Met);
+    let mut tipped = outcome(0, 0.6, 60);
+    tipped.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG + 5.0);
+    assert_eq!(plan_check(Push, &tipped), PlanCheck::Toppled);
+    tipped.object_tilt_deg = Some(f32::NAN);
+    assert_eq!(plan_check(Push, &tipped), PlanCheck::Toppled);
+    tipped.object_tilt_deg = None;
+    assert_eq!(plan_check(Push, &tipped), PlanCheck::Met);
+    // Only a push claims the object stays upright.
+    tipped.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG + 5.0);
+    tipped.grasps = 1;
+    assert_eq!(plan_check(Rotate, &tipped), PlanCheck::Met);
+    assert_eq!(
+        plan_check(NoContact, &outcome(0, 0.0, 1)),
+        PlanCheck::Touched
+    );
+    assert_eq!(plan_check(NoContact, &outcome(0, 0.0, 0)), PlanCheck::Met);
     // Sitting makes no claim these counts can check.
-    assert_eq!(plan_check(Sit, 0, 0.0, 0), PlanCheck::Met);
+    assert_eq!(plan_check(Sit, &outcome(0, 0.0, 0)), PlanCheck::Met);
     let ids: std::collections::BTreeSet<_> = [
         PlanCheck::Met,
         PlanCheck::NoGrasp,
         PlanCheck::NotMoved,
+        PlanCheck::Knocked,
+        PlanCheck::Toppled,
         PlanCheck::Touched,
     ]
     .iter()
     .map(|c| c.id())
     .collect();
-    assert_eq!(ids.len(), 4);
+    assert_eq!(ids.len(), 6);
 }
 
 /// The trainer's rollout hooks (`interdreamer-train world-model --select-sequences`,

@@ -2,8 +2,10 @@
 
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, BodyPart};
-use interdreamer_core::motion::{ContactKind, HumanMotion, ObjectSpec, Rig, synthesize};
-use interdreamer_core::object::ObjectModel;
+use interdreamer_core::motion::{
+    ContactInterval, ContactKind, HumanMotion, ObjectSpec, Rig, synthesize,
+};
+use interdreamer_core::object::{ObjectClass, ObjectModel};
 use interdreamer_core::plan::{Action, Plan};
 use interdreamer_train::assets::{default_assets_dir, load_body, load_object};
 use interdreamer_train::sim::{BodyColliders, ObjectPhysics, SimConfig, SimOutput, simulate};
@@ -47,23 +49,53 @@ fn run_seeded(
     let mut motion = motion_for(&body, &object, actions, seed);
     edit(&mut motion);
     let colliders = BodyColliders::new(&body).unwrap();
-    let physics = ObjectPhysics::new(&object).unwrap();
-    let out = simulate(
-        &body,
-        &colliders,
-        &object,
-        &physics,
-        &motion,
-        &SimConfig::default(),
-    )
-    .unwrap();
-    assert_eq!(out.world_from_object.len(), motion.frame_count());
+    let out = simulate_default(&body, &colliders, &object, &motion);
     Case {
         body,
         object,
         motion,
         out,
     }
+}
+
+/// `motion` simulated with the default settings.
+fn simulate_default(
+    body: &BodyModel,
+    colliders: &BodyColliders,
+    object: &ObjectModel,
+    motion: &HumanMotion,
+) -> SimOutput {
+    let physics = ObjectPhysics::new(object).unwrap();
+    let out = simulate(
+        body,
+        colliders,
+        object,
+        &physics,
+        motion,
+        &SimConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(out.world_from_object.len(), motion.frame_count());
+    out
+}
+
+/// The motion's first contact interval of `kind`.
+fn interval(case: &Case, kind: ContactKind) -> ContactInterval {
+    case.motion
+        .contacts
+        .iter()
+        .find(|c| c.kind == kind)
+        .cloned()
+        .unwrap_or_else(|| panic!("a {kind:?} interval"))
+}
+
+/// How high (metres) the object rose above its first frame's height over `frames`.
+fn highest_lift(case: &Case, frames: std::ops::Range<usize>) -> f32 {
+    let start = case.out.world_from_object[0].translation.y;
+    case.out.world_from_object[frames]
+        .iter()
+        .map(|t| t.translation.y - start)
+        .fold(f32::MIN, f32::max)
 }
 
 /// The object's speed (m/s) between frames `f - 1` and `f`.
@@ -164,21 +196,14 @@ fn held_box_stays_with_the_grasp_while_carried() {
         .map(|t| (t.translation - start).z)
         .fold(f32::MIN, f32::max);
     assert!(carried > 1.5, "the box travelled only {carried} m forward");
-    let lifted = case
-        .out
-        .world_from_object
-        .iter()
-        .map(|t| t.translation.y - start.y)
-        .fold(f32::MIN, f32::max);
+    let lifted = highest_lift(&case, 0..case.motion.frame_count());
     assert!(lifted > 0.3, "the box was lifted only {lifted} m");
 }
 
-/// The core's push motion keeps walking but lets the hands rise above a box lower than the
-/// hands' standing height, and it presses at the box's top edge (which, with this friction, tips a
-/// box over, as it would in the world). So this test keeps the synthesised approach and reach,
-/// then lowers the body so that the palms press the middle of the box's back face, and glides it,
-/// frozen in that pose, 0.8 m forward (eased in and out over 2 s): the physics, not the
-/// synthesiser, is under test.
+/// The physics alone, apart from the synthesiser's walk: this test keeps the synthesised
+/// approach and reach, lowers the body so that the palms press the middle of the box's back face,
+/// and glides it, frozen in that pose, 0.8 m forward (eased in and out over 2 s). The synthesised
+/// push itself is tested by `synthesised_pushes_move_low_objects_with_the_hands`.
 #[test]
 fn pushed_box_moves_with_the_hands_without_deep_penetration() {
     let mut press_frame = 0;
@@ -224,7 +249,7 @@ fn pushed_box_moves_with_the_hands_without_deep_penetration() {
                 p.root_translation += dir * (distance * eased);
                 m.poses.push(p);
             }
-            m.contacts = vec![interdreamer_core::motion::ContactInterval {
+            m.contacts = vec![ContactInterval {
                 parts: vec![BodyPart::LeftHand, BodyPart::RightHand],
                 start_frame: press.start_frame,
                 end_frame: m.poses.len(),
@@ -270,12 +295,7 @@ fn kicked_ball_travels_in_the_kick_direction() {
         r#"[{"type":"approach"},{"type":"kick","foot":"right"},{"type":"idle","duration_s":1.5}]"#,
         |_| {},
     );
-    let strike = case
-        .motion
-        .contacts
-        .iter()
-        .find(|c| c.kind == ContactKind::Strike)
-        .expect("a strike interval");
+    let strike = interval(&case, ContactKind::Strike);
     let s = strike.start_frame;
     let joints = case.body.forward_kinematics(&case.motion.poses[s]);
     let ball = case.out.world_from_object[s].translation;
@@ -367,4 +387,161 @@ fn stool_under_a_sitter_stays_put() {
         .map(|t| t.translation.distance(rest))
         .fold(0.0, f32::max);
     assert!(worst < 0.02, "the stool moved {worst} m");
+}
+
+/// The synthesised push itself, unedited, on low objects: the hands stay down on the near face
+/// while the person walks, so the object slides along with them instead of the body walking
+/// into it. Heights from 0.3 to 0.75 m; the yoga mat (a few centimetres) is pushed by its edge.
+#[test]
+fn synthesised_pushes_move_low_objects_with_the_hands() {
+    let mut failures = Vec::new();
+    for object in [
+        "boxlarge",
+        "boxsmall",
+        "plasticbox",
+        "trashbin",
+        "chairwood",
+        "stool",
+        "boxmedium",
+        "yogaball",
+    ] {
+        let case = run(
+            object,
+            r#"[{"type":"approach"},
+                {"type":"push","hands":"both","direction":"forward","distance_m":0.8}]"#,
+            |_| {},
+        );
+        let press = interval(&case, ContactKind::Press);
+        let (s, e) = (
+            press.start_frame,
+            press.end_frame.min(case.motion.frame_count() - 1),
+        );
+        let hand = |f: usize| {
+            let joints = case.body.forward_kinematics(&case.motion.poses[f]);
+            (joints.world_positions[22] + joints.world_positions[23]) * 0.5
+        };
+        let hands_moved = hand(e) - hand(s);
+        let flat = Vec3::new(hands_moved.x, 0.0, hands_moved.z);
+        let box_moved =
+            case.out.world_from_object[e].translation - case.out.world_from_object[s].translation;
+        let along_box = box_moved.dot(flat.normalize_or_zero());
+        let up = case.out.world_from_object[e].transform_vector(Vec3::Y).y;
+        let deepest = (s..=e).map(|f| penetration(&case, f)).fold(0.0, f32::max);
+        // Over the 0.65 m yoga ball the forearms graze its top (4.6 cm measured; 27 cm before
+        // the stooped push walk, when the body walked into it).
+        let max_penetration = if object == "yogaball" { 0.05 } else { 0.04 };
+        let mid = (s + e) / 2;
+        let pelvis_y = case.motion.poses[mid].root_translation.y;
+        let touch = (s..=e).filter(|&f| case.out.touching_parts[f] != 0).count();
+        eprintln!(
+            "{object}: hands {:.3} m, object {along_box:.3} m, up {up:.3}, deepest {deepest:.3} m, hand y mid {:.3}, pelvis y {pelvis_y:.3}, touching {touch}/{}",
+            flat.length(),
+            hand(mid).y,
+            e - s + 1
+        );
+        if flat.length() < 0.6
+            || along_box < 0.75 * flat.length()
+            || (up < 0.9 && case.object.class != ObjectClass::Kickable)
+            || deepest > max_penetration
+        {
+            failures.push(object);
+        }
+    }
+    assert!(failures.is_empty(), "pushes that failed: {failures:?}");
+}
+
+/// Picking up thin or top-heavy objects from generated sequences that all failed to grip: the
+/// hand reaching in knocked the mop and the tripod out of its 2 cm grasp distance (contacts were
+/// meant to be off then, but the human colliders' solver groups let them through), and the
+/// backpack fell over on its own before the hands arrived. Each is now gripped and lifted.
+#[test]
+fn thin_and_top_heavy_objects_are_gripped_not_knocked_away() {
+    let cases = [
+        (
+            "mop",
+            r#"[{"type":"pick_up","hands":"left"},
+                {"type":"carry","hands":"left","direction":"left","distance_m":2.0}]"#,
+            4291645357366977u64,
+        ),
+        (
+            "mop",
+            r#"[{"type":"pick_up","hands":"left"},
+                {"type":"walk","direction":"forward","distance_m":1.0},{"type":"put_down"}]"#,
+            6204813199462104,
+        ),
+        (
+            "tripod",
+            r#"[{"type":"pick_up","hands":"both"},
+                {"type":"walk","direction":"left","distance_m":1.7},{"type":"put_down"}]"#,
+            6369766660197714,
+        ),
+        (
+            "backpack",
+            r#"[{"type":"pick_up","hands":"both"},
+                {"type":"carry","hands":"both","direction":"right","distance_m":1.0}]"#,
+            8501581767982918,
+        ),
+    ];
+    for (object, actions, seed) in cases {
+        let case = run_seeded(object, actions, seed, |_| {});
+        let hold = interval(&case, ContactKind::Hold);
+        assert!(!case.out.grasps.is_empty(), "{object} seed {seed}: no grip");
+        let start = case.out.world_from_object[0];
+        let at_grip = case.out.world_from_object[hold.start_frame];
+        assert!(
+            at_grip.translation.distance(start.translation) < 0.01
+                && at_grip.transform_vector(Vec3::Y).y > 0.95,
+            "{object} seed {seed}: moved {} m before the grip",
+            at_grip.translation.distance(start.translation)
+        );
+        let lifted = highest_lift(&case, hold.start_frame..hold.end_frame);
+        assert!(lifted > 0.2, "{object} seed {seed}: lifted only {lifted} m");
+    }
+}
+
+/// Every catalogue object left alone on the floor for 3 s stays where it is, upright: the data's
+/// objects only move when the human moves them. (The backpack, with its rounded bottom, fell over
+/// until its centre of mass was put near the bottom, where a bag's load settles.)
+#[test]
+fn every_object_left_alone_stays_put() {
+    let dir = default_assets_dir();
+    let body = load_body(&dir).unwrap();
+    let colliders = BodyColliders::new(&body).unwrap();
+    let mut failures = Vec::new();
+    for category in interdreamer_core::object::CATEGORIES.iter() {
+        let object = load_object(&dir, category.id).unwrap();
+        let motion = motion_for(&body, &object, r#"[{"type":"idle","duration_s":3.0}]"#, 3);
+        let out = simulate_default(&body, &colliders, &object, &motion);
+        let (first, last) = (
+            out.world_from_object[0],
+            out.world_from_object[motion.frame_count() - 1],
+        );
+        let moved = first.translation.distance(last.translation);
+        let up = last.transform_vector(Vec3::Y).y;
+        if moved > 0.03 || up < 15f32.to_radians().cos() {
+            failures.push(format!("{}: moved {moved:.3} m, up {up:.3}", category.id));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// A keyboard (3 cm tall) and a rolled yoga mat (14 cm) lie on the floor, below where squatting
+/// and bending bring the hands: every generated pick-up of a keyboard failed to grip. The reach
+/// now tilts the pelvis forward, and the object is gripped and lifted.
+#[test]
+fn objects_on_the_floor_are_reached_and_gripped() {
+    for object in ["keyboard", "yogamat"] {
+        for seed in [1u64, 7] {
+            let case = run_seeded(
+                object,
+                r#"[{"type":"approach"},{"type":"pick_up","hands":"both"},
+                    {"type":"carry","hands":"both","direction":"forward","distance_m":1.0}]"#,
+                seed,
+                |_| {},
+            );
+            assert!(!case.out.grasps.is_empty(), "{object} seed {seed}: no grip");
+            let lifted = highest_lift(&case, 0..case.motion.frame_count());
+            assert!(lifted > 0.3, "{object} seed {seed}: lifted only {lifted} m");
+        }
+    }
 }

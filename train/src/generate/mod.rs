@@ -20,9 +20,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
+use glam::Vec3;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::motion::{MotionSource, ObjectSpec, Rig, synthesize};
-use interdreamer_core::object::{CATEGORIES, ObjectModel};
+use interdreamer_core::object::{CATEGORIES, ObjectClass, ObjectModel};
 use interdreamer_core::plan::{PLAN_VERSION, Plan, PlannerInfo};
 use interdreamer_core::rng::Rng;
 use serde::Serialize;
@@ -61,6 +62,8 @@ struct SeqStats {
     grasps: usize,
     object_travel_m: f32,
     contact_frames: usize,
+    /// [`Outcome::object_tilt_deg`] (null for objects that roll).
+    object_tilt_deg: Option<f32>,
     /// [`PlanCheck::id`] of [`plan_check`].
     plan_check: &'static str,
 }
@@ -75,6 +78,12 @@ pub enum PlanCheck {
     NoGrasp,
     /// The plan pushes or kicks the object, but it moved less than [`MIN_PUSHED_TRAVEL_M`].
     NotMoved,
+    /// The plan pushes the object and it moved, but the human touched it in fewer than
+    /// [`MIN_PUSH_CONTACT_FRAMES`] frames: it was knocked away, not pushed.
+    Knocked,
+    /// The plan pushes an object that does not roll, and it ended tilted by more than
+    /// [`MAX_PUSHED_TILT_DEG`]: it was tipped over, not slid.
+    Toppled,
     /// The plan says "without touching it", but some frame carries contact labels.
     Touched,
 }
@@ -86,6 +95,8 @@ impl PlanCheck {
             PlanCheck::Met => "met",
             PlanCheck::NoGrasp => "no_grasp",
             PlanCheck::NotMoved => "not_moved",
+            PlanCheck::Knocked => "knocked",
+            PlanCheck::Toppled => "toppled",
             PlanCheck::Touched => "touched",
         }
     }
@@ -94,14 +105,29 @@ impl PlanCheck {
 /// A pushed or kicked object that travels less than this (start to end, metres) was not moved.
 pub const MIN_PUSHED_TRAVEL_M: f32 = 0.1;
 
-/// The check of one sequence of family `kind` from its grip count, the object's travel (metres,
-/// first frame to last) and its number of frames with contact labels.
-pub fn plan_check(
-    kind: ActionKind,
-    grasps: usize,
-    object_travel_m: f32,
-    contact_frames: usize,
-) -> PlanCheck {
+/// A pushed object touched in fewer frames than this (half a second) was knocked, not pushed.
+pub const MIN_PUSH_CONTACT_FRAMES: usize = 15;
+
+/// A pushed object (one that does not roll) whose up axis ends further than this from the
+/// vertical (degrees) was tipped over.
+pub const MAX_PUSHED_TILT_DEG: f32 = 30.0;
+
+/// What the simulation of one sequence did, as far as [`plan_check`] reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Grips made.
+    pub grasps: usize,
+    /// The object's travel, first frame to last, metres.
+    pub object_travel_m: f32,
+    /// Frames with contact labels.
+    pub contact_frames: usize,
+    /// Angle between the object's up axis at the last frame and the vertical, degrees (it starts
+    /// upright); `None` for objects that roll (balls), whose orientation says nothing.
+    pub object_tilt_deg: Option<f32>,
+}
+
+/// The check of one sequence of family `kind` from what its simulation did.
+pub fn plan_check(kind: ActionKind, o: &Outcome) -> PlanCheck {
     match kind {
         ActionKind::Carry
         | ActionKind::Lift
@@ -110,16 +136,23 @@ pub fn plan_check(
         | ActionKind::HandOver
         | ActionKind::Rotate
         | ActionKind::Pull
-            if grasps == 0 =>
+            if o.grasps == 0 =>
         {
             PlanCheck::NoGrasp
         }
         ActionKind::Push | ActionKind::Kick
-            if object_travel_m.is_nan() || object_travel_m < MIN_PUSHED_TRAVEL_M =>
+            if o.object_travel_m.is_nan() || o.object_travel_m < MIN_PUSHED_TRAVEL_M =>
         {
             PlanCheck::NotMoved
         }
-        ActionKind::NoContact if contact_frames > 0 => PlanCheck::Touched,
+        ActionKind::Push if o.contact_frames < MIN_PUSH_CONTACT_FRAMES => PlanCheck::Knocked,
+        ActionKind::Push
+            if o.object_tilt_deg
+                .is_some_and(|t| t.is_nan() || t > MAX_PUSHED_TILT_DEG) =>
+        {
+            PlanCheck::Toppled
+        }
+        ActionKind::NoContact if o.contact_frames > 0 => PlanCheck::Touched,
         _ => PlanCheck::Met,
     }
 }
@@ -301,6 +334,22 @@ fn one(
             _ => 0.0,
         };
         let contact_frames = human_contacts.iter().filter(|c| !c.is_empty()).count();
+        let object_tilt_deg = match (model.class, out.world_from_object.last()) {
+            (ObjectClass::Kickable, _) | (_, None) => None,
+            (_, Some(w)) => Some(
+                w.transform_vector(Vec3::Y)
+                    .y
+                    .clamp(-1.0, 1.0)
+                    .acos()
+                    .to_degrees(),
+            ),
+        };
+        let outcome = Outcome {
+            grasps: out.grasps.len(),
+            object_travel_m: travel,
+            contact_frames,
+            object_tilt_deg,
+        };
         let stats = SeqStats {
             id: id.clone(),
             category: category.id.to_string(),
@@ -311,7 +360,8 @@ fn one(
             grasps: out.grasps.len(),
             object_travel_m: travel,
             contact_frames,
-            plan_check: plan_check(kind, out.grasps.len(), travel, contact_frames).id(),
+            object_tilt_deg,
+            plan_check: plan_check(kind, &outcome).id(),
         };
         let plan_json: serde_json::Value =
             serde_json::from_str(&plan.to_json(false)).unwrap_or(serde_json::Value::Null);

@@ -109,6 +109,17 @@ impl<'a> Grips<'a> {
         !self.active.is_empty()
     }
 
+    /// Whether a hand is reaching in to grip at `frame`: a pending grip starts within
+    /// [`SimConfig::grasp_lead_frames`] or is still being attempted.
+    pub(super) fn reaching(&self, frame: usize) -> bool {
+        let window = self.config.grasp_window_frames.max(1);
+        self.pending.iter().any(|p| {
+            frame + self.config.grasp_lead_frames >= p.start_frame
+                && frame < p.start_frame + window
+                && frame < p.end_frame
+        })
+    }
+
     /// Releases the grips that end at `frame` and makes the grips that may start at `frame`,
     /// given the object's current pose and the parts' poses at `frame`.
     #[allow(clippy::too_many_arguments)]

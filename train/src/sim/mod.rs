@@ -12,7 +12,9 @@
 //! [`SimConfig::grasp_window_frames`] frames, so a hand that arrives a frame late still grips).
 //! The joint is removed when the interval ends. While any joint holds the object, contacts between
 //! the object and the human's other colliders are switched off (the forearms of a two-handed
-//! carry would otherwise fight the grip). After a release they stay off until no human collider
+//! carry would otherwise fight the grip). They are off, too, while the hands reach in to grip
+//! ([`SimConfig::grasp_lead_frames`] before the interval starts, until the grip is made or its
+//! window ends), or the reach knocks thin objects out of the hand's grasp distance. After a release they stay off until no human collider
 //! is inside the object by more than [`SimConfig::release_clearance_m`]: the hands open and the
 //! object drops out of them, where the solver would otherwise push it out of an infinite-mass
 //! kinematic body at once and fling it (that flung released objects at up to 70 m/s). Resting,
@@ -79,6 +81,11 @@ pub struct SimConfig {
     pub grasp_distance_m: f32,
     /// Frames after a hold interval starts in which a grip is still attempted.
     pub grasp_window_frames: usize,
+    /// Frames before a hold interval starts in which the hands reaching in to grip no longer
+    /// collide with the object (with the grip window after it). The synthesised reach ends
+    /// pressed on the surface, and thin or top-heavy objects (a mop, a tripod) were knocked out
+    /// of reach before the grip was made.
+    pub grasp_lead_frames: usize,
     /// Friction of the ground and of the human's colliders.
     pub ground_friction: f32,
     /// See [`Self::ground_friction`].
@@ -104,6 +111,7 @@ impl Default for SimConfig {
             solver_iterations: 4,
             grasp_distance_m: 0.02,
             grasp_window_frames: 6,
+            grasp_lead_frames: 30,
             ground_friction: 0.8,
             body_friction: 0.4,
             contact_parts: ContactParts::Intended,
@@ -249,7 +257,11 @@ pub fn simulate(
         world.insert_collider(
             ColliderBuilder::new(part.shape.clone())
                 .friction(config.body_friction)
-                .collision_groups(groups(HUMAN_GROUP, filter)),
+                .collision_groups(groups(HUMAN_GROUP, filter))
+                // Only the human bit: with the default (every group) the object's solver filter,
+                // which drops the human bit to switch contacts off, still matched the ground bit
+                // and contacts were never off.
+                .solver_groups(groups(HUMAN_GROUP, OBJECT_GROUP)),
             Some(handle),
         );
         part_bodies.push(handle);
@@ -264,9 +276,13 @@ pub fn simulate(
             .angular_damping(config.angular_damping)
             .can_sleep(false),
     );
+    let object_builder = ColliderBuilder::new(physics.shape.clone());
+    let object_builder = match physics.ballast_mass_properties() {
+        Some(m) => object_builder.mass_properties(m),
+        None => object_builder.mass(physics.mass_kg),
+    };
     let object_collider = world.insert_collider(
-        ColliderBuilder::new(physics.shape.clone())
-            .mass(physics.mass_kg)
+        object_builder
             .friction(physics.friction)
             .collision_groups(groups(OBJECT_GROUP, HUMAN_GROUP | GROUND_GROUP)),
         Some(object),
@@ -302,7 +318,7 @@ pub fn simulate(
             model,
             prev,
         );
-        if grips.any_active() {
+        if grips.any_active() || grips.reaching(f - 1) {
             separating = true;
         } else if separating
             && deepest_human_penetration(&world, object_collider, &part_bodies)

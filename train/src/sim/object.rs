@@ -3,7 +3,7 @@
 use glam::Vec3;
 use interdreamer_core::object::{ObjectClass, ObjectModel};
 use rapier3d::parry::transformation::vhacd::VHACDParameters;
-use rapier3d::prelude::SharedShape;
+use rapier3d::prelude::{MassProperties, SharedShape};
 
 use super::SimError;
 
@@ -41,7 +41,16 @@ pub struct ObjectPhysics {
     pub mass_kg: f32,
     /// Coulomb friction coefficient.
     pub friction: f32,
+    /// Centre of mass in the object frame when it is not the shape's centroid: bags (see
+    /// [`BAG_COM_HEIGHT`]).
+    pub ballast_com_in_object: Option<Vec3>,
 }
+
+/// A bag's centre of mass, as a fraction of its height: its load settles at the bottom. The
+/// backpack's hull has a rounded bottom: with the centre of mass at the shape's centroid (46% of
+/// the height), and still at 25%, it fell over on its own within a second of standing on the
+/// floor; at 8% it settles tilted by 12° and stays.
+pub const BAG_COM_HEIGHT: f32 = 0.08;
 
 impl ObjectPhysics {
     /// Builds the shape of `model` with [`ShapeKind::for_class`].
@@ -85,12 +94,40 @@ impl ObjectPhysics {
                 model.id, model.mass_kg
             )));
         }
+        let ballast_com_in_object = (model.class == ObjectClass::Wearable).then(|| {
+            let aabb = model.mesh.aabb();
+            let mut com = shape.mass_properties(1.0).local_com;
+            com.y = com
+                .y
+                .min(aabb.min.y + BAG_COM_HEIGHT * (aabb.max.y - aabb.min.y));
+            com
+        });
         Ok(Self {
             id: model.id.clone(),
             shape,
             kind,
             mass_kg: model.mass_kg,
             friction: model.friction.max(0.0),
+            ballast_com_in_object,
         })
+    }
+
+    /// The ballasted rigid body's mass properties: [`Self::mass_kg`] at
+    /// [`Self::ballast_com_in_object`], with the shape's inertia at uniform density scaled to the
+    /// mass; `None` for an object without ballast (its mass is spread over its shape).
+    pub fn ballast_mass_properties(&self) -> Option<MassProperties> {
+        let com = self.ballast_com_in_object?;
+        let unit = self.shape.mass_properties(1.0);
+        let scale = if unit.mass() > 0.0 {
+            self.mass_kg / unit.mass()
+        } else {
+            0.0
+        };
+        Some(MassProperties::with_principal_inertia_frame(
+            com,
+            self.mass_kg,
+            unit.principal_inertia() * scale,
+            unit.principal_inertia_local_frame,
+        ))
     }
 }

@@ -10,7 +10,7 @@ use super::super::targets::{FootTarget, FrameTargets, HandTarget, forward, left}
 use super::{Anchor, Builder, Hold, Posture, body_frame, hand_part, lerp, which};
 use crate::body::BodyPart;
 use crate::geometry::RigidTransform;
-use crate::motion::ContactKind;
+use crate::motion::{ContactKind, ObjectSpec};
 use crate::object::ObjectClass;
 use crate::plan::{Axis, Direction, Hands};
 
@@ -25,6 +25,9 @@ pub(super) struct Crouch {
     pub back: f32,
     /// Spine bend, radians.
     pub bend: f32,
+    /// Forward tilt of the pelvis (flexion at the hips), radians: with the spine's bend, how the
+    /// hands get down to the floor.
+    pub tilt: f32,
 }
 
 /// Something the object does on its own after a kick or a throw.
@@ -85,6 +88,30 @@ impl Flight {
     }
 }
 
+/// The deepest pelvis drop (metres) of a posture the person walks in: pushing or pulling a low
+/// object, the back bends further instead.
+const MAX_WALKING_DROP_M: f32 = 0.3;
+
+/// Grip points lower than this (metres above the floor) are on the floor: [`Builder::crouch_for`]
+/// tilts the pelvis to reach them.
+const FLOOR_GRIP_M: f32 = 0.1;
+
+/// Height above the object's bottom (metres) at which the hands press on the near face to push
+/// `object`, `half_depth` metres deep from its centre to that face.
+///
+/// Near the top of objects taller than 1.3 m (capped at chest height). On objects under 1 m the
+/// hands go lower, at 60% of the height and no higher than the half depth (but at least 12 cm
+/// up): a push at height `h` slides an object rather than tipping it over its far edge while the
+/// floor's friction coefficient is below `half_depth / h`, so such a push slides on floors up to
+/// friction 1 unless the object is under 24 cm deep (a monitor, which tips). Between 1 and 1.3 m
+/// it blends from one to the other.
+fn press_height(object: &ObjectSpec, half_depth: f32) -> f32 {
+    let height = object.size().y;
+    let tall = (0.8 * height).min(1.05);
+    let low = (0.6 * height).min(half_depth.max(0.12));
+    lerp(low, tall, smooth((height - 1.0) / 0.3))
+}
+
 fn ease_in_out(x: f32) -> f32 {
     smooth(x)
 }
@@ -100,19 +127,36 @@ fn lerp_pose(a: &RigidTransform, b: &RigidTransform, t: f32) -> RigidTransform {
 impl Builder<'_> {
     /// Searches the crouch that lets the shoulders reach `targets` (world grip points) with the
     /// least effort, in this person's style.
+    ///
+    /// The pelvis tilts forward (with a shallower squat) only for grips on the floor, below
+    /// [`FLOOR_GRIP_M`], that squatting and bending cannot reach (a keyboard, a yoga mat).
     pub(super) fn crouch_for(&self, targets: &[(usize, Vec3)]) -> Crouch {
-        self.crouch_within(targets, 0.5)
+        let (squat, short_m) = self.crouch_within(targets, 0.5, 0);
+        let on_floor = targets.iter().any(|(_, t)| t.y < FLOOR_GRIP_M);
+        if short_m <= 0.01 || !on_floor {
+            return squat;
+        }
+        self.crouch_within(targets, MAX_WALKING_DROP_M, 4).0
     }
 
-    /// [`Self::crouch_for`] dropping the pelvis at most `max_drop` metres (walking postures).
-    pub(super) fn crouch_within(&self, targets: &[(usize, Vec3)], max_drop: f32) -> Crouch {
+    /// [`Self::crouch_for`] dropping the pelvis at most `max_drop` metres and tilting it forward
+    /// in up to `tilt_steps` steps of 0.2 rad (walking postures, which cannot squat as deep),
+    /// with how far (metres, summed over the targets) the shoulders stay out of reach in it.
+    pub(super) fn crouch_within(
+        &self,
+        targets: &[(usize, Vec3)],
+        max_drop: f32,
+        tilt_steps: usize,
+    ) -> (Crouch, f32) {
         let mut best = (
             f32::INFINITY,
             Crouch {
                 drop: 0.0,
                 back: 0.0,
                 bend: 0.04,
+                tilt: 0.0,
             },
+            0.0,
         );
         let fwd = forward(self.cur.heading);
         let squat = self.style.squat_preference;
@@ -121,33 +165,48 @@ impl Builder<'_> {
             if drop > max_drop + 1e-6 {
                 break;
             }
-            for bi in 0..=13 {
-                let bend = 0.04 + bi as f32 * 0.1;
-                let back = 0.35 * drop + 0.08 * bend;
-                let mut f = self.cur;
-                f.pelvis = Vec3::new(
-                    self.cur.pelvis.x,
-                    self.stand_height - drop,
-                    self.cur.pelvis.z,
-                ) - fwd * back;
-                f.bend = bend;
-                f.hands = [HandTarget::FREE; 2];
-                let pose = solve::solve(self.rig, &f);
-                let fk = self.rig.skeleton.forward_kinematics(&pose);
-                let mut deficit = 0.0;
-                for &(s, target) in targets {
-                    let (a, b) = self.rig.arm_lengths[s];
-                    let reach = 0.94 * (a + b) + 0.06;
-                    let d = (fk.world_positions[joint::SHOULDER[s]] - target).length();
-                    deficit += (d - reach).max(0.0);
-                }
-                let cost = 40.0 * deficit + drop * (1.6 - squat) + bend * 0.35 * (0.4 + squat);
-                if cost < best.0 {
-                    best = (cost, Crouch { drop, back, bend });
+            for ti in 0..=tilt_steps {
+                let tilt = ti as f32 * 0.2;
+                for bi in 0..=13 {
+                    let bend = 0.04 + bi as f32 * 0.1;
+                    let back = 0.35 * drop + 0.08 * bend + 0.12 * tilt;
+                    let mut f = self.cur;
+                    f.pelvis = Vec3::new(
+                        self.cur.pelvis.x,
+                        self.stand_height - drop,
+                        self.cur.pelvis.z,
+                    ) - fwd * back;
+                    f.bend = bend;
+                    f.pelvis_tilt.x = tilt;
+                    f.hands = [HandTarget::FREE; 2];
+                    let pose = solve::solve(self.rig, &f);
+                    let fk = self.rig.skeleton.forward_kinematics(&pose);
+                    let mut deficit = 0.0;
+                    for &(s, target) in targets {
+                        let (a, b) = self.rig.arm_lengths[s];
+                        let reach = 0.94 * (a + b) + 0.06;
+                        let d = (fk.world_positions[joint::SHOULDER[s]] - target).length();
+                        deficit += (d - reach).max(0.0);
+                    }
+                    let cost = 40.0 * deficit
+                        + drop * (1.6 - squat)
+                        + (bend + 1.5 * tilt) * 0.35 * (0.4 + squat);
+                    if cost < best.0 {
+                        best = (
+                            cost,
+                            Crouch {
+                                drop,
+                                back,
+                                bend,
+                                tilt,
+                            },
+                            deficit,
+                        );
+                    }
                 }
             }
         }
-        best.1
+        (best.1, best.2)
     }
 
     /// A frame of `start` crouched by `c` at weight `e` (0 = as `start`, 1 = fully crouched).
@@ -158,6 +217,7 @@ impl Builder<'_> {
         let target = standing - Vec3::Y * c.drop - fwd * c.back;
         f.pelvis = start.pelvis.lerp(target, e);
         f.bend = lerp(start.bend, c.bend, e);
+        f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, c.tilt, e);
         f.look_down = lerp(start.look_down, 0.35, e);
         f
     }
@@ -874,7 +934,7 @@ impl Builder<'_> {
                     + Vec3::Y * r
                     + (-fwd * 0.6 + Vec3::Y * 0.7 + lft * (side * 0.35)).normalize() * r
             } else {
-                bottom + Vec3::Y * (0.8 * size.y).min(1.05) - fwd * depth
+                bottom + Vec3::Y * press_height(self.object, depth) - fwd * depth
                     + lft * (side * (width - 0.04).clamp(0.0, 0.2))
             };
             let g = Grip {
@@ -887,14 +947,24 @@ impl Builder<'_> {
         out
     }
 
-    /// Reaches to `grips` (object frame) and attaches the object to the body.
-    fn reach_to(&mut self, grips: [Option<Grip>; 2], kind: ContactKind) {
+    /// Reaches to `grips` (object frame) and attaches the object to the body. Returns the crouch
+    /// reached in, for the walk that pushes or pulls the object.
+    ///
+    /// A press (a push) is reached in a crouch the person can walk forward in, squatting at most
+    /// [`MAX_WALKING_DROP_M`] and bending over with the pelvis tilted. A grip (a pull) is reached
+    /// as a pick-up reaches ([`Self::crouch_for`]): in the tilted crouch the hand went 6 cm into
+    /// the end of a long box it pulled.
+    fn reach_to(&mut self, grips: [Option<Grip>; 2], kind: ContactKind) -> Crouch {
         let w = self.cur.world_from_object;
         let in_world = grips.map(|g| g.map(|g| g.in_world(&w)));
         let targets: Vec<(usize, Vec3)> = (0..2)
             .filter_map(|s| in_world[s].map(|g| (s, g.point)))
             .collect();
-        let c = self.crouch_for(&targets);
+        let c = if kind == ContactKind::Press {
+            self.crouch_within(&targets, MAX_WALKING_DROP_M, 4).0
+        } else {
+            self.crouch_for(&targets)
+        };
         let n = self.frames_for(None, 0.8, 0.4);
         self.animate(n, |b, x, s| {
             let mut f = b.crouched(s, &c, ease_in_out(x));
@@ -909,6 +979,7 @@ impl Builder<'_> {
             grips,
             anchor: Anchor::Body(rel),
         });
+        c
     }
 
     pub(super) fn push_object(
@@ -926,11 +997,16 @@ impl Builder<'_> {
         let dir = self.world_dir(direction);
         self.stand_for(dir, 0.42, true);
         let grips = self.press_grips(which(hands));
-        self.reach_to(grips, ContactKind::Press);
+        let stoop = self.reach_to(grips, ContactKind::Press);
         let start = self.frames.len();
         let origin = self.ground();
         let spin_start = self.cur.world_from_object;
-        self.walk_distance(Direction::Forward, distance_m.unwrap_or(1.5), duration_s);
+        self.walk_distance_stooped(
+            Direction::Forward,
+            distance_m.unwrap_or(1.5),
+            duration_s,
+            Some(stoop),
+        );
         if rolling {
             self.spin_rolled(start, origin, dir, spin_start);
         }
@@ -975,8 +1051,13 @@ impl Builder<'_> {
             self.cur.heading,
             self.gripping(hands),
         );
-        self.reach_to(grips, ContactKind::Hold);
-        self.walk_distance(Direction::Backward, distance_m.unwrap_or(1.0), duration_s);
+        let stoop = self.reach_to(grips, ContactKind::Hold);
+        self.walk_distance_stooped(
+            Direction::Backward,
+            distance_m.unwrap_or(1.0),
+            duration_s,
+            Some(stoop),
+        );
         self.hold = None;
         self.release_hands(14, &Self::grip_parts(&grips), true);
     }

@@ -6,6 +6,7 @@ use super::super::gait::{self, GaitParams, Pattern, RootPath};
 use super::super::grasp;
 use super::super::solve::smooth;
 use super::super::targets::{forward, left, wrap_angle as wrap};
+use super::actions::Crouch;
 use super::{Builder, Posture, lerp};
 use crate::object::ObjectClass;
 use crate::plan::Direction;
@@ -62,12 +63,32 @@ impl Builder<'_> {
         }
     }
 
-    /// Walks along `path` with the given stepping; the pelvis keeps its height and posture.
+    /// Walks along `path` with the given stepping, upright.
     pub(super) fn walk_along(&mut self, path: &RootPath, pattern: Pattern, params: &GaitParams) {
+        self.walk_along_stooped(path, pattern, params, None);
+    }
+
+    /// [`Self::walk_along`], keeping the crouch `stoop` (pelvis lowered and shifted back, spine
+    /// bent) instead of walking upright: the hands stay low on an object pushed or pulled.
+    fn walk_along_stooped(
+        &mut self,
+        path: &RootPath,
+        pattern: Pattern,
+        params: &GaitParams,
+        stoop: Option<Crouch>,
+    ) {
         let frames = gait::walk(path, self.cur.feet, pattern, params);
         let start = self.cur;
-        let stand = self.stand_height;
-        let bend = if self.hold.is_some() { 0.02 } else { 0.06 };
+        let upright = Crouch {
+            drop: 0.0,
+            back: 0.0,
+            bend: if self.hold.is_some() { 0.02 } else { 0.06 },
+            tilt: 0.0,
+        };
+        let posture = stoop.unwrap_or(upright);
+        let look_down = if stoop.is_some() { 0.35 } else { 0.12 };
+        let stand = self.stand_height - posture.drop;
+        let bend = posture.bend;
         // Blend from the starting posture into the walking one over the first steps, so the
         // walk joins whatever came before without a pop.
         let blend_frames = (params.step_frames as f32 * 0.8).max(6.0);
@@ -76,11 +97,12 @@ impl Builder<'_> {
             let mut f = start;
             f.feet = g.feet;
             f.heading = g.heading;
-            let walking = Vec3::new(g.pelvis_ground.x, stand + 0.018 * g.bob, g.pelvis_ground.z);
+            let ground = g.pelvis_ground - forward(g.heading) * posture.back;
+            let walking = Vec3::new(ground.x, stand + 0.018 * g.bob, ground.z);
             f.pelvis = start.pelvis.lerp(walking, w);
             f.bend = lerp(start.bend, bend, w);
-            f.look_down = lerp(start.look_down, 0.12, w);
-            f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, 0.0, w);
+            f.look_down = lerp(start.look_down, look_down, w);
+            f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, posture.tilt, w);
             f.pelvis_tilt.z = lerp(start.pelvis_tilt.z, 0.0, w);
             self.push(f);
         }
@@ -94,12 +116,24 @@ impl Builder<'_> {
         Vec3::new(mid.x, 0.0, mid.z) - fwd * back
     }
 
-    /// Walks `distance` metres in `direction` (relative to the current heading).
+    /// Walks `distance` metres in `direction` (relative to the current heading), upright.
     pub(super) fn walk_distance(
         &mut self,
         direction: Direction,
         distance: f32,
         duration_s: Option<f32>,
+    ) {
+        self.walk_distance_stooped(direction, distance, duration_s, None);
+    }
+
+    /// [`Self::walk_distance`] in the crouch `stoop` when given (see
+    /// [`Self::walk_along_stooped`]).
+    pub(super) fn walk_distance_stooped(
+        &mut self,
+        direction: Direction,
+        distance: f32,
+        duration_s: Option<f32>,
+        stoop: Option<Crouch>,
     ) {
         if distance <= 1e-3 {
             return;
@@ -133,7 +167,7 @@ impl Builder<'_> {
         let params = self.gait_params(gait, divisions, per_step);
         let p0 = self.stance_root();
         let path = RootPath::new(vec![(p0, h), (p0 + dir * distance, h)]);
-        self.walk_along(&path, pattern, &params);
+        self.walk_along_stooped(&path, pattern, &params, stoop);
     }
 
     /// The `walk` and `carry` step.
