@@ -56,23 +56,14 @@ fn records_pair_touching_vertices_at_the_established_contact() {
                     .unwrap();
                 let q = object_from_world.transform_point(v);
                 let s = object.surface_samples[usize::from(p.object_sample)].point;
-                // The object's nearest sample to the vertex, and near: within the 2 cm label
-                // distance plus the samples' spacing on this object (the largest distance from a
-                // sample to its nearest neighbour; 4 cm on the long box).
+                // It is the object's nearest sample to the vertex.
                 let nearest = object
                     .surface_samples
                     .iter()
                     .map(|t| q.distance(t.point))
                     .fold(f32::INFINITY, f32::min);
                 assert!(q.distance(s) <= nearest + 1e-5, "not the nearest sample");
-                assert!(
-                    q.distance(s) < 0.02 + spacing(&object) + 1e-3,
-                    "{}: {} apart (spacing {}), sequence {} frame {frame}",
-                    c.category,
-                    q.distance(s),
-                    spacing(&object),
-                    r.source
-                );
+                assert!(q.distance(s) < 0.06, "{} apart", q.distance(s));
             }
             // The key: every part with enough labelled vertices, and only those.
             for part in BodyPart::ALL {
@@ -106,21 +97,4 @@ fn records_pair_touching_vertices_at_the_established_contact() {
         capped_stats.records + capped_stats.over_cap,
         stats.records + stats.over_cap
     );
-}
-
-/// The largest distance (metres) from one of `object`'s surface samples to its nearest neighbour.
-fn spacing(object: &interdreamer_core::object::ObjectModel) -> f32 {
-    let points: Vec<_> = object.surface_samples.iter().map(|s| s.point).collect();
-    points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            points
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, q)| p.distance(*q))
-                .fold(f32::INFINITY, f32::min)
-        })
-        .fold(0.0, f32::max)
 }

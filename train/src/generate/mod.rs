@@ -59,11 +59,9 @@ struct SeqStats {
     split: String,
     holdout: String,
     frames: usize,
-    grasps: usize,
-    object_travel_m: f32,
-    contact_frames: usize,
-    /// [`Outcome::object_tilt_deg`] (null for objects that roll).
-    object_tilt_deg: Option<f32>,
+    /// Its fields, in this order (`object_tilt_deg` null for objects that roll).
+    #[serde(flatten)]
+    outcome: Outcome,
     /// [`PlanCheck::id`] of [`plan_check`].
     plan_check: &'static str,
 }
@@ -113,7 +111,7 @@ pub const MIN_PUSH_CONTACT_FRAMES: usize = 15;
 pub const MAX_PUSHED_TILT_DEG: f32 = 30.0;
 
 /// What the simulation of one sequence did, as far as [`plan_check`] reads it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Outcome {
     /// Grips made.
     pub grasps: usize,
@@ -171,11 +169,12 @@ struct Group {
 impl Group {
     fn add(&mut self, s: &SeqStats) {
         let n = self.sequences as f32;
-        self.mean_object_travel_m = (self.mean_object_travel_m * n + s.object_travel_m) / (n + 1.0);
+        let o = &s.outcome;
+        self.mean_object_travel_m = (self.mean_object_travel_m * n + o.object_travel_m) / (n + 1.0);
         self.sequences += 1;
         self.frames += s.frames;
-        self.grasps += s.grasps;
-        self.contact_frames += s.contact_frames;
+        self.grasps += o.grasps;
+        self.contact_frames += o.contact_frames;
         *self.plan_check.entry(s.plan_check).or_default() += 1;
     }
 }
@@ -357,10 +356,7 @@ fn one(
             split: split.to_string(),
             holdout: holdout.to_string(),
             frames,
-            grasps: out.grasps.len(),
-            object_travel_m: travel,
-            contact_frames,
-            object_tilt_deg,
+            outcome,
             plan_check: plan_check(kind, &outcome).id(),
         };
         let plan_json: serde_json::Value =

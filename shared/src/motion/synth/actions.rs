@@ -10,7 +10,7 @@ use super::super::targets::{FootTarget, FrameTargets, HandTarget, forward, left}
 use super::{Anchor, Builder, Hold, Posture, body_frame, hand_part, lerp, which};
 use crate::body::BodyPart;
 use crate::geometry::RigidTransform;
-use crate::motion::{ContactKind, ObjectSpec};
+use crate::motion::ContactKind;
 use crate::object::ObjectClass;
 use crate::plan::{Axis, Direction, Hands};
 
@@ -97,7 +97,7 @@ const MAX_WALKING_DROP_M: f32 = 0.3;
 const FLOOR_GRIP_M: f32 = 0.1;
 
 /// Height above the object's bottom (metres) at which the hands press on the near face to push
-/// `object`, `half_depth` metres deep from its centre to that face.
+/// an object `height` metres tall and `half_depth` metres deep from its centre to that face.
 ///
 /// Near the top of objects taller than 1.3 m (capped at chest height). On objects under 1 m the
 /// hands go lower, at 60% of the height and no higher than the half depth (but at least 12 cm
@@ -105,8 +105,7 @@ const FLOOR_GRIP_M: f32 = 0.1;
 /// floor's friction coefficient is below `half_depth / h`, so such a push slides on floors up to
 /// friction 1 unless the object is under 24 cm deep (a monitor, which tips). Between 1 and 1.3 m
 /// it blends from one to the other.
-fn press_height(object: &ObjectSpec, half_depth: f32) -> f32 {
-    let height = object.size().y;
+fn press_height(height: f32, half_depth: f32) -> f32 {
     let tall = (0.8 * height).min(1.05);
     let low = (0.6 * height).min(half_depth.max(0.12));
     lerp(low, tall, smooth((height - 1.0) / 0.3))
@@ -934,7 +933,7 @@ impl Builder<'_> {
                     + Vec3::Y * r
                     + (-fwd * 0.6 + Vec3::Y * 0.7 + lft * (side * 0.35)).normalize() * r
             } else {
-                bottom + Vec3::Y * press_height(self.object, depth) - fwd * depth
+                bottom + Vec3::Y * press_height(size.y, depth) - fwd * depth
                     + lft * (side * (width - 0.04).clamp(0.0, 0.2))
             };
             let g = Grip {
