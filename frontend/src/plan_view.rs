@@ -18,6 +18,14 @@ pub struct PlanView {
     pub planner: String,
 }
 
+/// A plan parameter as a person would write it: at most two decimals, no trailing zeros. The
+/// plan's numbers are `f32`, and serde widens them, so 0.6 came out as 0.6000000238418579.
+fn short_number(x: f64) -> String {
+    let s = format!("{x:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 fn describe_step(index: usize, action: &Action) -> String {
     let mut fields = Vec::new();
     if let Ok(serde_json::Value::Object(map)) = serde_json::to_value(action) {
@@ -27,6 +35,10 @@ fn describe_step(index: usize, action: &Action) -> String {
             }
             let shown = match value {
                 serde_json::Value::String(s) => s,
+                serde_json::Value::Number(n) => match n.as_f64() {
+                    Some(x) if n.is_f64() => short_number(x),
+                    _ => n.to_string(),
+                },
                 other => other.to_string(),
             };
             fields.push(format!("{key}: {shown}"));
@@ -109,6 +121,25 @@ mod tests {
         assert!(pick < walk, "{view:?}");
         assert!(view.steps[walk].contains('2'), "{view:?}");
         assert!(view.steps[0].starts_with("1. "));
+    }
+
+    #[test]
+    fn plan_numbers_read_as_written_not_as_widened_f32() {
+        let plan = plan_builtin("a person walks to the large box and pushes it 0.6 m").unwrap();
+        let view = PlanView::new(&plan);
+        let push = view
+            .steps
+            .iter()
+            .find(|s| s.contains("push"))
+            .unwrap_or_else(|| panic!("{view:?}"));
+        assert!(
+            push.contains("distance_m: 0.6,") || push.ends_with("distance_m: 0.6"),
+            "{push}"
+        );
+        assert_eq!(short_number(1.399_999_976_158_142), "1.4");
+        assert_eq!(short_number(2.0), "2");
+        assert_eq!(short_number(165.0), "165");
+        assert_eq!(short_number(-0.001), "0");
     }
 
     #[test]

@@ -8,6 +8,29 @@ use interdreamer_core::sequence::{FrameContacts, Generator, Sequence, SequenceEr
 
 use crate::sequence::{HoiSequence, Source};
 
+/// The named part whose masked vertex lies nearest (on the rest body) to one of `contact`'s.
+fn nearest_named_part(body: &BodyModel, contact: &[u32]) -> Option<BodyPart> {
+    let rest = body.contact.rest_positions();
+    let masks = body.contact.coarse_masks();
+    let mut best: Option<(f32, u16)> = None;
+    for &v in contact {
+        let Some(&p) = rest.get(v as usize) else {
+            continue;
+        };
+        for (q, &mask) in rest.iter().zip(masks) {
+            if mask == 0 {
+                continue;
+            }
+            let d = p.distance_squared(*q);
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, mask));
+            }
+        }
+    }
+    let (_, mask) = best?;
+    BodyPart::ALL.into_iter().find(|p| mask & p.bit() != 0)
+}
+
 /// The dataset sequence as a `Sequence`: its poses, the simulated (or captured) object poses,
 /// and its per-frame contact labels. A plan without first-contact parts (the generator's) gets
 /// the parts of the first labelled contact; a sequence with no contact at all cannot be exported.
@@ -33,16 +56,29 @@ pub fn to_sequence(seq: &HoiSequence, body: &BodyModel) -> Result<Sequence, Sequ
                 })
                 .collect()
         };
-        plan.body_parts = seq
+        plan.body_parts = match seq
             .human_contacts
             .iter()
             .map(|c| parts_of(c))
             .find(|parts| !parts.is_empty())
-            .ok_or_else(|| {
-                SequenceError::Invalid(
-                    "no contact of the sequence touches any of the nine named body parts".into(),
-                )
-            })?;
+        {
+            Some(parts) => parts,
+            // Only vertices outside the nine parts' masks touch it (the backs of the thighs of
+            // someone sitting on a stool's edge): name the part nearest to those vertices on
+            // the rest body.
+            None => seq
+                .human_contacts
+                .iter()
+                .find(|c| !c.is_empty())
+                .and_then(|c| nearest_named_part(body, c))
+                .map(|p| vec![p])
+                .ok_or_else(|| {
+                    SequenceError::Invalid(
+                        "no contact of the sequence is near any of the nine named body parts"
+                            .into(),
+                    )
+                })?,
+        };
     }
     let body_id = body.name.as_str();
     let motion = HumanMotion {

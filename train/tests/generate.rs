@@ -7,8 +7,9 @@ use std::path::Path;
 use interdreamer_train::assets::default_assets_dir;
 use interdreamer_train::generate::grammar::{ActionKind, combos};
 use interdreamer_train::generate::{
-    GenConfig, MAX_PUSHED_TILT_DEG, MIN_PUSH_CONTACT_FRAMES, MIN_PUSHED_TRAVEL_M, Outcome,
-    PlanCheck, UNSEEN_CATEGORIES, combo_split, generate, plan_check, split_of,
+    GenConfig, MAX_PUSHED_TILT_DEG, MIN_PUSH_CONTACT_FRAMES, MIN_PUSHED_TRAVEL_M,
+    MIN_THROWN_DISTANCE_M, Outcome, PlanCheck, UNSEEN_CATEGORIES, combo_split, generate,
+    plan_check, split_of,
 };
 use interdreamer_train::sequence::{HoiSequence, SequenceDir};
 use interdreamer_train::sim::SimConfig;
@@ -89,6 +90,7 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
                 object_travel_m: row["object_travel_m"].as_f64().unwrap() as f32,
                 contact_frames: row["contact_frames"].as_u64().unwrap() as usize,
                 object_tilt_deg: row["object_tilt_deg"].as_f64().map(|t| t as f32),
+                object_from_pelvis_m: row["object_from_pelvis_m"].as_f64().unwrap() as f32,
             },
         );
         assert_eq!(row["plan_check"], expected.id(), "{line}");
@@ -122,10 +124,13 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         let exported = interdreamer_train::export::to_sequence(&seq, &body);
         let contact_free = seq.human_contacts.iter().all(|c| c.is_empty());
         match exported {
-            Err(e) if contact_free || e.to_string().contains("any of the nine named") => {}
+            Err(_) if contact_free => {}
             Err(e) => panic!("sequence {i} does not export: {e}"),
             Ok(doc) => {
                 exported_count += 1;
+                if exported_count == 1 {
+                    only_unnamed_vertices_touch(&seq, &body);
+                }
                 let back =
                     interdreamer_core::sequence::Sequence::from_json(&doc.to_json()).unwrap();
                 assert_eq!(back, doc);
@@ -156,6 +161,52 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
         }
     }
     assert!(exported_count >= 1, "no generated sequence exported");
+}
+
+/// A sitter's contact can lie wholly outside the nine named parts' masks (the backs of the
+/// thighs on a stool's edge); such a sequence used to fail to export ("no contact touches any
+/// of the nine named body parts"). It exports, naming the part nearest those vertices.
+fn only_unnamed_vertices_touch(seq: &HoiSequence, body: &interdreamer_core::body::BodyModel) {
+    use interdreamer_core::body::BodyPart;
+    let masks = body.contact.coarse_masks();
+    let rest = body.contact.rest_positions();
+    let unnamed: Vec<u32> = (0..masks.len() as u32)
+        .filter(|&v| masks[v as usize] == 0)
+        .collect();
+    assert!(
+        unnamed.len() > 20,
+        "{} vertices outside every part",
+        unnamed.len()
+    );
+    for &v in unnamed.iter().step_by(unnamed.len() / 10) {
+        let mut edited = seq.clone();
+        for c in &mut edited.human_contacts {
+            if !c.is_empty() {
+                *c = vec![v];
+            }
+        }
+        let doc = interdreamer_train::export::to_sequence(&edited, body)
+            .unwrap_or_else(|e| panic!("vertex {v} alone: {e}"));
+        let [part] = doc.plan.body_parts[..] else {
+            panic!("vertex {v}: parts {:?}", doc.plan.body_parts);
+        };
+        // No vertex of another part is nearer than the named part's nearest one.
+        let nearest = |p: BodyPart| {
+            rest.iter()
+                .zip(masks)
+                .filter(|(_, m)| *m & p.bit() != 0)
+                .map(|(q, _)| q.distance(rest[v as usize]))
+                .fold(f32::INFINITY, f32::min)
+        };
+        let named = nearest(part);
+        for other in BodyPart::ALL {
+            assert!(
+                named <= nearest(other),
+                "vertex {v}: {part:?} at {named} m, {other:?} at {} m",
+                nearest(other)
+            );
+        }
+    }
 }
 
 #[test]
@@ -234,6 +285,7 @@ fn outcome(grasps: usize, travel: f32, contact: usize) -> Outcome {
         object_travel_m: travel,
         contact_frames: contact,
         object_tilt_deg: Some(2.0),
+        object_from_pelvis_m: 2.0,
     }
 }
 
@@ -290,6 +342,17 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
         PlanCheck::Touched
     );
     assert_eq!(plan_check(NoContact, &outcome(0, 0.0, 0)), PlanCheck::Met);
+    // A throw lands away from the thrower; other actions make no such claim.
+    let mut dropped = outcome(2, 0.6, 40);
+    dropped.object_from_pelvis_m = MIN_THROWN_DISTANCE_M - 0.1;
+    assert_eq!(plan_check(Throw, &dropped), PlanCheck::Dropped);
+    dropped.object_from_pelvis_m = f32::NAN;
+    assert_eq!(plan_check(Throw, &dropped), PlanCheck::Dropped);
+    dropped.object_from_pelvis_m = MIN_THROWN_DISTANCE_M + 0.1;
+    assert_eq!(plan_check(Throw, &dropped), PlanCheck::Met);
+    dropped.object_from_pelvis_m = 0.2;
+    assert_eq!(plan_check(PutDown, &dropped), PlanCheck::Met);
+    assert_eq!(plan_check(Throw, &outcome(0, 0.6, 40)), PlanCheck::NoGrasp);
     // Sitting makes no claim these counts can check.
     assert_eq!(plan_check(Sit, &outcome(0, 0.0, 0)), PlanCheck::Met);
     let ids: std::collections::BTreeSet<_> = [
@@ -299,11 +362,12 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
         PlanCheck::Knocked,
         PlanCheck::Toppled,
         PlanCheck::Touched,
+        PlanCheck::Dropped,
     ]
     .iter()
     .map(|c| c.id())
     .collect();
-    assert_eq!(ids.len(), 6);
+    assert_eq!(ids.len(), 7);
 }
 
 /// The trainer's rollout hooks (`interdreamer-train world-model --select-sequences`,

@@ -324,6 +324,63 @@ fn kicked_ball_travels_in_the_kick_direction() {
     );
 }
 
+/// A throw lets go of the object while the hands still move fast, so it flies on in the throw's
+/// direction. The grip used to last one frame past the hold interval, into the first frame of
+/// the release, where the hands had stopped: the joint stopped the object dead in the air and
+/// it dropped at the thrower's feet (the generated throws of the small box went 0.1 m).
+#[test]
+fn thrown_objects_fly_off_in_the_throw_direction() {
+    for (object, hands) in [
+        ("boxsmall", "both"),
+        ("basketball", "both"),
+        ("boxsmall", "right"),
+    ] {
+        for seed in 0..3 {
+            let actions = format!(
+                r#"[{{"type":"pick_up","hands":"{hands}"}},
+                    {{"type":"throw","hands":"{hands}","direction":"right","distance_m":2.5}},
+                    {{"type":"idle","duration_s":1.5}}]"#
+            );
+            let case = run_seeded(object, &actions, seed, |_| {});
+            let release = case
+                .motion
+                .contacts
+                .iter()
+                .filter(|c| c.kind == ContactKind::Hold)
+                .map(|c| c.end_frame)
+                .max()
+                .expect("a hold");
+            assert!(
+                !case.out.grasps.is_empty(),
+                "{object} {hands} seed {seed}: no grip"
+            );
+            let w = &case.out.world_from_object;
+            let at_release = w[release - 1].translation;
+            let end = w[w.len() - 1].translation;
+            // The plan's "right": to the right of the way the person faced at the start (across
+            // the hips, turned a quarter).
+            let joints = case.body.forward_kinematics(&case.motion.poses[0]);
+            let across = joints.world_positions[1] - joints.world_positions[2];
+            let facing = Vec3::new(across.x, 0.0, across.z)
+                .cross(Vec3::Y)
+                .normalize();
+            let right = facing.cross(Vec3::Y);
+            let flight = Vec3::new(end.x - at_release.x, 0.0, end.z - at_release.z);
+            let flew = flight.length();
+            let cos = flight.normalize().dot(right);
+            assert!(
+                flew > 1.0 && cos > 0.7,
+                "{object} {hands} seed {seed}: the object went {flew} m from the release, at cos {cos} from the person's right"
+            );
+            let launch = speed(&case, release);
+            assert!(
+                launch > 2.0,
+                "{object} {hands} seed {seed}: the object left the hands at {launch} m/s"
+            );
+        }
+    }
+}
+
 /// Releases used to turn contacts back on while the hands were still inside the object, and the
 /// solver flung it out at up to 70 m/s. On the plan of such a generated sequence, over several
 /// synthesis seeds, a released object drops out of the hands and ends up on the ground nearby.

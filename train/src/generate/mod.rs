@@ -84,6 +84,9 @@ pub enum PlanCheck {
     Toppled,
     /// The plan says "without touching it", but some frame carries contact labels.
     Touched,
+    /// The plan throws the object, but it ended less than [`MIN_THROWN_DISTANCE_M`] from the
+    /// thrower: it was dropped, not thrown.
+    Dropped,
 }
 
 impl PlanCheck {
@@ -96,6 +99,7 @@ impl PlanCheck {
             PlanCheck::Knocked => "knocked",
             PlanCheck::Toppled => "toppled",
             PlanCheck::Touched => "touched",
+            PlanCheck::Dropped => "dropped",
         }
     }
 }
@@ -110,6 +114,10 @@ pub const MIN_PUSH_CONTACT_FRAMES: usize = 15;
 /// vertical (degrees) was tipped over.
 pub const MAX_PUSHED_TILT_DEG: f32 = 30.0;
 
+/// A thrown object that ends nearer the thrower's pelvis than this (horizontally, metres) was
+/// dropped: the shortest planned throw is 1 m.
+pub const MIN_THROWN_DISTANCE_M: f32 = 0.8;
+
 /// What the simulation of one sequence did, as far as [`plan_check`] reads it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Outcome {
@@ -122,6 +130,8 @@ pub struct Outcome {
     /// Angle between the object's up axis at the last frame and the vertical, degrees (it starts
     /// upright); `None` for objects that roll (balls), whose orientation says nothing.
     pub object_tilt_deg: Option<f32>,
+    /// Horizontal distance from the pelvis to the object at the last frame, metres.
+    pub object_from_pelvis_m: f32,
 }
 
 /// The check of one sequence of family `kind` from what its simulation did.
@@ -151,6 +161,12 @@ pub fn plan_check(kind: ActionKind, o: &Outcome) -> PlanCheck {
             PlanCheck::Toppled
         }
         ActionKind::NoContact if o.contact_frames > 0 => PlanCheck::Touched,
+        ActionKind::Throw
+            if o.object_from_pelvis_m.is_nan()
+                || o.object_from_pelvis_m < MIN_THROWN_DISTANCE_M =>
+        {
+            PlanCheck::Dropped
+        }
         _ => PlanCheck::Met,
     }
 }
@@ -343,11 +359,20 @@ fn one(
                     .to_degrees(),
             ),
         };
+        let object_from_pelvis_m = match (motion.poses.last(), out.world_from_object.last()) {
+            (Some(pose), Some(w)) => {
+                let pelvis = shared.body.forward_kinematics(pose).world_positions[0];
+                let d = w.translation - pelvis;
+                (d.x * d.x + d.z * d.z).sqrt()
+            }
+            _ => f32::NAN,
+        };
         let outcome = Outcome {
             grasps: out.grasps.len(),
             object_travel_m: travel,
             contact_frames,
             object_tilt_deg,
+            object_from_pelvis_m,
         };
         let stats = SeqStats {
             id: id.clone(),

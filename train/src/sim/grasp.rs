@@ -20,7 +20,7 @@ pub struct GraspRecord {
     pub joint: usize,
     /// Frame at which the grip was made.
     pub start_frame: usize,
-    /// Frame at which it was released (the hold interval's end).
+    /// The hold interval's end: the first frame whose object pose the grip no longer sets.
     pub end_frame: usize,
     /// Distance from the vertex to the object's surface when gripping, metres (negative inside).
     pub distance_m: f32,
@@ -133,11 +133,13 @@ impl<'a> Grips<'a> {
         model: &ObjectModel,
         part_poses: &[Pose; JOINT_COUNT],
     ) {
-        // Release.
+        // Release before the step into the interval's end frame, the first frame the motion
+        // does not hold: a joint kept through that step ties the object to hands that have
+        // already begun to let go (after a throw they stop dead, and so did the object).
         let mut kept = Vec::with_capacity(self.active.len());
         for a in self.active.drain(..) {
             let end = self.records.get(a.record).map_or(0, |r| r.end_frame);
-            if frame >= end {
+            if frame + 1 >= end {
                 world.remove_impulse_joint(a.joint);
             } else {
                 kept.push(a);

@@ -10,11 +10,13 @@
 //! whose closest contact-mesh vertex is within [`SimConfig::grasp_distance_m`] of the object's
 //! surface gets a fixed joint at that vertex (tried on each of the interval's first
 //! [`SimConfig::grasp_window_frames`] frames, so a hand that arrives a frame late still grips).
-//! The joint is removed when the interval ends. While any joint holds the object, contacts between
+//! The joint is removed before the step into the interval's end frame, so a thrown object leaves
+//! the hands at their speed. While any joint holds the object, contacts between
 //! the object and the human's other colliders are switched off (the forearms of a two-handed
 //! carry would otherwise fight the grip). They are off, too, while the hands reach in to grip
 //! ([`SimConfig::grasp_lead_frames`] before the interval starts, until the grip is made or its
-//! window ends), or the reach knocks thin objects out of the hand's grasp distance. After a release they stay off until no human collider
+//! window ends), or the reach knocks thin objects out of the hand's grasp distance. After a release they stay off for
+//! [`SimConfig::release_open_frames`], and then until no human collider
 //! is inside the object by more than [`SimConfig::release_clearance_m`]: the hands open and the
 //! object drops out of them, where the solver would otherwise push it out of an infinite-mass
 //! kinematic body at once and fling it (that flung released objects at up to 70 m/s). Resting,
@@ -95,6 +97,10 @@ pub struct SimConfig {
     /// After a release, human contacts stay off while a human collider is inside the object by
     /// more than this, metres.
     pub release_clearance_m: f32,
+    /// After a release, human contacts also stay off for this many frames, however deep the
+    /// colliders are: the hands open as they let go. With contacts back at once, the hands'
+    /// colliders on either side of a thrown box pinched it and stopped it in the air.
+    pub release_open_frames: usize,
     /// The object's linear damping, 1/s (air drag). Off by default: it let a stool under a
     /// sitter creep.
     pub linear_damping: f32,
@@ -116,6 +122,7 @@ impl Default for SimConfig {
             body_friction: 0.4,
             contact_parts: ContactParts::Intended,
             release_clearance_m: 0.005,
+            release_open_frames: 6,
             linear_damping: 0.0,
             angular_damping: 1.0,
             max_speed_mps: 20.0,
@@ -298,6 +305,8 @@ pub fn simulate(
     touching_parts.push(0);
     // Set while a grip holds the object, cleared once the human is clear of it after the release.
     let mut separating = false;
+    // The frame the last grip (or reach) ended, while separating.
+    let mut released_at: Option<usize> = None;
 
     for f in 1..frames {
         let (Some(prev), Some(next)) = (poses.get(f - 1), poses.get(f)) else {
@@ -320,11 +329,16 @@ pub fn simulate(
         );
         if grips.any_active() || grips.reaching(f - 1) {
             separating = true;
-        } else if separating
-            && deepest_human_penetration(&world, object_collider, &part_bodies)
-                <= config.release_clearance_m
-        {
-            separating = false;
+            released_at = None;
+        } else if separating {
+            let opened = *released_at.get_or_insert(f - 1);
+            if f > opened + config.release_open_frames
+                && deepest_human_penetration(&world, object_collider, &part_bodies)
+                    <= config.release_clearance_m
+            {
+                separating = false;
+                released_at = None;
+            }
         }
         let human_contacts = if separating { Group::NONE } else { HUMAN_GROUP };
         if let Some(c) = world.colliders.get_mut(object_collider) {

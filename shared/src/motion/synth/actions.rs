@@ -1174,10 +1174,13 @@ impl Builder<'_> {
                 -1.0
             }
         });
-        // The wind-up goes round the shoulders rather than through them: two-handed the object
-        // rises in front of the face before going overhead, one-handed it swings out to the side
-        // before going back. On a straight path the hands passed a few centimetres from the
-        // shoulder, where the arm's IK has no stable solution and the upper arm flipped.
+        // The wind-up goes round the shoulders rather than through them: one-handed the object
+        // swings out to the side before going back. On a straight path the hands passed a few
+        // centimetres from the shoulder, where the arm's IK has no stable solution and the upper
+        // arm flipped. Two-handed it is a chest pass: drawn in to the chest, then pushed out
+        // forward and up. (An overhead wind-up took the wrists past their limits: the two hands
+        // turned up to 120 degrees against each other, which no rigid object held in both can
+        // follow, and the simulated grip tore.)
         let (via, wind, release) = if one_hand {
             (
                 Some(self.rel_at(side * 0.46, 1.30, 0.14)),
@@ -1185,14 +1188,16 @@ impl Builder<'_> {
                 self.rel_at(side * 0.2, 1.45, 0.45),
             )
         } else {
+            // The release is short of the arms' full reach, where the IK would slow the hands
+            // (and the object with them) just before they let go.
+            let depth = 0.5 * self.object.size().z;
             (
-                Some(self.rel_at(0.0, 1.62, 0.34)),
-                self.rel_at(0.0, 1.80, -0.02),
-                self.rel_at(0.0, 1.55, 0.42),
+                Some(self.rel_at(0.0, 1.20, (0.26 + depth).min(0.5))),
+                self.rel_at(0.0, 1.26, (0.10 + depth).min(0.34)),
+                self.rel_at(0.0, 1.38, (0.34 + depth).min(0.55)),
             )
         };
         let n_wind = n * 40 / 100;
-        let n_throw = (n * 15 / 100).max(3);
         if let Some(via) = via {
             let n_via = n_wind / 2;
             self.move_held(n_via, via, smooth);
@@ -1200,18 +1205,43 @@ impl Builder<'_> {
         } else {
             self.move_held(n_wind, wind, smooth);
         }
-        self.move_held(n_throw, release, |x| x * x);
-        // Launch: horizontal speed to land `distance` away, in a flight time that grows with it.
+        // The throw accelerates the object along the wind-up-to-release path (eased in, x²), and
+        // it leaves the hands at the speed of that path's last frame: the launch velocity. The
+        // throw takes as many frames as make that launch land about `distance` from the body.
         let dist = distance_m.unwrap_or(2.5).max(0.3);
-        let fwd = forward(self.cur.heading);
+        let body = body_frame(&self.cur);
+        let path_in_world = body.rotation * (release.translation - wind.translation);
+        let path_len = path_in_world.length();
+        let dir = path_in_world.normalize_or(forward(self.cur.heading));
+        let release_bottom = {
+            let at_release = body.mul(&release);
+            grasp::world_bottom_centre(self.object, &at_release).y
+        };
+        let launch_speed = |frames: usize| {
+            let k = frames as f32;
+            path_len * 30.0 * (2.0 * k - 1.0) / (k * k)
+        };
+        let range = |speed: f32| {
+            let v = dir * speed;
+            let t =
+                (v.y + libm::sqrtf(v.y * v.y + 2.0 * GRAVITY * release_bottom.max(0.0))) / GRAVITY;
+            libm::sqrtf(v.x * v.x + v.z * v.z) * t
+        };
+        let wanted = (dist - 0.45).max(0.2);
+        let max_throw = (n * 30 / 100).max(3);
+        let n_throw = (3..=max_throw)
+            .min_by(|&a, &b| {
+                let ea = (range(launch_speed(a)) - wanted).abs();
+                let eb = (range(launch_speed(b)) - wanted).abs();
+                ea.total_cmp(&eb)
+            })
+            .unwrap_or(3);
+        self.move_held(n_throw, release, |x| x * x);
         let start = self.cur.world_from_object;
         let bottom = grasp::world_bottom_centre(self.object, &start).y;
-        let t = 0.35 + 0.12 * dist;
-        let vy = (0.5 * GRAVITY * t * t - bottom) / t;
-        let v = fwd * ((dist - 0.45) / t).max(0.5) + Vec3::Y * vy;
         self.flight = Some(Flight::Ballistic {
             start,
-            v,
+            v: dir * launch_speed(n_throw),
             frame: self.frames.len(),
             bottom,
         });
