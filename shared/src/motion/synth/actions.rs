@@ -78,14 +78,19 @@ impl Flight {
                 frame,
                 bottom,
             } => {
-                let t_land =
-                    (v.y + libm::sqrtf(v.y * v.y + 2.0 * GRAVITY * bottom.max(0.0))) / GRAVITY;
+                let t_land = landing_time_s(v.y, bottom);
                 let t = (frame_now.saturating_sub(frame) as f32 / 30.0).min(t_land);
                 let p = start.translation + v * t - Vec3::Y * (0.5 * GRAVITY * t * t);
                 RigidTransform::new(start.rotation, p)
             }
         }
     }
+}
+
+/// Seconds until an object launched with upward speed `vy` (m/s) from `bottom` metres above the
+/// floor (its lowest point) lands.
+fn landing_time_s(vy: f32, bottom: f32) -> f32 {
+    (vy + libm::sqrtf(vy * vy + 2.0 * GRAVITY * bottom.max(0.0))) / GRAVITY
 }
 
 /// The deepest pelvis drop (metres) of a posture the person walks in: pushing or pulling a low
@@ -1223,8 +1228,7 @@ impl Builder<'_> {
         };
         let range = |speed: f32| {
             let v = dir * speed;
-            let t =
-                (v.y + libm::sqrtf(v.y * v.y + 2.0 * GRAVITY * release_bottom.max(0.0))) / GRAVITY;
+            let t = landing_time_s(v.y, release_bottom);
             libm::sqrtf(v.x * v.x + v.z * v.z) * t
         };
         let wanted = (dist - 0.45).max(0.2);
