@@ -10,7 +10,8 @@ use interdreamer_core::motion::{HumanMotion, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::{ObjectModel, by_id};
 use interdreamer_core::plan::plan_builtin;
 use interdreamer_core::world::eval::{
-    EvalModel, Reference, ReferencePredictor, evaluate_sequence, rotation_error,
+    EvalModel, Reference, ReferencePredictor, centroid_in_object, evaluate_sequence,
+    rotation_error, translation_error,
 };
 use interdreamer_core::world::points::MARKER_COUNT;
 use interdreamer_core::world::{
@@ -298,6 +299,34 @@ impl StepPredictor for Frozen {
         let here = vec![input.world_from_canonical; self.0.future];
         Ok(encode_target(self.0, &input.world_from_prior, &here)?)
     }
+}
+
+/// Trans. Err measures the object's centroid, as InterDiff's does on BEHAVE's centred templates:
+/// a ball turned about its centre has not moved, though its bottom origin has.
+#[test]
+fn translation_error_is_measured_at_the_centroid() {
+    let ball = object("yogaball");
+    let c = centroid_in_object(&ball);
+    assert!(
+        c.x.abs() < 0.01 && c.z.abs() < 0.01 && (c.y - 0.325).abs() < 0.02,
+        "the yoga ball's centroid is at {c}"
+    );
+    let truth = RigidTransform::new(Quat::from_rotation_y(0.3), Vec3::new(1.0, 0.0, 2.0));
+    let turn = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    // Turned a quarter about its centre: the same centroid, an origin 0.46 m away.
+    let about_centre = RigidTransform::new(truth.rotation * turn, Vec3::ZERO);
+    let about_centre = RigidTransform::new(
+        about_centre.rotation,
+        truth.transform_point(c) - about_centre.rotation * c,
+    );
+    assert!(translation_error(&about_centre, &truth, c) < 1e-5);
+    assert!(about_centre.translation.distance(truth.translation) > 0.4);
+    // Moved 5 cm: 5 cm wherever it is measured.
+    let moved = RigidTransform::new(
+        truth.rotation,
+        truth.translation + Vec3::new(0.0, 0.0, 0.05),
+    );
+    assert!((translation_error(&moved, &truth, c) - 0.05).abs() < 1e-5);
 }
 
 #[test]

@@ -10,7 +10,7 @@ use anyhow::Context;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::geometry::RigidTransform;
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::world::eval::window_starts;
+use interdreamer_core::world::eval::{centroid_in_object, translation_error, window_starts};
 use interdreamer_core::world::{
     ActionPoints, ActionVariant, ModelShape, RolloutError, STEP_FRAMES, StepInput, StepPredictor,
     rollout,
@@ -378,8 +378,8 @@ struct RolloutSequence {
 /// Sequences and window starts that a network in training is rolled out on:
 /// - [`RolloutSet::val`] and [`RolloutSet::mean_trans_err_mm`]: the checkpoint selection of [`run`],
 ///   1 s rollouts from 4 true past frames on val sequences, scored as `interdreamer eval
-///   world-model` scores the test split (mean translation error of the object origin over the
-///   window, then over windows), so that the kept weights are the ones that hold up when fed their
+///   world-model` scores the test split (mean translation error of the object's centroid over
+///   the window, then over windows), so that the kept weights are the ones that hold up when fed their
 ///   own predictions, which a one-step MSE does not measure;
 /// - [`RolloutSet::train`] and [`RolloutSet::own_rollout_samples`]: training steps after the
 ///   model's own rollout (DAgger-style), so that it learns to recover from its own errors rather
@@ -512,12 +512,13 @@ impl RolloutSet {
         let mut total = 0.0f64;
         let mut windows = 0usize;
         for seq in &self.sequences {
+            let centroid = centroid_in_object(&seq.object);
             for &t0 in &seq.starts {
                 let (_, predicted) = self.roll(model, seq, t0, SELECT_FRAMES)?;
                 let errors: Vec<f32> = predicted
                     .iter()
                     .zip(seq.world_from_object.iter().skip(t0 + 1))
-                    .map(|(p, truth)| p.translation.distance(truth.translation))
+                    .map(|(p, truth)| translation_error(p, truth, centroid))
                     .collect();
                 if errors.is_empty() {
                     continue;

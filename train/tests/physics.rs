@@ -3,7 +3,7 @@
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, BodyPart};
 use interdreamer_core::motion::{
-    ContactInterval, ContactKind, HumanMotion, ObjectSpec, Rig, synthesize,
+    ContactInterval, ContactKind, HumanMotion, ObjectSpec, Rig, kick_speed_mps, synthesize,
 };
 use interdreamer_core::object::{ObjectClass, ObjectModel};
 use interdreamer_core::plan::{Action, Plan};
@@ -322,6 +322,46 @@ fn kicked_ball_travels_in_the_kick_direction() {
         rolling > 0.3 && last < 0.85 * rolling,
         "the ball rolled at {rolling} m/s half a second after the kick and at {last} m/s at the end"
     );
+}
+
+/// A kick launches the object at about the speed the synthesiser plans for its mass (a casual
+/// kick), and a box slides a plausible distance. The strike used to be timed by the plan's
+/// duration alone: the foot met the object at about 10 m/s, and generated kicks sent a 3 kg box
+/// 8 m and a yoga ball off at 6.8 m/s.
+#[test]
+fn kicks_launch_objects_at_the_planned_speed() {
+    for object in ["basketball", "yogaball", "boxmedium", "largebox"] {
+        let case = run(
+            object,
+            r#"[{"type":"approach"},{"type":"kick","foot":"right"},{"type":"idle","duration_s":2.0}]"#,
+            |_| {},
+        );
+        let s = interval(&case, ContactKind::Strike).start_frame;
+        let end = case.motion.frame_count() - 1;
+        // The fastest horizontal speed in the 10 frames after the strike begins.
+        let w = &case.out.world_from_object;
+        let launch = (s + 1..(s + 10).min(end))
+            .map(|f| {
+                let d = w[f].translation - w[f - 1].translation;
+                Vec3::new(d.x, 0.0, d.z).length() * 30.0
+            })
+            .fold(0.0f32, f32::max);
+        let planned = kick_speed_mps(case.object.mass_kg);
+        assert!(
+            launch > 0.6 * planned && launch < 1.4 * planned,
+            "{object}: launched at {launch} m/s, planned {planned} m/s"
+        );
+        let travel = w[end].translation - w[s].translation;
+        let travel = Vec3::new(travel.x, 0.0, travel.z).length();
+        if case.object.class == ObjectClass::Kickable {
+            assert!(travel > 1.0, "{object} rolled only {travel} m");
+        } else {
+            assert!(
+                travel > 0.15 && travel < 1.5,
+                "{object} slid {travel} m after a kick"
+            );
+        }
+    }
 }
 
 /// A throw lets go of the object while the hands still move fast, so it flies on in the throw's

@@ -29,7 +29,7 @@ use crate::geometry::RigidTransform;
 use crate::object::{Category, ObjectClass, ObjectModel};
 
 pub use rig::Rig;
-pub use synth::synthesize;
+pub use synth::{kick_speed_mps, synthesize};
 
 /// Frames per second of every motion the core makes or imports.
 pub const FPS: u32 = 30;

@@ -539,6 +539,8 @@ impl<'a> Builder<'a> {
 mod actions;
 mod locomotion;
 
+pub use actions::kick_speed_mps;
+
 impl Builder<'_> {
     /// The pelvis-height pass, the solve, and the output.
     fn finish(mut self, seed: u64, steps: Vec<StepSpan>) -> Result<HumanMotion, MotionError> {

@@ -1,7 +1,11 @@
 //! The paper's "interaction prediction" evaluation: given the true past of the object and the
 //! true human motion, roll the object forward and score it against the recorded (physics) truth.
 //! Metrics follow InterDiff's code (see the module docs of [`crate::metrics`]):
-//! - translation error: mean L2 distance of the object origin, millimetres;
+//! - translation error: mean L2 distance of the object's centroid, millimetres. InterDiff
+//!   measures the object's translation on BEHAVE, whose templates are centred on their centroid;
+//!   our object frame has its origin at the bottom (see [`crate::object`]), and the distance of
+//!   that origin also counts a rotation error times the object's height (a rolling yoga ball's
+//!   origin swings 0.65 m up and down around the ball);
 //! - rotation error: mean L1 norm of the quaternion difference, the smaller of `q − q_gt` and
 //!   `q + q_gt`;
 //! - penetration: the percentage of object surface samples with a negative signed distance to the
@@ -142,6 +146,27 @@ pub fn rotation_error(a: Quat, b: Quat) -> f32 {
     d.min(s)
 }
 
+/// The centroid of an object's surface (the mean of its area-weighted surface samples), object
+/// frame: the point whose motion the translation error measures.
+pub fn centroid_in_object(object: &ObjectModel) -> glam::Vec3 {
+    let samples = &object.surface_samples;
+    if samples.is_empty() {
+        return glam::Vec3::ZERO;
+    }
+    samples.iter().map(|s| s.point).sum::<glam::Vec3>() / samples.len() as f32
+}
+
+/// The distance (metres) between `centroid_in_object` placed by `predicted` and by `truth`.
+pub fn translation_error(
+    predicted: &RigidTransform,
+    truth: &RigidTransform,
+    centroid_in_object: glam::Vec3,
+) -> f32 {
+    predicted
+        .transform_point(centroid_in_object)
+        .distance(truth.transform_point(centroid_in_object))
+}
+
 /// Percentage of `points_in_object` that lie inside `body` with the object at `world_from_object`.
 pub fn penetration_pct(
     body: &BodySdf,
@@ -210,6 +235,7 @@ pub fn evaluate_sequence(
         points.push(ActionPoints::new(m.variant, body, &seq.poses)?);
     }
     let samples = object.sample_points();
+    let centroid = centroid_in_object(object);
     let mut bodies: Vec<Option<BodySdf>> = vec![None; seq.poses.len()];
     for t0 in starts {
         for (slot, pose) in bodies.iter_mut().zip(&seq.poses).skip(t0 + 1).take(window) {
@@ -236,7 +262,7 @@ pub fn evaluate_sequence(
                 let Some(truth) = seq.world_from_object.get(f) else {
                     break;
                 };
-                trans += pose.translation.distance(truth.translation);
+                trans += translation_error(pose, truth, centroid);
                 rot += rotation_error(pose.rotation, truth.rotation);
                 if let Some(Some(b)) = bodies.get(f) {
                     pene += penetration_pct(b, pose, &samples);

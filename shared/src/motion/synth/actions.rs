@@ -87,6 +87,41 @@ impl Flight {
     }
 }
 
+/// The effective mass (kg) of the kicking foot and shank, [`kick_speed_mps`].
+const KICK_LEG_MASS_KG: f32 = 3.5;
+/// The foot's speed (m/s) of a casual kick, [`kick_speed_mps`].
+const KICK_FOOT_SPEED_MPS: f32 = 2.5;
+/// The restitution of a foot striking an object, [`kick_speed_mps`].
+const KICK_RESTITUTION: f32 = 0.5;
+
+/// The speed (m/s) at which a kick launches an object of `mass_kg`: a casual kick, the foot and
+/// shank ([`KICK_LEG_MASS_KG`]) meeting the object at [`KICK_FOOT_SPEED_MPS`] with restitution
+/// [`KICK_RESTITUTION`], so `(1 + e)·m_leg·v_foot / (m_leg + m)`. About 3.2 m/s for a basketball,
+/// 2.8 for a yoga ball and 2 for a 3 kg box. The synthesised foot meets the object at this speed
+/// (a physics simulation drives the object with the foot as an unyielding body), and the
+/// synthesised roll starts at it.
+pub fn kick_speed_mps(mass_kg: f32) -> f32 {
+    (1.0 + KICK_RESTITUTION) * KICK_LEG_MASS_KG * KICK_FOOT_SPEED_MPS
+        / (KICK_LEG_MASS_KG + mass_kg.max(0.0))
+}
+
+/// The speed (m/s) in the last frame of an ease-in `x²` over `frames` frames along `path_m`
+/// metres, `path·(2k − 1)/k²` per frame; an ease-out `1 − (1 − x)²` moves as fast in its first.
+fn eased_end_speed(path_m: f32, frames: usize) -> f32 {
+    let k = frames as f32;
+    path_m * 30.0 * (2.0 * k - 1.0) / (k * k)
+}
+
+/// The number of frames (of `range`) whose eased motion over `path_m` metres ends at the speed
+/// nearest `speed` (m/s), [`eased_end_speed`].
+fn frames_for_end_speed(path_m: f32, speed: f32, range: std::ops::RangeInclusive<usize>) -> usize {
+    let start = *range.start();
+    let miss = |k: usize| (eased_end_speed(path_m, k) - speed).abs();
+    range
+        .min_by(|&a, &b| miss(a).total_cmp(&miss(b)))
+        .unwrap_or(start)
+}
+
 /// Seconds until an object launched with upward speed `vy` (m/s) from `bottom` metres above the
 /// floor (its lowest point) lands.
 fn landing_time_s(vy: f32, bottom: f32) -> f32 {
@@ -794,14 +829,24 @@ impl Builder<'_> {
             yaw: h,
             pitch: 0.6,
         };
+        // A short follow-through: the object leaves at the foot's speed, and a longer, rising one
+        // swung the shin up into it again (it lifted a kicked box 0.45 m and sped a yoga ball up
+        // to 7.8 m/s).
         let follow = FootTarget {
-            ground: plant.ground + fwd * 0.55 + Vec3::Y * 0.30,
+            ground: strike.ground + fwd * 0.2 + Vec3::Y * 0.1,
             yaw: h,
             pitch: 0.5,
         };
+        // The foot accelerates into the object and meets it at the kick's launch speed, then
+        // follows through slower than the object, which leaves it. (A strike timed by the plan's
+        // duration alone met the object at about 10 m/s: simulated boxes of 3 kg slid 8 m.)
+        let speed = kick_speed_mps(self.object.mass_kg);
+        let hit = frames_for_end_speed(windup.ground.distance(strike.ground), speed, 2..=30);
+        let n_follow =
+            frames_for_end_speed(strike.ground.distance(follow.ground), 0.8 * speed, 3..=30);
         let n_shift = n * 22 / 100;
         let n_wind = n * 24 / 100;
-        let n_strike = (n * 20 / 100).max(5);
+        let n_strike = hit + n_follow;
         let n_back = n.saturating_sub(n_shift + n_wind + n_strike).max(6);
         let p0 = self.cur.pelvis;
         let shift = -lft * (side * 0.06);
@@ -817,7 +862,6 @@ impl Builder<'_> {
             f.bend = lerp(st.bend, 0.12, smooth(x));
             f
         });
-        let hit = n_strike * 55 / 100;
         let start = self.cur;
         for k in 1..=n_strike {
             let x = k as f32 / n_strike as f32;
@@ -848,7 +892,6 @@ impl Builder<'_> {
                     BodyPart::RightFoot
                 };
                 self.begin_contact(&[part], ContactKind::Strike);
-                let speed = (3.0 / self.object.mass_kg.max(0.2)).clamp(1.0, 5.0);
                 self.flight = Some(Flight::Roll {
                     start: self.cur.world_from_object,
                     dir: fwd,
@@ -1222,10 +1265,7 @@ impl Builder<'_> {
             let at_release = body.mul(&release);
             grasp::world_bottom_centre(self.object, &at_release).y
         };
-        let launch_speed = |frames: usize| {
-            let k = frames as f32;
-            path_len * 30.0 * (2.0 * k - 1.0) / (k * k)
-        };
+        let launch_speed = |frames: usize| eased_end_speed(path_len, frames);
         let range = |speed: f32| {
             let v = dir * speed;
             let t = landing_time_s(v.y, release_bottom);
