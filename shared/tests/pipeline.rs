@@ -621,3 +621,36 @@ fn a_category_without_records_borrows_its_class_records() {
             .is_some_and(|s| s.ends_with(" transferred"))
     );
 }
+
+/// The model version names the assets it was built with: recomputed here from the committed
+/// files, it matches the fingerprint compiled into `MODEL_VERSION` (so new weights, contact maps
+/// or meshes give regenerate links a new version).
+#[test]
+fn model_version_carries_the_committed_assets_fingerprint() {
+    use interdreamer_core::pipeline::MODEL_VERSION;
+    use interdreamer_core::pipeline::assets_fingerprint::{
+        OBJECTS_DIR, VERSIONED_ASSETS, fingerprint,
+    };
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/assets");
+    let mut names: Vec<String> = VERSIONED_ASSETS.iter().map(|s| s.to_string()).collect();
+    for entry in std::fs::read_dir(assets.join(OBJECTS_DIR)).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".idob") {
+            names.push(format!("{OBJECTS_DIR}/{name}"));
+        }
+    }
+    names.sort();
+    assert!(names.len() > 30, "{names:?}");
+    let files: Vec<(String, Vec<u8>)> = names
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(assets.join(&n)).unwrap();
+            (n, bytes)
+        })
+        .collect();
+    let expected = fingerprint(files.iter().map(|(n, b)| (n.as_str(), Some(b.as_slice()))));
+    assert_eq!(
+        MODEL_VERSION,
+        format!("{}+assets.{expected:016x}", env!("CARGO_PKG_VERSION"))
+    );
+}

@@ -7,6 +7,8 @@
 //! The refined human replaces the motion's pose frame by frame, and the world model's action
 //! points of that frame are recomputed from it, so the next step sees the human as refined.
 
+pub mod assets_fingerprint;
+
 use glam::Vec3;
 
 use crate::body::{BodyModel, BodyPart, Pose};
@@ -114,8 +116,14 @@ pub struct Prepared {
 }
 
 /// The model version written into generated sequences and regenerate links: the same prompt,
-/// seed and version give the same sequence, byte for byte.
-pub const MODEL_VERSION: &str = env!("CARGO_PKG_VERSION");
+/// seed and version give the same sequence, byte for byte. The package version and, after a `+`,
+/// the fingerprint of the committed body, objects, contact maps and contact-vertex world models
+/// ([`assets_fingerprint`]): new weights or contact maps make a new version.
+pub const MODEL_VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    "+assets.",
+    env!("INTERDREAMER_ASSETS_FINGERPRINT")
+);
 
 /// The name and version written into generated sequences, and where the object's pose at
 /// first contact came from.
