@@ -9,21 +9,14 @@ use std::path::Path;
 
 fn main() {
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/assets");
-    let mut names: Vec<String> = assets_fingerprint::VERSIONED_ASSETS
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
     let objects = assets.join(assets_fingerprint::OBJECTS_DIR);
     println!("cargo:rerun-if-changed={}", objects.display());
-    if let Ok(entries) = std::fs::read_dir(&objects) {
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if name.ends_with(".idob") {
-                names.push(format!("{}/{name}", assets_fingerprint::OBJECTS_DIR));
-            }
-        }
-    }
-    names.sort();
+    let object_files = std::fs::read_dir(&objects)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned());
+    let names = assets_fingerprint::versioned_names(object_files);
     let files: Vec<(String, Option<Vec<u8>>)> = names
         .into_iter()
         .map(|name| {

@@ -629,18 +629,20 @@ fn a_category_without_records_borrows_its_class_records() {
 fn model_version_carries_the_committed_assets_fingerprint() {
     use interdreamer_core::pipeline::MODEL_VERSION;
     use interdreamer_core::pipeline::assets_fingerprint::{
-        OBJECTS_DIR, VERSIONED_ASSETS, fingerprint,
+        OBJECTS_DIR, fingerprint, versioned_names,
     };
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/assets");
-    let mut names: Vec<String> = VERSIONED_ASSETS.iter().map(|s| s.to_string()).collect();
-    for entry in std::fs::read_dir(assets.join(OBJECTS_DIR)).unwrap() {
-        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
-        if name.ends_with(".idob") {
-            names.push(format!("{OBJECTS_DIR}/{name}"));
-        }
-    }
-    names.sort();
+    let names = versioned_names(
+        std::fs::read_dir(assets.join(OBJECTS_DIR))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned()),
+    );
     assert!(names.len() > 30, "{names:?}");
+    assert!(
+        names
+            .iter()
+            .any(|n| n == "models/world_contact_vertices_h4f12.onnx")
+    );
     let files: Vec<(String, Vec<u8>)> = names
         .into_iter()
         .map(|n| {

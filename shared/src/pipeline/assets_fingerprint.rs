@@ -18,6 +18,20 @@ pub const VERSIONED_ASSETS: [&str; 4] = [
 /// The folder (under `static/assets/`) whose `.idob` files all count.
 pub const OBJECTS_DIR: &str = "objects";
 
+/// The sorted names (under `static/assets/`) of the fingerprinted files, given the file names
+/// found in [`OBJECTS_DIR`]: [`VERSIONED_ASSETS`] and every `.idob` among them.
+pub fn versioned_names(object_files: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut names: Vec<String> = VERSIONED_ASSETS.iter().map(|s| s.to_string()).collect();
+    names.extend(
+        object_files
+            .into_iter()
+            .filter(|n| n.ends_with(".idob"))
+            .map(|n| format!("{OBJECTS_DIR}/{n}")),
+    );
+    names.sort();
+    names
+}
+
 /// FNV-1a over each file's name, length and bytes, in the order given (sort the names first);
 /// `None` for a file that could not be read counts as such.
 pub fn fingerprint<'a>(files: impl IntoIterator<Item = (&'a str, Option<&'a [u8]>)>) -> u64 {

@@ -112,14 +112,18 @@ fn eased_end_speed(path_m: f32, frames: usize) -> f32 {
     path_m * 30.0 * (2.0 * k - 1.0) / (k * k)
 }
 
-/// The number of frames (of `range`) whose eased motion over `path_m` metres ends at the speed
-/// nearest `speed` (m/s), [`eased_end_speed`].
-fn frames_for_end_speed(path_m: f32, speed: f32, range: std::ops::RangeInclusive<usize>) -> usize {
+/// The frame count of `range` with the smallest `miss` (the first of equals).
+fn frames_minimising(range: std::ops::RangeInclusive<usize>, miss: impl Fn(usize) -> f32) -> usize {
     let start = *range.start();
-    let miss = |k: usize| (eased_end_speed(path_m, k) - speed).abs();
     range
         .min_by(|&a, &b| miss(a).total_cmp(&miss(b)))
         .unwrap_or(start)
+}
+
+/// The number of frames (of `range`) whose eased motion over `path_m` metres ends at the speed
+/// nearest `speed` (m/s), [`eased_end_speed`].
+fn frames_for_end_speed(path_m: f32, speed: f32, range: std::ops::RangeInclusive<usize>) -> usize {
+    frames_minimising(range, |k| (eased_end_speed(path_m, k) - speed).abs())
 }
 
 /// Seconds until an object launched with upward speed `vy` (m/s) from `bottom` metres above the
@@ -1273,13 +1277,7 @@ impl Builder<'_> {
         };
         let wanted = (dist - 0.45).max(0.2);
         let max_throw = (n * 30 / 100).max(3);
-        let n_throw = (3..=max_throw)
-            .min_by(|&a, &b| {
-                let ea = (range(launch_speed(a)) - wanted).abs();
-                let eb = (range(launch_speed(b)) - wanted).abs();
-                ea.total_cmp(&eb)
-            })
-            .unwrap_or(3);
+        let n_throw = frames_minimising(3..=max_throw, |k| (range(launch_speed(k)) - wanted).abs());
         self.move_held(n_throw, release, |x| x * x);
         let start = self.cur.world_from_object;
         let bottom = grasp::world_bottom_centre(self.object, &start).y;
