@@ -132,12 +132,12 @@ mod tests {
     }
 
     fn chair_spec() -> ObjectSpec {
-        ObjectSpec {
-            class: ObjectClass::Sittable,
-            min_in_object: Vec3::new(-0.25, 0.0, -0.25),
-            max_in_object: Vec3::new(0.25, 0.9, 0.25),
-            mass_kg: 5.0,
-        }
+        ObjectSpec::solid_box(
+            ObjectClass::Sittable,
+            Vec3::new(-0.25, 0.0, -0.25),
+            Vec3::new(0.25, 0.9, 0.25),
+            5.0,
+        )
     }
 
     #[test]

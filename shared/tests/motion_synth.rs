@@ -230,12 +230,12 @@ fn bad_input_is_an_error_not_a_panic() {
         Err(MotionError::Plan(_) | MotionError::TooLong { .. })
     ));
     // A custom object with an odd class and shape still synthesises.
-    let odd = ObjectSpec {
-        class: ObjectClass::Wearable,
-        min_in_object: Vec3::new(-0.05, 0.0, -0.3),
-        max_in_object: Vec3::new(0.05, 0.02, 0.3),
-        mass_kg: 0.1,
-    };
+    let odd = ObjectSpec::solid_box(
+        ObjectClass::Wearable,
+        Vec3::new(-0.05, 0.0, -0.3),
+        Vec3::new(0.05, 0.02, 0.3),
+        0.1,
+    );
     let p = plan(
         "boxsmall",
         vec![
@@ -505,4 +505,47 @@ fn walking_past_an_object_in_any_direction_keeps_clear_of_it() {
             }
         }
     }
+}
+
+/// The footprint an object stands on comes from its mesh: a table's feet stand inside its top's
+/// outline, a recycling bin's base is narrower than its rim, and a box stands on its whole
+/// bottom. Pushes decide from it whether a press would tip the object.
+#[test]
+fn object_specs_measure_the_footprint_the_object_stands_on() {
+    use interdreamer_core::object::ObjectModel;
+    let model = |id: &str| {
+        let path = format!(
+            "{}/../static/assets/objects/{id}.idob",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(&path).expect("committed object asset");
+        ObjectModel::builtin(id, &bytes).expect("decodes")
+    };
+    for (id, narrower) in [
+        ("tablesmall", true),
+        ("trashcan", true),
+        ("boxlarge", false),
+    ] {
+        let spec = ObjectSpec::from_model(&model(id));
+        let half = 0.5 * spec.size();
+        let support = spec.support_half_extent;
+        assert!(
+            support.x > 0.05 && support.y > 0.05,
+            "{id}: footprint {support}"
+        );
+        assert!(
+            support.x <= half.x + 1e-4 && support.y <= half.z + 1e-4,
+            "{id}: footprint {support} outside the box {half}"
+        );
+        let inset = (half.x - support.x).max(half.z - support.y);
+        assert_eq!(
+            inset > 0.02,
+            narrower,
+            "{id}: footprint {support}, box {half}"
+        );
+    }
+    // The catalogue's nominal boxes stand on their whole bottom.
+    let nominal = spec("tablesmall");
+    let half = 0.5 * nominal.size();
+    assert_eq!(nominal.support_half_extent, glam::Vec2::new(half.x, half.z));
 }

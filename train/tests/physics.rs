@@ -117,6 +117,12 @@ fn lowest_y(case: &Case, f: usize) -> f32 {
 
 /// Deepest penetration (metres, >= 0) of the contact mesh into the object at frame `f`.
 fn penetration(case: &Case, f: usize) -> f32 {
+    penetration_outside(case, f, &[])
+}
+
+/// [`penetration`] of the contact mesh's vertices outside the SMPL parts `skip` (joint indices).
+fn penetration_outside(case: &Case, f: usize, skip: &[usize]) -> f32 {
+    let labels = case.body.contact.part_labels();
     let joints = case.body.forward_kinematics(&case.motion.poses[f]);
     let mut skinned = vec![Vec3::ZERO; case.body.contact.vertex_count()];
     case.body
@@ -126,7 +132,9 @@ fn penetration(case: &Case, f: usize) -> f32 {
     let object_from_world = case.out.world_from_object[f].inverse();
     skinned
         .iter()
-        .map(|p| {
+        .zip(labels)
+        .filter(|(_, l)| !skip.contains(&usize::from(**l)))
+        .map(|(p, _)| {
             -case
                 .object
                 .sdf
@@ -486,65 +494,136 @@ fn stool_under_a_sitter_stays_put() {
     assert!(worst < 0.02, "the stool moved {worst} m");
 }
 
-/// The synthesised push itself, unedited, on low objects: the hands stay down on the near face
-/// while the person walks, so the object slides along with them instead of the body walking
-/// into it. Heights from 0.3 to 0.75 m; the yoga mat (a few centimetres) is pushed by its edge.
+/// Why the synthesised `action` ("push" or "pull", both hands, 0.8 m, the generator's
+/// directions) on `object` failed to slide it along with the hands, upright, through a contact
+/// of `kind`; `None` when it did.
+fn slide_failure(object: &str, action: &str, kind: ContactKind) -> Option<String> {
+    let direction = if action == "pull" {
+        "backward"
+    } else {
+        "forward"
+    };
+    let case = run(
+        object,
+        &format!(
+            r#"[{{"type":"approach"}},
+                {{"type":"{action}","hands":"both","direction":"{direction}","distance_m":0.8}}]"#
+        ),
+        |_| {},
+    );
+    let Some(contact) = case
+        .motion
+        .contacts
+        .iter()
+        .find(|c| c.kind == ContactKind::Press || c.kind == ContactKind::Hold)
+        .cloned()
+    else {
+        return Some(format!("{object} {action}: no press or hold"));
+    };
+    let (s, e) = (
+        contact.start_frame,
+        contact.end_frame.min(case.motion.frame_count() - 1),
+    );
+    let hand = |f: usize| {
+        let joints = case.body.forward_kinematics(&case.motion.poses[f]);
+        (joints.world_positions[22] + joints.world_positions[23]) * 0.5
+    };
+    let hands_moved = hand(e) - hand(s);
+    let flat = Vec3::new(hands_moved.x, 0.0, hands_moved.z);
+    let moved =
+        case.out.world_from_object[e].translation - case.out.world_from_object[s].translation;
+    let along = moved.dot(flat.normalize_or_zero());
+    // Upright from the approach on, through the contact and after it (the hands letting go
+    // flipped a table, and walking up to it knocked a floor lamp over).
+    let lowest_up = case
+        .out
+        .world_from_object
+        .iter()
+        .map(|w| w.transform_vector(Vec3::Y).y)
+        .fold(f32::INFINITY, f32::min);
+    // A gripping hand closes into what it holds (10 cm into the vacuum cleaner's handle: the
+    // hand mesh does not curl its fingers); the rest of the body must keep out.
+    let hands_closing_in: &[usize] = if kind == ContactKind::Hold {
+        &[20, 21, 22, 23]
+    } else {
+        &[]
+    };
+    let deepest = (s..=e)
+        .map(|f| penetration_outside(&case, f, hands_closing_in))
+        .fold(0.0, f32::max);
+    // Over the 0.65 m yoga ball the forearms graze its top (4.6 cm measured; 27 cm before the
+    // stooped push walk, when the body walked into it).
+    let max_penetration = if object == "yogaball" { 0.05 } else { 0.04 };
+    let summary = format!(
+        "{object} {action}: {:?}, hands {:.3} m, object {along:.3} m, lowest up {lowest_up:.3}, deepest {deepest:.3} m, grips {}",
+        contact.kind,
+        flat.length(),
+        case.out.grasps.len(),
+    );
+    eprintln!("{summary}");
+    let rolls = case.object.class == ObjectClass::Kickable;
+    let failed = contact.kind != kind
+        || flat.length() < 0.6
+        || along < 0.75 * flat.length()
+        || (lowest_up < 0.9 && !rolls)
+        || deepest > max_penetration
+        || (kind == ContactKind::Hold && case.out.grasps.is_empty());
+    failed.then_some(summary)
+}
+
+/// The synthesised push itself, unedited: the object slides along with the hands, upright,
+/// instead of the body walking into it.
+/// - Low, stable objects are pressed on their near face (the hands stay down while the person
+///   walks). The yoga ball rolls.
+/// - Furniture on legs, tall objects on a pole or rail, and objects a press would tip over their
+///   footprint's far edge are gripped and walked along. Pressed, every one of these failed in
+///   the generated data: the tables were missed (the hands went between the legs) or flipped
+///   when the hands rose under their tops, and the monitor, the recycling bin, the vacuum
+///   cleaner, the floor lamp, the clothes rack and the rolled mat tipped over or were knocked
+///   away: in `gen --seed 0`, 264 of the 382 pushes of the objects now gripped were `not_moved`,
+///   `toppled` or `knocked` (15 after the fix).
 #[test]
-fn synthesised_pushes_move_low_objects_with_the_hands() {
-    let mut failures = Vec::new();
-    for object in [
-        "boxlarge",
-        "boxsmall",
-        "plasticbox",
-        "trashbin",
-        "chairwood",
-        "stool",
-        "boxmedium",
-        "yogaball",
-    ] {
-        let case = run(
-            object,
-            r#"[{"type":"approach"},
-                {"type":"push","hands":"both","direction":"forward","distance_m":0.8}]"#,
-            |_| {},
-        );
-        let press = interval(&case, ContactKind::Press);
-        let (s, e) = (
-            press.start_frame,
-            press.end_frame.min(case.motion.frame_count() - 1),
-        );
-        let hand = |f: usize| {
-            let joints = case.body.forward_kinematics(&case.motion.poses[f]);
-            (joints.world_positions[22] + joints.world_positions[23]) * 0.5
-        };
-        let hands_moved = hand(e) - hand(s);
-        let flat = Vec3::new(hands_moved.x, 0.0, hands_moved.z);
-        let box_moved =
-            case.out.world_from_object[e].translation - case.out.world_from_object[s].translation;
-        let along_box = box_moved.dot(flat.normalize_or_zero());
-        let up = case.out.world_from_object[e].transform_vector(Vec3::Y).y;
-        let deepest = (s..=e).map(|f| penetration(&case, f)).fold(0.0, f32::max);
-        // Over the 0.65 m yoga ball the forearms graze its top (4.6 cm measured; 27 cm before
-        // the stooped push walk, when the body walked into it).
-        let max_penetration = if object == "yogaball" { 0.05 } else { 0.04 };
-        let mid = (s + e) / 2;
-        let pelvis_y = case.motion.poses[mid].root_translation.y;
-        let touch = (s..=e).filter(|&f| case.out.touching_parts[f] != 0).count();
-        eprintln!(
-            "{object}: hands {:.3} m, object {along_box:.3} m, up {up:.3}, deepest {deepest:.3} m, hand y mid {:.3}, pelvis y {pelvis_y:.3}, touching {touch}/{}",
-            flat.length(),
-            hand(mid).y,
-            e - s + 1
-        );
-        if flat.length() < 0.6
-            || along_box < 0.75 * flat.length()
-            || (up < 0.9 && case.object.class != ObjectClass::Kickable)
-            || deepest > max_penetration
-        {
-            failures.push(object);
-        }
-    }
-    assert!(failures.is_empty(), "pushes that failed: {failures:?}");
+fn synthesised_pushes_slide_objects_with_the_hands() {
+    use ContactKind::{Hold, Press};
+    let failures: Vec<String> = [
+        ("boxlarge", Press),
+        ("boxmedium", Press),
+        ("plasticbox", Press),
+        ("trashbin", Press),
+        ("boxsmall", Press),
+        ("smallbox", Press),
+        ("yogaball", Press),
+        ("stool", Hold),
+        ("trashcan", Hold),
+        ("monitor", Hold),
+        ("yogamat", Hold),
+        ("chairwood", Hold),
+        ("chairblack", Hold),
+        ("whitechair", Hold),
+        ("tablesmall", Hold),
+        ("tablesquare", Hold),
+        ("largetable", Hold),
+        ("vacuum", Hold),
+        ("floorlamp", Hold),
+        ("clothesstand", Hold),
+    ]
+    .into_iter()
+    .filter_map(|(object, kind)| slide_failure(object, "push", kind))
+    .collect();
+    assert!(failures.is_empty(), "pushes that failed: {failures:#?}");
+}
+
+/// Pulls of the objects held by a pole or a rail: the person stands near enough to reach it.
+/// From the side of the floor lamp's 54 cm shade, the hands fell 7 to 13 cm short of its pole,
+/// and the clothes rack was gripped at its centre, where it has nothing (`no_grasp` in 42 of
+/// the 60 pulls of the two in the generated data).
+#[test]
+fn objects_on_a_pole_or_rail_are_pulled_by_it() {
+    let failures: Vec<String> = ["floorlamp", "clothesstand", "vacuum"]
+        .into_iter()
+        .filter_map(|object| slide_failure(object, "pull", ContactKind::Hold))
+        .collect();
+    assert!(failures.is_empty(), "pulls that failed: {failures:#?}");
 }
 
 /// Picking up thin or top-heavy objects from generated sequences that all failed to grip: the

@@ -18,6 +18,10 @@ pub(crate) enum GraspStyle {
     Pole,
 }
 
+/// A pole-gripped object wider than this (metres, half its width across the person) is a frame
+/// held by its top rail (a clothes rack), not by a pole at its centre.
+pub(crate) const FRAME_HALF_WIDTH_M: f32 = 0.5;
+
 /// A grip on the object, in the object frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Grip {
@@ -88,6 +92,18 @@ pub(crate) fn half_extent(
     local.x.abs() * half.x + local.z.abs() * half.z
 }
 
+/// How far (metres) the object's footprint reaches from its centre along the unit world
+/// direction `dir` when placed at `world_from_object` ([`ObjectSpec::support_half_extent`]).
+pub(crate) fn support_extent(
+    object: &ObjectSpec,
+    world_from_object: &RigidTransform,
+    dir: Vec3,
+) -> f32 {
+    let half = object.support_half_extent;
+    let local = world_from_object.rotation.conjugate() * dir;
+    local.x.abs() * half.x + local.z.abs() * half.y
+}
+
 /// The world position of the bottom centre of the object.
 pub(crate) fn world_bottom_centre(object: &ObjectSpec, world_from_object: &RigidTransform) -> Vec3 {
     world_from_object.transform_point(bottom_centre(object))
@@ -148,9 +164,25 @@ pub(crate) fn grips(
             };
             out[s] = Some(Grip::from_world(&grip, world_from_object));
         }
+        GraspStyle::Pole if half_extent(object, world_from_object, lft) > FRAME_HALF_WIDTH_M => {
+            // A wide frame (a clothes rack) has no pole at its centre: both hands on its top
+            // rail, shoulder width apart, palms down.
+            for (s, slot) in out.iter_mut().enumerate() {
+                if !which[s] && which != [false, false] {
+                    continue;
+                }
+                let side = if s == 0 { 1.0 } else { -1.0 };
+                let grip = Grip {
+                    point: bottom + Vec3::Y * size.y + lft * (side * 0.2),
+                    fingers: fwd,
+                    palm: Vec3::NEG_Y,
+                };
+                *slot = Some(Grip::from_world(&grip, world_from_object));
+            }
+        }
         GraspStyle::Pole => {
             let top = (0.85 * size.y).min(1.1);
-            let heights = [top, top - 0.25];
+            let heights = [top, top - 0.15];
             // The upper hand is the right unless only the left grips.
             let upper = if which[1] { 1 } else { 0 };
             for (s, slot) in out.iter_mut().enumerate() {

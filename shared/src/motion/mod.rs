@@ -22,7 +22,7 @@ mod solve;
 mod synth;
 pub(crate) mod targets;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::body::{BodyPart, Pose};
 use crate::geometry::RigidTransform;
@@ -68,29 +68,68 @@ pub struct ObjectSpec {
     pub max_in_object: Vec3,
     /// Mass in kilograms (heavier objects are lifted more slowly).
     pub mass_kg: f32,
+    /// Half extents `[x, z]` (metres) of what the object stands on, from the centre of its
+    /// bounding box to the nearer edge of its footprint: the points within
+    /// [`FOOTPRINT_BAND_M`] of its bottom (a table's feet, a bin's tapered base). A push tips the
+    /// object over its far edge unless the friction times the press height stays below this.
+    pub support_half_extent: Vec2,
 }
+
+/// Mesh points this close (metres) to an object's bottom are its footprint
+/// ([`ObjectSpec::support_half_extent`]).
+pub const FOOTPRINT_BAND_M: f32 = 0.03;
 
 impl ObjectSpec {
     /// The spec of a loaded object (built-in or custom): its mesh bounding box.
     pub fn from_model(model: &ObjectModel) -> Self {
         let aabb = model.mesh.aabb();
+        let centre = 0.5 * (aabb.min + aabb.max);
+        let mut lo = Vec2::splat(f32::INFINITY);
+        let mut hi = Vec2::splat(f32::NEG_INFINITY);
+        for p in model.mesh.positions() {
+            if p.y <= aabb.min.y + FOOTPRINT_BAND_M {
+                lo = lo.min(Vec2::new(p.x, p.z));
+                hi = hi.max(Vec2::new(p.x, p.z));
+            }
+        }
+        let c = Vec2::new(centre.x, centre.z);
         Self {
             class: model.class,
             min_in_object: aabb.min,
             max_in_object: aabb.max,
             mass_kg: model.mass_kg,
+            // The lowest vertex is always in the band; an empty mesh (infinite or NaN bounds)
+            // stands on nothing, as `max` keeps the zero over a NaN or a negative infinity.
+            support_half_extent: (c - lo).min(hi - c).max(Vec2::ZERO),
+        }
+    }
+
+    /// The spec of a box-shaped object standing on its whole bottom face.
+    pub fn solid_box(
+        class: ObjectClass,
+        min_in_object: Vec3,
+        max_in_object: Vec3,
+        mass_kg: f32,
+    ) -> Self {
+        let half = 0.5 * (max_in_object - min_in_object);
+        Self {
+            class,
+            min_in_object,
+            max_in_object,
+            mass_kg,
+            support_half_extent: Vec2::new(half.x, half.z).max(Vec2::ZERO),
         }
     }
 
     /// The spec of a catalogue category from its nominal size (centred on x and z, on y = 0).
     pub fn from_category(category: &Category) -> Self {
         let [w, h, d] = category.size;
-        Self {
-            class: category.class,
-            min_in_object: Vec3::new(-0.5 * w, 0.0, -0.5 * d),
-            max_in_object: Vec3::new(0.5 * w, h, 0.5 * d),
-            mass_kg: category.mass_kg,
-        }
+        Self::solid_box(
+            category.class,
+            Vec3::new(-0.5 * w, 0.0, -0.5 * d),
+            Vec3::new(0.5 * w, h, 0.5 * d),
+            category.mass_kg,
+        )
     }
 
     /// Bounding box size `[x, y, z]`.

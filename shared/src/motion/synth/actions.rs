@@ -145,14 +145,31 @@ const FLOOR_GRIP_M: f32 = 0.1;
 ///
 /// Near the top of objects taller than 1.3 m (capped at chest height). On objects under 1 m the
 /// hands go lower, at 60% of the height and no higher than the half depth (but at least 12 cm
-/// up): a push at height `h` slides an object rather than tipping it over its far edge while the
-/// floor's friction coefficient is below `half_depth / h`, so such a push slides on floors up to
-/// friction 1 unless the object is under 24 cm deep (a monitor, which tips). Between 1 and 1.3 m
-/// it blends from one to the other.
+/// up), where the press tips the object least; whether it still tips is [`press_slides`]'s call,
+/// on the object's footprint. Between 1 and 1.3 m it blends from one to the other.
 fn press_height(height: f32, half_depth: f32) -> f32 {
     let tall = (0.8 * height).min(1.05);
     let low = (0.6 * height).min(half_depth.max(0.12));
     lerp(low, tall, smooth((height - 1.0) / 0.3))
+}
+
+/// How far (metres, horizontally) the person stands from the pole of an object held by a pole.
+const POLE_STANDOFF_M: f32 = 0.58;
+
+/// The floor friction coefficient up to which a push must slide the object rather than tip it
+/// (the data's simulated floor and objects combine to 0.65).
+const PUSH_FLOOR_FRICTION: f32 = 0.7;
+
+/// The share of the footprint's lever that the push's tipping moment may use: the press is not a
+/// point, and the walk's steps jolt it.
+const PUSH_TIP_MARGIN: f32 = 0.8;
+
+/// Whether a push at `press_m` above the floor slides an object rather than tips it over the far
+/// edge of its footprint, `support_m` from its centre along the push, on floors up to
+/// [`PUSH_FLOOR_FRICTION`]: the friction force times the press height must not outweigh the
+/// weight times the lever to that edge ([`PUSH_TIP_MARGIN`] of it).
+fn press_slides(press_m: f32, support_m: f32) -> bool {
+    PUSH_FLOOR_FRICTION * press_m <= PUSH_TIP_MARGIN * support_m
 }
 
 fn ease_in_out(x: f32) -> f32 {
@@ -171,15 +188,23 @@ impl Builder<'_> {
     /// Searches the crouch that lets the shoulders reach `targets` (world grip points) with the
     /// least effort, in this person's style.
     ///
-    /// The pelvis tilts forward (with a shallower squat) only for grips on the floor, below
-    /// [`FLOOR_GRIP_M`], that squatting and bending cannot reach (a keyboard, a yoga mat).
+    /// The pelvis tilts forward (with a shallower squat) only for grips that squatting and
+    /// bending cannot reach on the floor, below [`FLOOR_GRIP_M`] (a keyboard, a yoga mat), or on
+    /// the top of a low object held by its top (a 22 cm toolbox, whose lid the squatting hand
+    /// stopped 6.5 cm above: it was gripped in none of 121 generated sequences).
     pub(super) fn crouch_for(&self, targets: &[(usize, Vec3)]) -> Crouch {
         let (squat, short_m) = self.crouch_within(targets, 0.5, 0);
         let on_floor = targets.iter().any(|(_, t)| t.y < FLOOR_GRIP_M);
-        if short_m <= 0.01 || !on_floor {
+        let on_top = grasp::style(self.object) == GraspStyle::TopHandle;
+        if short_m <= 0.01 || !(on_floor || on_top) {
             return squat;
         }
-        self.crouch_within(targets, MAX_WALKING_DROP_M, 4).0
+        let (tilted, tilted_short_m) = self.crouch_within(targets, MAX_WALKING_DROP_M, 4);
+        if on_floor || tilted_short_m < short_m {
+            tilted
+        } else {
+            squat
+        }
     }
 
     /// [`Self::crouch_for`] dropping the pelvis at most `max_drop` metres and tilting it forward
@@ -943,20 +968,32 @@ impl Builder<'_> {
     }
 
     /// Stands `standoff` from the object's side opposite `dir`, facing `facing` (world).
+    ///
+    /// Objects held by a pole or a rail at their centre line (a floor lamp, a clothes rack) are
+    /// stood at from that line, [`POLE_STANDOFF_M`] away: from the side of the lamp's 54 cm
+    /// shade, 69 cm from its pole, the hands fell 7 to 13 cm short of the pole and gripped
+    /// nothing; nearer than about 55 cm, the head goes into the shade.
     fn stand_for(&mut self, object_dir: Vec3, standoff: f32, place_if_needed: bool) {
+        let to_side = |b: &Self, half: f32| {
+            if grasp::style(b.object) == GraspStyle::Pole {
+                (POLE_STANDOFF_M - half).max(0.1)
+            } else {
+                standoff
+            }
+        };
         if !self.placed && place_if_needed {
             let heading = libm::atan2f(object_dir.x, object_dir.z);
             self.turn_to(heading);
             let probe = grasp::placed(self.object, Vec3::ZERO, heading);
             let half = grasp::half_extent(self.object, &probe, object_dir);
-            let at = self.ground() + object_dir * (standoff + half);
+            let at = self.ground() + object_dir * (to_side(self, half) + half);
             self.place_object(grasp::placed(self.object, at, heading));
             return;
         }
         let centre = grasp::world_bottom_centre(self.object, &self.cur.world_from_object);
         let half = grasp::half_extent(self.object, &self.cur.world_from_object, object_dir);
         self.walk_to(
-            centre - object_dir * (half + standoff),
+            centre - object_dir * (half + to_side(self, half)),
             libm::atan2f(object_dir.x, object_dir.z),
         );
     }
@@ -1033,6 +1070,36 @@ impl Builder<'_> {
         c
     }
 
+    /// Whether a push grips the object and walks it forward, as a person pushes a table by its
+    /// edges, instead of pressing on its near face ([`press_height`]): objects that a press
+    /// cannot slide.
+    /// - Furniture on legs (tables, chairs over 0.7 m): at that height the hands meet the gap
+    ///   between the legs, or a leg, and lifting them into the top edge's underside flipped the
+    ///   table over.
+    /// - Tall objects held by a pole or handle (a floor lamp, a vacuum cleaner).
+    /// - Objects that the press would tip over the far edge of their footprint
+    ///   ([`press_slides`]): a monitor on its stand, a tapered bin, a rolled mat, a stool on
+    ///   splayed legs.
+    ///
+    /// Balls are always pressed: they roll.
+    fn push_grips_object(&self) -> bool {
+        let size = self.object.size();
+        let furniture = match self.object.class {
+            ObjectClass::Pushable => true,
+            ObjectClass::Sittable => size.y > 0.7,
+            ObjectClass::Kickable => return false,
+            _ => false,
+        };
+        if furniture || grasp::style(self.object) == GraspStyle::Pole {
+            return true;
+        }
+        let w = &self.cur.world_from_object;
+        let fwd = forward(self.cur.heading);
+        let depth = grasp::half_extent(self.object, w, fwd);
+        let support = grasp::support_extent(self.object, w, fwd);
+        !press_slides(press_height(size.y, depth), support)
+    }
+
     pub(super) fn push_object(
         &mut self,
         hands: Hands,
@@ -1047,8 +1114,14 @@ impl Builder<'_> {
         }
         let dir = self.world_dir(direction);
         self.stand_for(dir, 0.42, true);
-        let grips = self.press_grips(which(hands));
-        let stoop = self.reach_to(grips, ContactKind::Press);
+        let (grips, kind) = if !rolling && self.push_grips_object() {
+            let w = &self.cur.world_from_object;
+            let grips = grasp::grips(self.object, w, self.cur.heading, self.gripping(hands));
+            (grips, ContactKind::Hold)
+        } else {
+            (self.press_grips(which(hands)), ContactKind::Press)
+        };
+        let stoop = self.reach_to(grips, kind);
         let start = self.frames.len();
         let origin = self.ground();
         let spin_start = self.cur.world_from_object;
