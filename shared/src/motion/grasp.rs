@@ -20,7 +20,7 @@ pub(crate) enum GraspStyle {
 
 /// A pole-gripped object wider than this (metres, half its width across the person) is a frame
 /// held by its top rail (a clothes rack), not by a pole at its centre.
-pub(crate) const FRAME_HALF_WIDTH_M: f32 = 0.5;
+const FRAME_HALF_WIDTH_M: f32 = 0.5;
 
 /// A grip on the object, in the object frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,8 +88,14 @@ pub(crate) fn half_extent(
     dir: Vec3,
 ) -> f32 {
     let half = 0.5 * object.size();
+    extent_along(glam::Vec2::new(half.x, half.z), world_from_object, dir)
+}
+
+/// How far a footprint of half extents `half` (`[x, z]`, object frame) reaches from its centre
+/// along the unit world direction `dir` when placed at `world_from_object`.
+fn extent_along(half: glam::Vec2, world_from_object: &RigidTransform, dir: Vec3) -> f32 {
     let local = world_from_object.rotation.conjugate() * dir;
-    local.x.abs() * half.x + local.z.abs() * half.z
+    local.x.abs() * half.x + local.z.abs() * half.y
 }
 
 /// How far (metres) the object's footprint reaches from its centre along the unit world
@@ -99,9 +105,7 @@ pub(crate) fn support_extent(
     world_from_object: &RigidTransform,
     dir: Vec3,
 ) -> f32 {
-    let half = object.support_half_extent;
-    let local = world_from_object.rotation.conjugate() * dir;
-    local.x.abs() * half.x + local.z.abs() * half.y
+    extent_along(object.support_half_extent, world_from_object, dir)
 }
 
 /// The world position of the bottom centre of the object.
@@ -131,11 +135,12 @@ pub(crate) fn grips(
     let lft = left(heading);
     let bottom = world_bottom_centre(object, world_from_object);
     let size = object.size();
+    // Half the object's width across the person.
+    let half = half_extent(object, world_from_object, lft);
     let mut out = [None, None];
     match style(object) {
         GraspStyle::Sides => {
             let gh = side_grip_height(object);
-            let half = half_extent(object, world_from_object, lft);
             let depth = half_extent(object, world_from_object, fwd);
             for (s, slot) in out.iter_mut().enumerate() {
                 if !which[s] {
@@ -164,7 +169,7 @@ pub(crate) fn grips(
             };
             out[s] = Some(Grip::from_world(&grip, world_from_object));
         }
-        GraspStyle::Pole if half_extent(object, world_from_object, lft) > FRAME_HALF_WIDTH_M => {
+        GraspStyle::Pole if half > FRAME_HALF_WIDTH_M => {
             // A wide frame (a clothes rack) has no pole at its centre: both hands on its top
             // rail, shoulder width apart, palms down.
             for (s, slot) in out.iter_mut().enumerate() {

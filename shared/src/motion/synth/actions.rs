@@ -972,7 +972,7 @@ impl Builder<'_> {
     /// Objects held by a pole or a rail at their centre line (a floor lamp, a clothes rack) are
     /// stood at from that line, [`POLE_STANDOFF_M`] away: from the side of the lamp's 54 cm
     /// shade, 69 cm from its pole, the hands fell 7 to 13 cm short of the pole and gripped
-    /// nothing; nearer, the bending head goes into the shade (12 cm at 45 cm). It still does when
+    /// nothing; nearer, the bending head goes into the shade (11 cm at 45 cm). It still does when
     /// the lamp rocks back as it is let go.
     fn stand_for(&mut self, object_dir: Vec3, standoff: f32, place_if_needed: bool) {
         let to_side = |b: &Self, half: f32| {
