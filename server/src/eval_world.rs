@@ -10,10 +10,13 @@ use interdreamer_core::dataset::{HoiFiles, HoiSequence};
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::world::eval::{
-    EvalModel, Reference, ReferencePredictor, WindowScore, evaluate_sequence,
+    EvalModel, Reference, ReferencePredictor, WindowScore, evaluate_sequence_with_truth,
 };
 use interdreamer_core::world::{ActionVariant, ModelShape};
 use serde::Serialize;
+
+/// The row of the true object poses, scored like a prediction.
+const TRUTH_ROW: &str = "physics_truth";
 
 /// Arguments of `eval world-model`.
 #[derive(clap::Args, Debug)]
@@ -74,9 +77,14 @@ pub struct Report {
     pub seen: BTreeMap<String, Scores>,
     /// Windows of categories never seen in training.
     pub unseen: BTreeMap<String, Scores>,
-    /// The references (`still`, `constant_velocity`) on all windows: what a model must beat.
+    /// The references (`still`, `constant_velocity`, `contact_prior`) on all windows: what a
+    /// model must beat.
     pub reference: BTreeMap<String, Scores>,
-    /// Per action family, every variant and reference on that family's windows.
+    /// The true object poses scored like a prediction (`all`, `seen`, `unseen`): Trans. Err 0,
+    /// and the Pene. of the data itself, the floor of what a model can score.
+    pub truth: BTreeMap<String, Scores>,
+    /// Per action family, every variant and reference on that family's windows, and the truth
+    /// (`physics_truth`).
     pub per_action: BTreeMap<String, BTreeMap<String, Scores>>,
     /// Sequences scored.
     pub sequences: usize,
@@ -163,11 +171,12 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         variant: r.reference.variant(),
         model: r,
     }));
-    // Row names: the variants, then the references.
+    // Row names: the variants, then the references, then the truth.
     let names: Vec<&str> = variants
         .iter()
         .map(|v| v.id())
         .chain(Reference::ALL.iter().map(|r| r.id()))
+        .chain([TRUTH_ROW])
         .collect();
     let mut dirs = test_dirs(&args.data)?;
     if let Some(l) = args.limit {
@@ -193,8 +202,10 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         let object = objects
             .get(&id)
             .with_context(|| format!("object {id} missing"))?;
-        let scores = evaluate_sequence(&seq, body, object, &eval_models, args.frames)
-            .with_context(|| format!("evaluating {}", dir.display()))?;
+        let (mut scores, truth) =
+            evaluate_sequence_with_truth(&seq, body, object, &eval_models, args.frames)
+                .with_context(|| format!("evaluating {}", dir.display()))?;
+        scores.push(truth);
         let is_unseen = seq.info.holdout == "category";
         let action = by_action
             .entry(seq.info.action.clone())
@@ -222,11 +233,21 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
             .collect::<BTreeMap<String, Scores>>()
     };
     let learned = 0..variants.len();
+    let truth_row = names.len() - 1;
+    let truth_of = |groups: &[Vec<WindowScore>]| mean(&groups[truth_row]);
     let report = Report {
         variants: table(&all, learned.clone()),
         seen: table(&seen, learned.clone()),
         unseen: table(&unseen, learned),
-        reference: table(&all, variants.len()..names.len()),
+        reference: table(&all, variants.len()..truth_row),
+        truth: [
+            ("all", truth_of(&all)),
+            ("seen", truth_of(&seen)),
+            ("unseen", truth_of(&unseen)),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect(),
         per_action: by_action
             .iter()
             .map(|(a, groups)| (a.clone(), table(groups, 0..names.len())))
@@ -238,44 +259,49 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         "world-model evaluation: {} test sequences, {}-frame rollouts from {} true past frames",
         report.sequences, report.frames, shape.history
     );
-    for (title, group) in [
-        ("all", &report.variants),
-        ("seen categories", &report.seen),
-        ("unseen categories", &report.unseen),
-        ("references, all", &report.reference),
+    for (title, group, truth) in [
+        ("all", &report.variants, report.truth.get("all")),
+        ("seen categories", &report.seen, report.truth.get("seen")),
+        (
+            "unseen categories",
+            &report.unseen,
+            report.truth.get("unseen"),
+        ),
+        ("references, all", &report.reference, None),
     ] {
         println!("  {title}:");
         println!(
             "    {:<18} {:>14} {:>10} {:>9} {:>8}",
             "variant", "Trans. Err mm", "Rot. Err", "Pene. %", "windows"
         );
-        for name in &names {
-            if let Some(s) = group.get(*name) {
-                println!(
-                    "    {:<18} {:>14.1} {:>10.4} {:>9.3} {:>8}",
-                    name, s.trans_err_mm, s.rot_err, s.pene_pct, s.windows
-                );
-            }
+        let rows = names
+            .iter()
+            .filter_map(|name| group.get(*name).map(|s| (*name, s)))
+            .chain(truth.map(|s| (TRUTH_ROW, s)));
+        for (name, s) in rows {
+            println!(
+                "    {:<18} {:>14.1} {:>10.4} {:>9.3} {:>8}",
+                name, s.trans_err_mm, s.rot_err, s.pene_pct, s.windows
+            );
         }
     }
-    println!("  Trans. Err mm per action (windows):");
-    println!(
-        "    {:<12}{}",
-        "action",
-        names
-            .iter()
-            .map(|n| format!(" {n:>17}"))
-            .collect::<String>()
-    );
-    for (action, row) in &report.per_action {
-        let windows = row.values().next().map_or(0, |s| s.windows);
-        let cells: String = names
-            .iter()
-            .map(|n| row.get(*n).map_or(0.0, |s| s.trans_err_mm))
-            .map(|v| format!(" {v:>17.1}"))
-            .collect();
-        println!("    {:<12}{cells}  ({windows})", action);
-    }
+    // Per action: Trans. Err of the predictors, then Pene. with the truth's beside them.
+    let per_action = |title: &str, columns: &[&str], value: fn(&Scores) -> f32, digits: usize| {
+        println!("  {title} per action (windows):");
+        let header: String = columns.iter().map(|n| format!(" {n:>17}")).collect();
+        println!("    {:<12}{header}", "action");
+        for (action, row) in &report.per_action {
+            let windows = row.values().next().map_or(0, |s| s.windows);
+            let cells: String = columns
+                .iter()
+                .map(|n| row.get(*n).map_or(0.0, value))
+                .map(|v| format!(" {v:>17.digits$}"))
+                .collect();
+            println!("    {:<12}{cells}  ({windows})", action);
+        }
+    };
+    per_action("Trans. Err mm", &names[..truth_row], |s| s.trans_err_mm, 1);
+    per_action("Pene. %", &names, |s| s.pene_pct, 3);
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     }

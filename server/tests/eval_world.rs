@@ -1,6 +1,7 @@
 //! `interdreamer eval world-model` on the committed evaluation sequences and models: a table per
 //! group and one JSON line with every variant's Trans. Err, Rot. Err and Pene., seen and unseen
-//! categories reported apart, and contact vertices beating no action on translation.
+//! categories reported apart, the true poses scored alike, and contact vertices beating no action,
+//! markers and raw motion on translation.
 
 use std::process::Command;
 
@@ -59,6 +60,18 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
             < metric("reference", "contact_prior", "trans_err_mm"),
         "the contact-vertex model does no better than its prior alone"
     );
+    // The true poses scored as a prediction: no error, on the same windows, and the data's own
+    // penetration (the simulated hands close into what they grip, so it is not zero).
+    for (group, of) in [("all", "variants"), ("seen", "seen"), ("unseen", "unseen")] {
+        assert_eq!(metric("truth", group, "trans_err_mm"), 0.0);
+        assert_eq!(
+            metric("truth", group, "windows"),
+            metric(of, "contact_vertices", "windows")
+        );
+        let pene = metric("truth", group, "pene_pct");
+        assert!(pene > 0.0 && pene < 5.0, "truth.{group}.pene_pct = {pene}");
+    }
+    assert!(stdout.contains("physics_truth"), "{stdout}");
     let actions = report["per_action"].as_object().expect("per_action");
     assert!(actions.len() >= 6, "only {} action families", actions.len());
     for (action, row) in actions {
@@ -75,8 +88,7 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
         }
     }
     // What the human shows the model matters: the contact-vertex model beats the model that
-    // sees no human at all on translation, overall and on categories it never saw. (The rest of
-    // the paper's ordering is not reproduced yet; see issue 8.)
+    // sees no human at all on translation, overall and on categories it never saw.
     for group in ["variants", "unseen"] {
         let trans = |v| metric(group, v, "trans_err_mm");
         assert!(
@@ -84,6 +96,18 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
             "{group}: contact vertices {} mm vs no action {} mm",
             trans("contact_vertices"),
             trans("no_action")
+        );
+    }
+    // And what it shows matters: on these sequences as a whole, the contact vertices beat the
+    // body markers and the joints (the paper's ordering; on the 243 windows of these 48 the
+    // unseen categories alone favour markers, and the whole test split is in docs/world-model.md).
+    let trans = |v| metric("variants", v, "trans_err_mm");
+    for other in ["markers", "raw_motion"] {
+        assert!(
+            trans("contact_vertices") < trans(other),
+            "contact vertices {} mm vs {other} {} mm",
+            trans("contact_vertices"),
+            trans(other)
         );
     }
 }

@@ -11,7 +11,7 @@ use interdreamer_core::object::{ObjectModel, by_id};
 use interdreamer_core::plan::plan_builtin;
 use interdreamer_core::world::eval::{
     EvalModel, Reference, ReferencePredictor, centroid_in_object, evaluate_sequence,
-    rotation_error, translation_error,
+    evaluate_sequence_with_truth, rotation_error, translation_error,
 };
 use interdreamer_core::world::points::MARKER_COUNT;
 use interdreamer_core::world::{
@@ -396,6 +396,20 @@ fn rollout_follows_its_predictor_and_evaluation_scores_it() {
             .iter()
             .all(|w| w.rot_err < 1e-3 && w.pene_pct >= 0.0)
     );
+    // The truth scored as a prediction: the same windows, no error, and the oracle's Pene.
+    let (again, truth_scores) =
+        evaluate_sequence_with_truth(&seq, &body, &object, &models, 30).unwrap();
+    assert_eq!(again, scores);
+    assert_eq!(truth_scores.len(), scores[0].len());
+    for (t, o) in truth_scores.iter().zip(&scores[0]) {
+        assert_eq!((t.trans_err_mm, t.rot_err), (0.0, 0.0));
+        assert!(
+            (t.pene_pct - o.pene_pct).abs() < 0.5,
+            "truth {} % vs oracle {} %",
+            t.pene_pct,
+            o.pene_pct
+        );
+    }
 }
 
 #[test]

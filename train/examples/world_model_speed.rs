@@ -6,7 +6,9 @@
 use std::time::Instant;
 
 use interdreamer_core::rng::Rng;
-use interdreamer_train::world_model::{FitConfig, WorldModelDims, WorldSample, export_onnx, fit};
+use interdreamer_train::world_model::{
+    FitConfig, LrSchedule, WorldModelDims, WorldSample, export_onnx, fit,
+};
 
 fn main() -> anyhow::Result<()> {
     let count: usize = std::env::args()
@@ -37,6 +39,7 @@ fn main() -> anyhow::Result<()> {
                 epochs: 1,
                 batch_size,
                 learning_rate: 1e-3,
+                schedule: LrSchedule::Cosine,
                 seed: 1,
                 patience: 0,
                 max_vertices: 64,

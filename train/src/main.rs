@@ -88,7 +88,12 @@ enum Command {
         learning_rate: f64,
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Epochs without a better validation loss before stopping.
+        /// Learning-rate schedule: `cosine` (from the start rate to 1% of it over `--epochs`) or
+        /// `halve_on_plateau` (halved after each epoch without a lower val MSE).
+        #[arg(long, default_value = "cosine")]
+        schedule: String,
+        /// Epochs without improvement before stopping (the kept checkpoint's score under
+        /// `cosine`, the val MSE under `halve_on_plateau`; 0: never).
         #[arg(long, default_value_t = 4)]
         patience: usize,
         /// Stop training after this many seconds.
@@ -203,6 +208,7 @@ fn main() -> anyhow::Result<()> {
             batch_size,
             learning_rate,
             seed,
+            schedule,
             patience,
             time_limit_s,
             stride,
@@ -218,6 +224,10 @@ fn main() -> anyhow::Result<()> {
             use interdreamer_core::world::{ActionVariant, MAX_CONTACT_VERTICES, ModelShape};
             let variant = ActionVariant::from_id(&variant)
                 .with_context(|| format!("unknown variant `{variant}`"))?;
+            let schedule = interdreamer_train::world_model::LrSchedule::from_id(&schedule)
+                .with_context(|| {
+                    format!("unknown schedule `{schedule}` (cosine or halve_on_plateau)")
+                })?;
             let shape = match model.as_str() {
                 "initial" => ModelShape::INITIAL,
                 "rollout" => ModelShape::ROLLOUT,
@@ -242,6 +252,7 @@ fn main() -> anyhow::Result<()> {
                     epochs,
                     batch_size,
                     learning_rate,
+                    schedule,
                     seed,
                     patience,
                     max_vertices: MAX_CONTACT_VERTICES

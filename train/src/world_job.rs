@@ -21,8 +21,8 @@ use crate::assets::{load_body, load_object};
 use crate::sequence::{HoiSequence, SequenceDir};
 use crate::world_data::{SampleConfig, build_samples, sequence_dirs, step_sample};
 use crate::world_model::{
-    FitConfig, FitHooks, StopReason, WorldModelError, WorldModelNet, WorldSample, export_onnx,
-    fit_with, predict, save_weights,
+    FitConfig, FitHooks, LrSchedule, StopReason, WorldModelError, WorldModelNet, WorldSample,
+    export_onnx, fit_with, predict, save_weights,
 };
 
 /// Rollout length of the checkpoint selection, frames (1 s, as `interdreamer eval world-model`).
@@ -109,8 +109,12 @@ pub struct ModelCard {
     pub history_offset_m: f32,
     /// Seed of sampling and training.
     pub seed: u64,
-    /// Adam learning rate.
+    /// Adam learning rate at the start.
     pub learning_rate: f64,
+    /// How it fell over the epochs, and what early stopping watched.
+    pub schedule: LrSchedule,
+    /// Early-stopping patience (epochs; 0: none).
+    pub patience: usize,
     /// Batch size.
     pub batch_size: usize,
     /// Epochs run.
@@ -306,6 +310,8 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         history_noise_m: job.samples.history_noise_m,
         seed: job.fit.seed,
         learning_rate: job.fit.learning_rate,
+        schedule: job.fit.schedule,
+        patience: job.fit.patience,
         batch_size: job.fit.batch_size,
         epochs: result.epochs.len(),
         best_epoch: result.best_epoch,

@@ -5,8 +5,9 @@
 use burn::tensor::{Tensor, TensorData};
 use interdreamer_core::rng::Rng;
 use interdreamer_train::world_model::{
-    FitConfig, WorldModelDims, WorldModelError, WorldModelNet, WorldSample, cpu_device,
-    export_onnx, fit, load_weights, predict, save_weights,
+    FitConfig, FitHooks, LrSchedule, StopReason, WorldModelDims, WorldModelError, WorldModelNet,
+    WorldSample, cosine_learning_rate, cpu_device, export_onnx, fit, fit_with, load_weights,
+    predict, save_weights,
 };
 use tract_onnx::prelude::*;
 
@@ -37,6 +38,7 @@ fn config(dims: WorldModelDims, epochs: usize, batch_size: usize, seed: u64) -> 
         epochs,
         batch_size,
         learning_rate: 3e-3,
+        schedule: LrSchedule::Cosine,
         seed,
         patience: 0,
         max_vertices: 64,
@@ -242,6 +244,82 @@ fn same_seed_trains_the_same_model_and_weights_round_trip() {
         load_weights(&path, 4, 12),
         Err(WorldModelError::Weights(_))
     ));
+}
+
+#[test]
+fn cosine_schedule_falls_from_the_start_rate_to_one_percent() {
+    assert_eq!(cosine_learning_rate(1e-3, 0, 20), 1e-3);
+    assert!((cosine_learning_rate(1e-3, 19, 20) - 1e-5).abs() < 1e-12);
+    // Halfway, the mean of the two ends; strictly falling all along.
+    assert!((cosine_learning_rate(1e-3, 5, 11) - 0.5 * (1e-3 + 1e-5)).abs() < 1e-12);
+    let rates: Vec<f64> = (0..20).map(|e| cosine_learning_rate(1e-3, e, 20)).collect();
+    assert!(rates.windows(2).all(|w| w[1] < w[0]), "{rates:?}");
+    assert_eq!(cosine_learning_rate(1e-3, 0, 1), 1e-3);
+    for id in ["cosine", "halve_on_plateau"] {
+        assert_eq!(LrSchedule::from_id(id).map(LrSchedule::id), Some(id));
+    }
+    assert_eq!(LrSchedule::from_id("step"), None);
+}
+
+#[test]
+fn each_schedule_sets_the_rate_and_stops_on_what_it_watches() {
+    let dims = WorldModelDims::new(1, 2).expect("dims");
+    let train = random_samples(dims, 48, 4, 5);
+    let val = random_samples(dims, 16, 4, 6);
+    // Cosine: the logged rates follow the formula, and early stopping watches the selection
+    // score, which here is best at epoch 1 and worse after, whatever the val MSE does.
+    let cfg = FitConfig {
+        patience: 2,
+        ..config(dims, 8, 16, 3)
+    };
+    let mut calls = 0usize;
+    let mut select = |_: &WorldModelNet| {
+        calls += 1;
+        Ok(if calls == 2 { 1.0 } else { 2.0 + calls as f32 })
+    };
+    let result = fit_with(
+        &train,
+        &val,
+        &cfg,
+        FitHooks {
+            select: Some(&mut select),
+            redraw: None,
+        },
+        &mut |_| {},
+    )
+    .expect("fit");
+    assert_eq!(result.best_epoch, 1);
+    assert_eq!(result.stop, StopReason::EarlyStop);
+    assert_eq!(
+        result.epochs.len(),
+        4,
+        "stops 2 epochs after the best score"
+    );
+    for e in &result.epochs {
+        assert_eq!(e.learning_rate, cosine_learning_rate(3e-3, e.epoch, 8));
+    }
+    // Halve on plateau: the rate halves exactly after the epochs that did not lower the
+    // running minimum of the val MSE.
+    let cfg = FitConfig {
+        schedule: LrSchedule::HalveOnPlateau,
+        learning_rate: 3e-2, // large enough that the val MSE wobbles
+        ..config(dims, 8, 16, 3)
+    };
+    let result = fit(&train, &val, &cfg, &mut |_| {}).expect("fit");
+    let mut low = f32::INFINITY;
+    let mut halvings = 0;
+    for pair in result.epochs.windows(2) {
+        let improved = pair[0].val_mse < low;
+        low = low.min(pair[0].val_mse);
+        let expected = if improved {
+            pair[0].learning_rate
+        } else {
+            halvings += 1;
+            pair[0].learning_rate * 0.5
+        };
+        assert_eq!(pair[1].learning_rate, expected, "epoch {}", pair[1].epoch);
+    }
+    assert!(halvings > 0, "the test should exercise a halving");
 }
 
 #[test]

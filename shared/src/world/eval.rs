@@ -220,6 +220,19 @@ pub fn evaluate_sequence(
     models: &[EvalModel<'_>],
     window: usize,
 ) -> Result<Vec<Vec<WindowScore>>, RolloutError> {
+    evaluate_sequence_with_truth(seq, body, object, models, window).map(|(scores, _)| scores)
+}
+
+/// [`evaluate_sequence`], plus the same scores for the true object poses of each window (its
+/// Trans. Err and Rot. Err are 0; its Pene. is the data's own, what a perfect prediction scores:
+/// the simulated hands close into what they grip).
+pub fn evaluate_sequence_with_truth(
+    seq: &HoiSequence,
+    body: &BodyModel,
+    object: &ObjectModel,
+    models: &[EvalModel<'_>],
+    window: usize,
+) -> Result<(Vec<Vec<WindowScore>>, Vec<WindowScore>), RolloutError> {
     let history = models
         .iter()
         .map(|m| m.model.shape().history)
@@ -227,8 +240,9 @@ pub fn evaluate_sequence(
         .unwrap_or(1);
     let starts = window_starts(seq, history, window);
     let mut scores = vec![Vec::with_capacity(starts.len()); models.len()];
+    let mut truth_scores = Vec::with_capacity(starts.len());
     if starts.is_empty() {
-        return Ok(scores);
+        return Ok((scores, truth_scores));
     }
     let mut points = Vec::with_capacity(models.len());
     for m in models {
@@ -247,6 +261,19 @@ pub fn evaluate_sequence(
                 *slot = Some(sdf);
             }
         }
+        let mut truth_pene = 0.0;
+        let mut truth_frames = 0usize;
+        for f in t0 + 1..=t0 + window {
+            if let (Some(truth), Some(Some(b))) = (seq.world_from_object.get(f), bodies.get(f)) {
+                truth_pene += penetration_pct(b, truth, &samples);
+                truth_frames += 1;
+            }
+        }
+        truth_scores.push(WindowScore {
+            trans_err_mm: 0.0,
+            rot_err: 0.0,
+            pene_pct: truth_pene / truth_frames.max(1) as f32,
+        });
         for ((m, p), out) in models.iter().zip(&points).zip(scores.iter_mut()) {
             let h = m.model.shape().history;
             let known = seq
@@ -276,5 +303,5 @@ pub fn evaluate_sequence(
             });
         }
     }
-    Ok(scores)
+    Ok((scores, truth_scores))
 }

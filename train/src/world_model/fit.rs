@@ -38,13 +38,17 @@ pub struct FitConfig {
     pub epochs: usize,
     /// Samples per Adam step (the last batch of an epoch may be smaller).
     pub batch_size: usize,
-    /// Adam learning rate at the start. It halves after every epoch that does not lower the
-    /// validation MSE (down to 1% of this), so the late epochs refine rather than wander.
+    /// Adam learning rate at the start; [`FitConfig::schedule`] says how it falls (never below
+    /// 1% of this), so that the late epochs refine rather than wander.
     pub learning_rate: f64,
+    /// How the learning rate falls and what early stopping watches.
+    pub schedule: LrSchedule,
     /// Seeds the initial weights, the shuffling and the vertex subsampling (burn's own RNG is
     /// not used).
     pub seed: u64,
-    /// Stop after this many consecutive epochs without a lower validation MSE (0: never stop early).
+    /// Stop after this many consecutive epochs without improvement (0: never stop early): of the
+    /// validation MSE under [`LrSchedule::HalveOnPlateau`], of the kept checkpoint's score under
+    /// [`LrSchedule::Cosine`].
     pub patience: usize,
     /// Each sample keeps at most this many vertices, a seeded random subset, redrawn every epoch
     /// for training and fixed for validation. Must be at least 1.
@@ -52,6 +56,53 @@ pub struct FitConfig {
     /// Stop (after finishing the current step and evaluating) once this many seconds have passed.
     pub time_limit_s: Option<f64>,
 }
+
+/// How [`fit`] sets each epoch's learning rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LrSchedule {
+    /// Halve after every epoch that does not lower the validation MSE; early stopping counts
+    /// epochs since its lowest value. The rate then depends on the noise of that MSE: a variant
+    /// whose val MSE wobbles early is cut to a few percent within a few epochs.
+    HalveOnPlateau,
+    /// Half a cosine from the start rate at epoch 0 to 1% of it at the last epoch, the same for
+    /// every run of the same length; early stopping counts epochs since the kept checkpoint's
+    /// score (the selection hook's when given, else the val MSE) last improved.
+    #[default]
+    Cosine,
+}
+
+impl LrSchedule {
+    /// The identifier used on the command line and in model cards.
+    pub fn id(self) -> &'static str {
+        match self {
+            Self::HalveOnPlateau => "halve_on_plateau",
+            Self::Cosine => "cosine",
+        }
+    }
+
+    /// Parses [`LrSchedule::id`].
+    pub fn from_id(id: &str) -> Option<Self> {
+        [Self::HalveOnPlateau, Self::Cosine]
+            .into_iter()
+            .find(|s| s.id() == id)
+    }
+}
+
+/// The learning rate of `epoch` (0-based) of `epochs` under the cosine schedule: `start` at
+/// epoch 0, `start / 100` at the last.
+pub fn cosine_learning_rate(start: f64, epoch: usize, epochs: usize) -> f64 {
+    let floor = start * LR_FLOOR;
+    let t = if epochs > 1 {
+        epoch.min(epochs - 1) as f64 / (epochs - 1) as f64
+    } else {
+        0.0
+    };
+    floor + 0.5 * (start - floor) * (1.0 + (std::f64::consts::PI * t).cos())
+}
+
+/// The lowest learning rate of either schedule, as a fraction of the start.
+const LR_FLOOR: f64 = 0.01;
 
 /// What one epoch did, passed to the `log` callback of [`fit`] and kept in [`FitResult::epochs`].
 #[derive(Debug, Clone, PartialEq)]
@@ -331,8 +382,9 @@ pub fn fit(
 
 /// [`fit`] with [`FitHooks`]:
 /// - `select`: keep the epoch whose weights score lowest under it instead of the one with the
-///   lowest validation MSE. The one-step validation MSE still drives the learning-rate halving and
-///   early stopping (it is smooth; a rollout score is not), and `patience` counts from its best;
+///   lowest validation MSE. Under [`LrSchedule::HalveOnPlateau`] the one-step validation MSE
+///   still drives the halving and early stopping; under [`LrSchedule::Cosine`] `patience`
+///   counts from the best score;
 /// - `redraw`: train on extra samples drawn from the model itself (checked like `train`).
 ///
 /// With no hooks this is [`fit`].
@@ -395,6 +447,9 @@ pub fn fit_with(
     let mut stop = StopReason::Epochs;
     let mut learning_rate = cfg.learning_rate;
     for epoch in 0..cfg.epochs {
+        if cfg.schedule == LrSchedule::Cosine {
+            learning_rate = cosine_learning_rate(cfg.learning_rate, epoch, cfg.epochs);
+        }
         if let Some((from, every, draw)) = redraw.as_mut()
             && epoch >= *from
             && (epoch - *from) % (*every).max(1) == 0
@@ -469,14 +524,17 @@ pub fn fit_with(
         }
         if best_mse.is_none_or(|(_, mse)| val_mse < mse) {
             best_mse = Some((epoch, val_mse));
-        } else {
-            learning_rate = (learning_rate * 0.5).max(cfg.learning_rate * 0.01);
+        } else if cfg.schedule == LrSchedule::HalveOnPlateau {
+            learning_rate = (learning_rate * 0.5).max(cfg.learning_rate * LR_FLOOR);
         }
         if timed_out {
             stop = StopReason::TimeLimit;
             break;
         }
-        let since_best = best_mse.map_or(0, |(e, _)| epoch - e);
+        let since_best = match cfg.schedule {
+            LrSchedule::HalveOnPlateau => best_mse.map_or(0, |(e, _)| epoch - e),
+            LrSchedule::Cosine => best.as_ref().map_or(0, |(_, e, _, _)| epoch - e),
+        };
         if cfg.patience > 0 && since_best >= cfg.patience {
             stop = StopReason::EarlyStop;
             break;

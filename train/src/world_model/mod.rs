@@ -16,8 +16,8 @@ pub mod network;
 
 pub use export::{export_onnx, load_weights, save_weights};
 pub use fit::{
-    EpochLog, FitConfig, FitHooks, FitResult, Redraw, Selection, StopReason, WorldSample, fit,
-    fit_with, predict,
+    EpochLog, FitConfig, FitHooks, FitResult, LrSchedule, Redraw, Selection, StopReason,
+    WorldSample, cosine_learning_rate, fit, fit_with, predict,
 };
 pub use network::{HEADS, LATENT, WorldModelDims, WorldModelNet};
 
