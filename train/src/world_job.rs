@@ -95,7 +95,8 @@ pub struct ModelCard {
     pub outputs: usize,
     /// What the outputs are relative to ([`interdreamer_core::world::OUTPUT_FRAME`]).
     pub output_frame: String,
-    /// Dataset folder as given, its train/val sample counts and the sampling settings.
+    /// What the dataset is ([`describe_dataset`]), its train/val sample counts and the sampling
+    /// settings.
     pub data: String,
     /// Training samples.
     pub train_samples: usize,
@@ -170,6 +171,34 @@ pub fn object_cache(assets: &Path) -> impl Fn(&str) -> anyhow::Result<Arc<Object
             .map_err(|_| anyhow::anyhow!("cache poisoned"))?
             .insert(id.to_string(), object.clone());
         Ok(object)
+    }
+}
+
+/// What a dataset folder holds, for a model card, without the machine's path: for a generated set
+/// (its `stats.json` has the generator's format, seed and sequence count) the `gen` command that
+/// makes it and the FNV-1a 64 of its `index.jsonl`, which tells two sets apart; otherwise (a
+/// BEHAVE conversion) the folder's name.
+pub fn describe_dataset(dir: &Path) -> String {
+    let name = dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let stats: Option<serde_json::Value> = std::fs::read(dir.join("stats.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok());
+    let index = std::fs::read(dir.join("index.jsonl")).ok();
+    match (stats, index) {
+        (Some(stats), Some(index)) => {
+            let field = |k: &str| stats.get(k).map_or("?".to_string(), |v| v.to_string());
+            format!(
+                "{}: interdreamer-train gen --sequences {} --seed {}; index.jsonl fnv1a64 {:016x}",
+                field("format").trim_matches('"'),
+                field("sequences"),
+                field("seed"),
+                interdreamer_core::hash::fnv1a64(index.iter().copied())
+            )
+        }
+        _ => name,
     }
 }
 
@@ -302,7 +331,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         vertex_features: shape.vertex_features(),
         outputs: shape.outputs(),
         output_frame: interdreamer_core::world::OUTPUT_FRAME.to_string(),
-        data: job.data.display().to_string(),
+        data: describe_dataset(&job.data),
         train_samples: train.len(),
         val_samples: val.len(),
         stride: job.samples.stride,
@@ -579,5 +608,35 @@ impl RolloutSet {
             }
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::describe_dataset;
+
+    #[test]
+    fn a_model_card_names_the_generated_set_not_the_machines_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let data = dir.path().join("data7");
+        std::fs::create_dir(&data).unwrap();
+        assert_eq!(describe_dataset(&data), "data7");
+        std::fs::write(
+            data.join("stats.json"),
+            r#"{"format":"interdreamer-hoi-v1","seed":3,"sequences":12}"#,
+        )
+        .unwrap();
+        std::fs::write(data.join("index.jsonl"), "{\"id\":\"000000\"}\n").unwrap();
+        let described = describe_dataset(&data);
+        assert!(
+            described.starts_with(
+                "interdreamer-hoi-v1: interdreamer-train gen --sequences 12 --seed 3; index.jsonl fnv1a64 "
+            ),
+            "{described}"
+        );
+        assert!(!described.contains(&dir.path().display().to_string()));
+        // Another index, another fingerprint.
+        std::fs::write(data.join("index.jsonl"), "{\"id\":\"000001\"}\n").unwrap();
+        assert_ne!(describe_dataset(&data), described);
     }
 }

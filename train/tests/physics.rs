@@ -605,6 +605,7 @@ fn synthesised_pushes_slide_objects_with_the_hands() {
         ("tablesquare", Hold),
         ("largetable", Hold),
         ("vacuum", Hold),
+        ("floorlamp", Hold),
         ("clothesstand", Hold),
     ]
     .into_iter()
@@ -615,15 +616,14 @@ fn synthesised_pushes_slide_objects_with_the_hands() {
 
 /// Pulls of the objects held by a pole or a rail: the person stands near enough to reach it.
 /// The clothes rack was gripped at its centre, where it has nothing (`no_grasp` in 42 of the 60
-/// pulls of it and the floor lamp in the generated data).
-///
-/// The floor lamp is left out of this test and the push test: it is gripped and slides now
-/// (from the side of its 54 cm shade the hands fell 7 to 13 cm short of its pole), but it rocks
-/// back 13 to 18 degrees when let go, and its shade, at head height, goes 9 cm into the head
-/// (issue 7, open).
+/// pulls of it and the floor lamp in the generated data). From the side of its 54 cm shade the
+/// hands fell 7 to 13 cm short of the lamp's pole; gripped there by fixed joints, it leant with
+/// the hands' rotation (19 to 32 degrees), rocked back 13 to 18 degrees when let go, and its
+/// shade, at head height, went 9 cm into the head. Two hands on its pole now hold it by their
+/// positions (spherical joints on its axis).
 #[test]
 fn objects_on_a_pole_or_rail_are_pulled_by_it() {
-    let failures: Vec<String> = ["clothesstand", "vacuum"]
+    let failures: Vec<String> = ["clothesstand", "vacuum", "floorlamp"]
         .into_iter()
         .filter_map(|object| slide_failure(object, "pull", ContactKind::Hold))
         .collect();
@@ -676,6 +676,104 @@ fn thin_and_top_heavy_objects_are_gripped_not_knocked_away() {
         );
         let lifted = highest_lift(&case, hold.start_frame..hold.end_frame);
         assert!(lifted > 0.2, "{object} seed {seed}: lifted only {lifted} m");
+    }
+}
+
+/// Both hands grip the tripod: its column leans 9 cm off the centre of its legs' bounding box,
+/// and grips aimed at that centre were 4 to 7 cm from the column, so one hand or none gripped
+/// (47 `no_grasp` sequences in the generated data). They are aimed at the column now
+/// (`ObjectSpec::pole_centre`).
+#[test]
+fn both_hands_grip_the_tripod_by_its_column() {
+    for seed in [1u64, 2, 3, 7] {
+        let case = run_seeded(
+            "tripod",
+            r#"[{"type":"pick_up","hands":"both"},
+                {"type":"carry","hands":"both","direction":"left","distance_m":1.5}]"#,
+            seed,
+            |_| {},
+        );
+        let hands: std::collections::BTreeSet<_> = case
+            .out
+            .grasps
+            .iter()
+            .map(|g| format!("{:?}", g.hand))
+            .collect();
+        assert_eq!(hands.len(), 2, "seed {seed}: gripped by {hands:?}");
+        let lifted = highest_lift(&case, 0..case.motion.frame_count());
+        assert!(lifted > 0.2, "seed {seed}: lifted only {lifted} m");
+    }
+}
+
+/// An object carried by its handle at the side is passed to the other hand in front of the body,
+/// clear of it: moved straight across from the side, 32 cm ahead whatever its depth, the suitcase
+/// went 12 cm through the thigh and the toolbox 8 cm, and in the generated data the hand-overs of
+/// hanging objects held the most penetration (the world models' worst windows).
+#[test]
+fn hand_overs_pass_the_object_clear_of_the_body() {
+    for object in ["suitcase", "toolbox"] {
+        let case = run(
+            object,
+            r#"[{"type":"pick_up","hands":"left"},{"type":"hand_over","from":"left","to":"right"},
+                {"type":"put_down"}]"#,
+            |_| {},
+        );
+        let hands = [20, 21, 22, 23];
+        let deepest = (0..case.motion.frame_count())
+            .map(|f| penetration_outside(&case, f, &hands))
+            .fold(0.0, f32::max);
+        assert!(deepest < 0.03, "{object}: the body {deepest} m inside it");
+        assert_eq!(case.out.grasps.len(), 2, "{object}: {:?}", case.out.grasps);
+    }
+}
+
+/// An object carried by its handle hangs from the hand where the motion carries it, with either
+/// hand: the carry pose turned it a quarter turn to the left for both hands, the right hand's grip
+/// turned with it past what the wrist follows, and the simulated suitcase, toolbox and backpack
+/// came out of a right-handed lift turned 144 to 164 degrees from the motion's, 0.5 to 1.4 m away
+/// (hanging upside down over the hand). Now the two hands mirror each other.
+#[test]
+fn objects_carried_by_a_handle_hang_from_either_hand() {
+    for object in ["suitcase", "toolbox", "backpack"] {
+        let mut worst = Vec::new();
+        for hand in ["left", "right"] {
+            let case = run(
+                object,
+                &format!(
+                    r#"[{{"type":"pick_up","hands":"{hand}"}},
+                        {{"type":"carry","hands":"{hand}","direction":"forward","distance_m":2.0}}]"#
+                ),
+                |_| {},
+            );
+            assert_eq!(
+                case.out.grasps.len(),
+                1,
+                "{object} {hand}: {:?}",
+                case.out.grasps
+            );
+            let grip = &case.out.grasps[0];
+            // From a third of a second after the grip (the lift lags the hand at first) to the end.
+            let (turned, off) = (grip.start_frame + 10
+                ..grip.end_frame.min(case.motion.frame_count()))
+                .map(|f| {
+                    let (sim, motion) = (
+                        case.out.world_from_object[f],
+                        case.motion.intended_world_from_object[f],
+                    );
+                    (
+                        sim.rotation.angle_between(motion.rotation).to_degrees(),
+                        sim.translation.distance(motion.translation),
+                    )
+                })
+                .fold((0.0f32, 0.0f32), |(r, d), (a, b)| (r.max(a), d.max(b)));
+            assert!(
+                turned < 70.0 && off < 0.35,
+                "{object} {hand}: {turned} degrees and {off} m from the motion's"
+            );
+            worst.push(turned);
+        }
+        // The hands mirror each other.
+        assert!((worst[0] - worst[1]).abs() < 15.0, "{object}: {worst:?}");
     }
 }
 

@@ -63,6 +63,33 @@ pub(crate) fn style(object: &ObjectSpec) -> GraspStyle {
     }
 }
 
+/// Whether both hands hold the object by a tall pole or handle ([`GraspStyle::Pole`]), one
+/// above the other along the object's up axis (+Y of its frame). A wide frame held by its top
+/// rail (the clothes rack) has this style too, but its grips are side by side.
+pub fn is_pole_gripped(object: &ObjectSpec) -> bool {
+    style(object) == GraspStyle::Pole
+}
+
+/// The heights above an object's bottom (metres, `[upper, lower]`) at which two hands grip a
+/// pole, for an object `height` tall: the upper at 85% of it, at most 1.1 m, the lower 15 cm
+/// below.
+pub fn pole_grip_heights(height: f32) -> [f32; 2] {
+    let top = (0.85 * height).min(1.1);
+    [top, top - 0.15]
+}
+
+/// A point at the bottom of the pole of an object gripped by one ([`is_pole_gripped`]), in the
+/// object frame; the pole runs up from it along +Y ([`ObjectSpec::pole_centre`]).
+pub fn pole_axis_in_object(object: &ObjectSpec) -> Option<Vec3> {
+    is_pole_gripped(object).then(|| {
+        Vec3::new(
+            object.pole_centre.x,
+            object.min_in_object.y,
+            object.pole_centre.y,
+        )
+    })
+}
+
 /// Height above the object's bottom at which side grips sit.
 pub(crate) fn side_grip_height(object: &ObjectSpec) -> f32 {
     let h = object.size().y;
@@ -186,8 +213,12 @@ pub(crate) fn grips(
             }
         }
         GraspStyle::Pole => {
-            let top = (0.85 * size.y).min(1.1);
-            let heights = [top, top - 0.15];
+            let heights = pole_grip_heights(size.y);
+            let pole_bottom = world_from_object.transform_point(Vec3::new(
+                object.pole_centre.x,
+                object.min_in_object.y,
+                object.pole_centre.y,
+            ));
             // The upper hand is the right unless only the left grips.
             let upper = if which[1] { 1 } else { 0 };
             for (s, slot) in out.iter_mut().enumerate() {
@@ -197,7 +228,7 @@ pub(crate) fn grips(
                 let side = if s == 0 { 1.0 } else { -1.0 };
                 let h = if s == upper { heights[0] } else { heights[1] };
                 let grip = Grip {
-                    point: bottom + Vec3::Y * h - fwd * 0.03 + lft * (side * 0.03),
+                    point: pole_bottom + Vec3::Y * h - fwd * 0.03 + lft * (side * 0.03),
                     fingers: (lft * -side).normalize(),
                     palm: fwd,
                 };
@@ -232,8 +263,12 @@ pub(crate) fn carry_pose(
         }
         GraspStyle::TopHandle => {
             let side = if grip_hand == 0 { 1.0 } else { -1.0 };
-            // Long side along the walking direction.
-            let q = Quat::from_rotation_y(core::f32::consts::FRAC_PI_2);
+            // Long side along the walking direction, turned a quarter turn towards the hand's
+            // side (mirrored between the hands). Turned the same way for both, the right hand's
+            // grip turned with it past what the wrist follows: the hand came out of the lift
+            // 150 degrees from its grip, and the simulated suitcase, toolbox or backpack hung
+            // upside down over it, 0.5 to 1.4 m from where the motion carried it.
+            let q = Quat::from_rotation_y(side * core::f32::consts::FRAC_PI_2);
             let tmp = r(q);
             let thick = half_extent(object, &tmp, Vec3::X);
             let top = Vec3::new(side * (0.2 + thick), 0.76, 0.03);

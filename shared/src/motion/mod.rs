@@ -28,6 +28,7 @@ use crate::body::{BodyPart, Pose};
 use crate::geometry::RigidTransform;
 use crate::object::{Category, ObjectClass, ObjectModel};
 
+pub use grasp::{is_pole_gripped, pole_axis_in_object, pole_grip_heights};
 pub use rig::Rig;
 pub use synth::{kick_speed_mps, synthesize};
 
@@ -73,7 +74,17 @@ pub struct ObjectSpec {
     /// [`FOOTPRINT_BAND_M`] of its bottom (a table's feet, a bin's tapered base). A push tips the
     /// object over its far edge unless the friction times the press height stays below this.
     pub support_half_extent: Vec2,
+    /// Where a two-handed pole grip holds the object: the centre `[x, z]` (object frame) of its
+    /// mesh points at the grip heights ([`pole_grip_heights`]). A pole need not stand at the
+    /// centre of the bounding box: the tripod's column leans 9 cm off it, and grips at the
+    /// centre gripped nothing (47 failed grips in the generated data). The bounding box's centre
+    /// when no point is there, and for [`Self::solid_box`].
+    pub pole_centre: Vec2,
 }
+
+/// Mesh points within this (metres) below the lower pole grip or above the upper one are the pole
+/// ([`ObjectSpec::pole_centre`]).
+pub const POLE_BAND_M: f32 = 0.05;
 
 /// Mesh points this close (metres) to an object's bottom are its footprint
 /// ([`ObjectSpec::support_half_extent`]).
@@ -93,6 +104,17 @@ impl ObjectSpec {
             }
         }
         let c = Vec2::new(centre.x, centre.z);
+        let [upper, lower] = pole_grip_heights(aabb.max.y - aabb.min.y);
+        let band = (aabb.min.y + lower - POLE_BAND_M)..=(aabb.min.y + upper + POLE_BAND_M);
+        let (mut pole_lo, mut pole_hi) =
+            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        for p in model.mesh.positions() {
+            if band.contains(&p.y) {
+                pole_lo = pole_lo.min(Vec2::new(p.x, p.z));
+                pole_hi = pole_hi.max(Vec2::new(p.x, p.z));
+            }
+        }
+        let pole_centre = 0.5 * (pole_lo + pole_hi);
         Self {
             class: model.class,
             min_in_object: aabb.min,
@@ -101,6 +123,11 @@ impl ObjectSpec {
             // The lowest vertex is always in the band; an empty mesh (infinite or NaN bounds)
             // stands on nothing, as `max` keeps the zero over a NaN or a negative infinity.
             support_half_extent: (c - lo).min(hi - c).max(Vec2::ZERO),
+            pole_centre: if pole_centre.is_finite() {
+                pole_centre
+            } else {
+                c
+            },
         }
     }
 
@@ -118,6 +145,10 @@ impl ObjectSpec {
             max_in_object,
             mass_kg,
             support_half_extent: Vec2::new(half.x, half.z).max(Vec2::ZERO),
+            pole_centre: Vec2::new(
+                0.5 * (min_in_object.x + max_in_object.x),
+                0.5 * (min_in_object.z + max_in_object.z),
+            ),
         }
     }
 

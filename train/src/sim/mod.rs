@@ -8,8 +8,9 @@
 //!
 //! Grasping ([`grasp`]): when a `Hold` contact interval of the motion starts, each hand it names
 //! whose closest contact-mesh vertex is within [`SimConfig::grasp_distance_m`] of the object's
-//! surface gets a fixed joint at that vertex (tried on each of the interval's first
-//! [`SimConfig::grasp_window_frames`] frames, so a hand that arrives a frame late still grips).
+//! surface gets a fixed joint at that vertex; two hands on a pole get spherical joints on it
+//! instead ([`grasp`]). A grip is tried on each of the interval's first
+//! [`SimConfig::grasp_window_frames`] frames, so a hand that arrives a frame late still grips.
 //! The joint is removed before the step into the interval's end frame, so a thrown object leaves
 //! the hands at their speed. While any joint holds the object, contacts between
 //! the object and the human's other colliders are switched off (the forearms of a two-handed
@@ -34,7 +35,7 @@ pub mod object;
 use glam::Vec3;
 use interdreamer_core::body::{BodyModel, JOINT_COUNT};
 use interdreamer_core::geometry::RigidTransform;
-use interdreamer_core::motion::HumanMotion;
+use interdreamer_core::motion::{HumanMotion, ObjectSpec};
 use interdreamer_core::object::ObjectModel;
 use rapier3d::prelude::*;
 
@@ -295,7 +296,8 @@ pub fn simulate(
         Some(object),
     );
 
-    let mut grips = grasp::Grips::new(body, colliders, motion, config)?;
+    let spec = ObjectSpec::from_model(model);
+    let mut grips = grasp::Grips::new(body, colliders, motion, &spec, config)?;
     let frames = poses.len();
     let mut world_from_object = Vec::with_capacity(frames);
     let mut grasp_error_m = Vec::with_capacity(frames);

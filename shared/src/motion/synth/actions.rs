@@ -155,6 +155,8 @@ fn press_height(height: f32, half_depth: f32) -> f32 {
 
 /// How far (metres, horizontally) the person stands from the pole of an object held by a pole.
 const POLE_STANDOFF_M: f32 = 0.58;
+/// How far (metres) the person steps back from a pole-held object after walking it along.
+const POLE_STEP_BACK_M: f32 = 0.3;
 
 /// The floor friction coefficient up to which a push must slide the object rather than tip it
 /// (the data's simulated floor and objects combine to 0.65).
@@ -972,8 +974,8 @@ impl Builder<'_> {
     /// Objects held by a pole or a rail at their centre line (a floor lamp, a clothes rack) are
     /// stood at from that line, [`POLE_STANDOFF_M`] away: from the side of the lamp's 54 cm
     /// shade, 69 cm from its pole, the hands fell 7 to 13 cm short of the pole and gripped
-    /// nothing; nearer, the bending head goes into the shade (11 cm at 45 cm). It still does when
-    /// the lamp rocks back as it is let go.
+    /// nothing; nearer, the bending head goes into the shade (11 cm at 45 cm). Rising there after
+    /// letting go did too, so the person steps back first ([`Self::let_go_after_walking`]).
     fn stand_for(&mut self, object_dir: Vec3, standoff: f32, place_if_needed: bool) {
         let to_side = |b: &Self, half: f32| {
             if grasp::style(b.object) == GraspStyle::Pole {
@@ -1136,7 +1138,21 @@ impl Builder<'_> {
             self.spin_rolled(start, origin, dir, spin_start);
         }
         self.hold = None;
-        self.release_hands(14, &Self::grip_parts(&grips), true);
+        self.let_go_after_walking(&grips, stoop);
+    }
+
+    /// Lets go of what a push or pull walked along in the crouch `stoop`, and stands up. From an
+    /// object held by a pole the person first steps back [`POLE_STEP_BACK_M`], still stooped:
+    /// rising at the pole brought the head up into the floor lamp's shade (6 to 9 cm).
+    fn let_go_after_walking(&mut self, grips: &[Option<Grip>; 2], stoop: Crouch) {
+        let parts = Self::grip_parts(grips);
+        if grasp::style(self.object) == GraspStyle::Pole {
+            self.release_hands(14, &parts, false);
+            self.walk_distance_stooped(Direction::Backward, POLE_STEP_BACK_M, None, Some(stoop));
+            self.animate(12, |b, x, s| b.upright(s, smooth(x), 0.0));
+        } else {
+            self.release_hands(14, &parts, true);
+        }
     }
 
     /// Rolls the object (as a ball) over frames `start..` by the distance the body moved.
@@ -1184,7 +1200,7 @@ impl Builder<'_> {
             Some(stoop),
         );
         self.hold = None;
-        self.release_hands(14, &Self::grip_parts(&grips), true);
+        self.let_go_after_walking(&grips, stoop);
     }
 
     pub(super) fn roll_with_foot(
@@ -1235,8 +1251,18 @@ impl Builder<'_> {
         match grasp::style(self.object) {
             GraspStyle::Sides => grasp::side_grip_height(self.object),
             GraspStyle::TopHandle => self.object.size().y,
-            GraspStyle::Pole => (0.85 * self.object.size().y).min(1.1),
+            GraspStyle::Pole => grasp::pole_grip_heights(self.object.size().y)[0],
         }
+    }
+
+    /// How far in front of the body (metres) the held object's bottom centre goes so that its near
+    /// side keeps clear of the body: `ahead`, or more for an object deep along the body's forward
+    /// direction as it is held now, 17 cm (the torso's front, as in [`grasp::carry_pose`]) plus
+    /// half its depth. Passed from hand to hand in front of the body 32 cm ahead, a suitcase
+    /// carried with its long side forward went through the thighs and the belly.
+    fn clear_ahead(&self, ahead: f32) -> f32 {
+        let rotation = RigidTransform::new(self.held_rel().rotation, Vec3::ZERO);
+        ahead.max(0.17 + grasp::half_extent(self.object, &rotation, Vec3::Z))
     }
 
     /// A body-frame pose for the held object with its grips at `grip_y`, `ahead` metres in front,
@@ -1429,9 +1455,20 @@ impl Builder<'_> {
         }
         self.ensure_held(if from == 0 { Hands::Left } else { Hands::Right });
         let n = self.frames_for(duration_s, 2.0, 0.8);
-        let centre = self.rel_at(0.0, 1.05, 0.32);
+        let ahead = self.clear_ahead(0.32);
+        let centre = self.rel_at(0.0, 1.05, ahead);
         let n1 = n * 30 / 100;
-        self.move_held(n1, centre, smooth);
+        let bottom_now = self
+            .held_rel()
+            .transform_point(grasp::bottom_centre(self.object));
+        if bottom_now.z < ahead - 0.05 {
+            // Out in front first, then across: straight across from where it hung at the side,
+            // a suitcase went 12 cm through the thigh.
+            self.move_held(n1 / 2, self.rel_at(bottom_now.x, 1.05, ahead), smooth);
+            self.move_held(n1 - n1 / 2, centre, smooth);
+        } else {
+            self.move_held(n1, centre, smooth);
+        }
         // The receiving hand grips its side.
         let h = self.cur.heading;
         let new = grasp::grips(
@@ -1454,7 +1491,7 @@ impl Builder<'_> {
         // The giving hand lets go while the object moves to the other side.
         self.end_contact(&[hand_part(from)]);
         let side = if to == 0 { 1.0 } else { -1.0 };
-        let target = self.rel_at(side * 0.15, 1.0, 0.3);
+        let target = self.rel_at(side * 0.15, 1.0, self.clear_ahead(0.3));
         let from_rel = self.held_rel();
         let from_hand = self.cur.hands[from];
         self.animate(n.saturating_sub(n1 + n * 25 / 100).max(4), |b, x, s| {
