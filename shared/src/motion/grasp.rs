@@ -63,31 +63,30 @@ pub(crate) fn style(object: &ObjectSpec) -> GraspStyle {
     }
 }
 
-/// Whether both hands hold the object by a tall pole or handle ([`GraspStyle::Pole`]), one
-/// above the other along the object's up axis (+Y of its frame). A wide frame held by its top
-/// rail (the clothes rack) has this style too, but its grips are side by side.
-pub fn is_pole_gripped(object: &ObjectSpec) -> bool {
-    style(object) == GraspStyle::Pole
-}
-
 /// The heights above an object's bottom (metres, `[upper, lower]`) at which two hands grip a
 /// pole, for an object `height` tall: the upper at 85% of it, at most 1.1 m, the lower 15 cm
 /// below.
-pub fn pole_grip_heights(height: f32) -> [f32; 2] {
+pub(crate) fn pole_grip_heights(height: f32) -> [f32; 2] {
     let top = (0.85 * height).min(1.1);
     [top, top - 0.15]
 }
 
-/// A point at the bottom of the pole of an object gripped by one ([`is_pole_gripped`]), in the
-/// object frame; the pole runs up from it along +Y ([`ObjectSpec::pole_centre`]).
+/// The bottom of the pole a [`GraspStyle::Pole`] grip holds, in the object frame
+/// ([`ObjectSpec::pole_centre`] at the bottom of the bounding box); the pole runs up along +Y.
+fn pole_bottom_in_object(object: &ObjectSpec) -> Vec3 {
+    Vec3::new(
+        object.pole_centre.x,
+        object.min_in_object.y,
+        object.pole_centre.y,
+    )
+}
+
+/// For an object both hands hold by a tall pole or handle ([`GraspStyle::Pole`]), one above the
+/// other, the bottom of that pole in the object frame (it runs up along +Y); `None` for objects
+/// gripped otherwise. (A wide frame held by its top rail, the clothes rack, has this style too,
+/// but its grips are side by side, away from the line.)
 pub fn pole_axis_in_object(object: &ObjectSpec) -> Option<Vec3> {
-    is_pole_gripped(object).then(|| {
-        Vec3::new(
-            object.pole_centre.x,
-            object.min_in_object.y,
-            object.pole_centre.y,
-        )
-    })
+    (style(object) == GraspStyle::Pole).then(|| pole_bottom_in_object(object))
 }
 
 /// Height above the object's bottom at which side grips sit.
@@ -214,11 +213,7 @@ pub(crate) fn grips(
         }
         GraspStyle::Pole => {
             let heights = pole_grip_heights(size.y);
-            let pole_bottom = world_from_object.transform_point(Vec3::new(
-                object.pole_centre.x,
-                object.min_in_object.y,
-                object.pole_centre.y,
-            ));
+            let pole_bottom = world_from_object.transform_point(pole_bottom_in_object(object));
             // The upper hand is the right unless only the left grips.
             let upper = if which[1] { 1 } else { 0 };
             for (s, slot) in out.iter_mut().enumerate() {

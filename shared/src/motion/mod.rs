@@ -28,7 +28,7 @@ use crate::body::{BodyPart, Pose};
 use crate::geometry::RigidTransform;
 use crate::object::{Category, ObjectClass, ObjectModel};
 
-pub use grasp::{is_pole_gripped, pole_axis_in_object, pole_grip_heights};
+pub use grasp::pole_axis_in_object;
 pub use rig::Rig;
 pub use synth::{kick_speed_mps, synthesize};
 
@@ -75,7 +75,7 @@ pub struct ObjectSpec {
     /// object over its far edge unless the friction times the press height stays below this.
     pub support_half_extent: Vec2,
     /// Where a two-handed pole grip holds the object: the centre `[x, z]` (object frame) of its
-    /// mesh points at the grip heights ([`pole_grip_heights`]). A pole need not stand at the
+    /// mesh points at the grip heights (85% of its height, at most 1.1 m, and 15 cm below). A pole need not stand at the
     /// centre of the bounding box: the tripod's column leans 9 cm off it, and grips at the
     /// centre gripped nothing (47 failed grips in the generated data). The bounding box's centre
     /// when no point is there, and for [`Self::solid_box`].
@@ -95,25 +95,23 @@ impl ObjectSpec {
     pub fn from_model(model: &ObjectModel) -> Self {
         let aabb = model.mesh.aabb();
         let centre = 0.5 * (aabb.min + aabb.max);
-        let mut lo = Vec2::splat(f32::INFINITY);
-        let mut hi = Vec2::splat(f32::NEG_INFINITY);
+        let [upper, lower] = grasp::pole_grip_heights(aabb.max.y - aabb.min.y);
+        let pole_band = (aabb.min.y + lower - POLE_BAND_M)..=(aabb.min.y + upper + POLE_BAND_M);
+        // One pass: the footprint's and the pole's horizontal bounds.
+        let empty = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+        let ((mut lo, mut hi), (mut pole_lo, mut pole_hi)) = (empty, empty);
         for p in model.mesh.positions() {
+            let xz = Vec2::new(p.x, p.z);
             if p.y <= aabb.min.y + FOOTPRINT_BAND_M {
-                lo = lo.min(Vec2::new(p.x, p.z));
-                hi = hi.max(Vec2::new(p.x, p.z));
+                lo = lo.min(xz);
+                hi = hi.max(xz);
+            }
+            if pole_band.contains(&p.y) {
+                pole_lo = pole_lo.min(xz);
+                pole_hi = pole_hi.max(xz);
             }
         }
         let c = Vec2::new(centre.x, centre.z);
-        let [upper, lower] = pole_grip_heights(aabb.max.y - aabb.min.y);
-        let band = (aabb.min.y + lower - POLE_BAND_M)..=(aabb.min.y + upper + POLE_BAND_M);
-        let (mut pole_lo, mut pole_hi) =
-            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-        for p in model.mesh.positions() {
-            if band.contains(&p.y) {
-                pole_lo = pole_lo.min(Vec2::new(p.x, p.z));
-                pole_hi = pole_hi.max(Vec2::new(p.x, p.z));
-            }
-        }
         let pole_centre = 0.5 * (pole_lo + pole_hi);
         Self {
             class: model.class,
