@@ -11,6 +11,13 @@ pub const CONTACT_THRESHOLD_M: f32 = 0.02;
 /// vertex is at most this far from the object.
 const NEAR_M: f32 = 0.06;
 
+/// Skins the contact mesh of `body` at `pose` into `out` (one position per contact-mesh vertex,
+/// world frame). False when `out` does not fit the mesh.
+pub(crate) fn skin_contact_mesh(body: &BodyModel, pose: &Pose, out: &mut [Vec3]) -> bool {
+    let joints = body.forward_kinematics(pose);
+    body.contact.skin_positions_into(&joints, out).is_ok()
+}
+
 /// Reusable buffers for [`label_frame`].
 pub struct Labeller<'a> {
     body: &'a BodyModel,
@@ -41,13 +48,7 @@ impl<'a> Labeller<'a> {
         pose: &Pose,
         world_from_object: &RigidTransform,
     ) -> (Vec<u32>, Vec<u32>) {
-        let joints = self.body.forward_kinematics(pose);
-        if self
-            .body
-            .contact
-            .skin_positions_into(&joints, &mut self.skinned)
-            .is_err()
-        {
+        if !skin_contact_mesh(self.body, pose, &mut self.skinned) {
             return (Vec::new(), Vec::new());
         }
         let object_from_world = world_from_object.inverse();
