@@ -5,10 +5,16 @@
 #[allow(dead_code)]
 mod assets_fingerprint;
 
-use std::path::Path;
+use std::path::PathBuf;
 
 fn main() {
-    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../static/assets");
+    // The manifest folder of this run, not the one this script was compiled in: cargo reuses a
+    // compiled build script when the workspace moves (another checkout sharing the target
+    // folder), and the compile-time path would then name assets that are not there.
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    let assets = manifest.join("../static/assets");
     let objects = assets.join(assets_fingerprint::OBJECTS_DIR);
     println!("cargo:rerun-if-changed={}", objects.display());
     let object_files = std::fs::read_dir(&objects)
@@ -23,6 +29,12 @@ fn main() {
             let path = assets.join(&name);
             println!("cargo:rerun-if-changed={}", path.display());
             let bytes = std::fs::read(&path).ok();
+            if bytes.is_none() {
+                println!(
+                    "cargo:warning=asset {} is missing: MODEL_VERSION fingerprints it as missing",
+                    path.display()
+                );
+            }
             (name, bytes)
         })
         .collect();

@@ -22,9 +22,13 @@ const TRUTH_ROW: &str = "physics_truth";
 #[derive(clap::Args, Debug)]
 pub struct EvalWorldArgs {
     /// An interaction dataset (`interdreamer-train gen` output, or a BEHAVE conversion); its
-    /// `test` split is scored.
+    /// `--split` is scored.
     #[arg(long, default_value = "static/assets/eval/world")]
     pub data: PathBuf,
+    /// The split scored: `test` (the table), or `val` (to choose between trained models without
+    /// looking at the test split).
+    #[arg(long, default_value = "test", value_parser = ["test", "val"])]
+    pub split: String,
     /// The folder of the models (`world_<variant>_h4f12.onnx`).
     #[arg(long, default_value = "static/assets/models")]
     pub models: PathBuf,
@@ -86,6 +90,8 @@ pub struct Report {
     /// Per action family, every variant and reference on that family's windows, and the truth
     /// (`physics_truth`).
     pub per_action: BTreeMap<String, BTreeMap<String, Scores>>,
+    /// The split scored (`test` or `val`).
+    pub split: String,
     /// Sequences scored.
     pub sequences: usize,
     /// Rollout length, frames.
@@ -106,8 +112,8 @@ fn read_sequence(dir: &Path) -> anyhow::Result<HoiSequence> {
     HoiSequence::from_files(&files).with_context(|| format!("in {}", dir.display()))
 }
 
-/// The test-split sequence folders of `data`, in name order.
-fn test_dirs(data: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// The sequence folders of `data` in `split`, in name order.
+fn split_dirs(data: &Path, split: &str) -> anyhow::Result<Vec<PathBuf>> {
     let mut dirs = Vec::new();
     let entries =
         std::fs::read_dir(data).with_context(|| format!("cannot read {}", data.display()))?;
@@ -119,7 +125,7 @@ fn test_dirs(data: &Path) -> anyhow::Result<Vec<PathBuf>> {
         }
         let value: serde_json::Value = serde_json::from_slice(&std::fs::read(&info)?)
             .with_context(|| format!("cannot parse {}", info.display()))?;
-        if value.get("split").and_then(|s| s.as_str()) == Some("test") {
+        if value.get("split").and_then(|s| s.as_str()) == Some(split) {
             dirs.push(path);
         }
     }
@@ -178,12 +184,16 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
         .chain(Reference::ALL.iter().map(|r| r.id()))
         .chain([TRUTH_ROW])
         .collect();
-    let mut dirs = test_dirs(&args.data)?;
+    let mut dirs = split_dirs(&args.data, &args.split)?;
     if let Some(l) = args.limit {
         dirs.truncate(l);
     }
     if dirs.is_empty() {
-        anyhow::bail!("no test-split sequences under {}", args.data.display());
+        anyhow::bail!(
+            "no {}-split sequences under {}",
+            args.split,
+            args.data.display()
+        );
     }
     let mut objects: BTreeMap<String, ObjectModel> = BTreeMap::new();
     let mut all = vec![Vec::new(); names.len()];
@@ -252,12 +262,13 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
             .iter()
             .map(|(a, groups)| (a.clone(), table(groups, 0..names.len())))
             .collect(),
+        split: args.split.clone(),
         sequences: dirs.len(),
         frames: args.frames,
     };
     println!(
-        "world-model evaluation: {} test sequences, {}-frame rollouts from {} true past frames",
-        report.sequences, report.frames, shape.history
+        "world-model evaluation: {} {} sequences, {}-frame rollouts from {} true past frames",
+        report.sequences, report.split, report.frames, shape.history
     );
     for (title, group, truth) in [
         ("all", &report.variants, report.truth.get("all")),

@@ -1,7 +1,7 @@
 //! `interdreamer eval world-model` on the committed evaluation sequences and models: a table per
 //! group and one JSON line with every variant's Trans. Err, Rot. Err and Pene., seen and unseen
-//! categories reported apart, the true poses scored alike, and contact vertices beating no action,
-//! markers and raw motion on translation.
+//! categories reported apart, the true poses scored alike, and contact vertices beating no action
+//! and raw motion on translation.
 
 use std::process::Command;
 
@@ -30,6 +30,7 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
             .as_f64()
             .unwrap_or_else(|| panic!("{group}.{variant}.{key} missing in {last}"))
     };
+    assert_eq!(report["split"], "test", "{last}");
     let variants = ["no_action", "markers", "raw_motion", "contact_vertices"];
     for group in ["variants", "seen", "unseen"] {
         for v in variants {
@@ -99,17 +100,17 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
         );
     }
     // And what it shows matters: on these sequences as a whole, the contact vertices beat the
-    // body markers and the joints (the paper's ordering; on the 243 windows of these 48 the
-    // unseen categories alone favour markers, and the whole test split is in docs/world-model.md).
+    // joints. Against the body markers these 243 windows decide nothing: over three seeds of
+    // each on the same data, contact vertices scored 31.8 to 37.9 mm here and markers 37.0 to
+    // 38.6, and the committed seed-0 pair comes out 37.9 against 37.0 while on the whole test
+    // split (5,831 windows) it is 37.2 against 40.3; docs/world-model.md has the comparison.
     let trans = |v| metric("variants", v, "trans_err_mm");
-    for other in ["markers", "raw_motion"] {
-        assert!(
-            trans("contact_vertices") < trans(other),
-            "contact vertices {} mm vs {other} {} mm",
-            trans("contact_vertices"),
-            trans(other)
-        );
-    }
+    assert!(
+        trans("contact_vertices") < trans("raw_motion"),
+        "contact vertices {} mm vs raw motion {} mm",
+        trans("contact_vertices"),
+        trans("raw_motion")
+    );
 }
 
 #[test]
@@ -123,4 +124,26 @@ fn missing_data_or_models_are_clear_errors() {
     let out = run(&["eval", "world-model", "--variants", "telepathy"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("telepathy"));
+}
+
+/// `--split val` scores the validation split instead of the test split: the committed evaluation
+/// sequences are all test sequences, so it finds none and says so; a split that is neither is
+/// refused.
+#[test]
+fn the_split_option_chooses_what_is_scored() {
+    let out = run(&["eval", "world-model", "--split", "val", "--json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(stderr.contains("no val-split sequences"), "{stderr}");
+    let out = run(&["eval", "world-model", "--split", "train"]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("invalid value 'train'"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

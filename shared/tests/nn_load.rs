@@ -78,3 +78,35 @@ fn committed_models_run_for_any_vertex_count() {
         assert!(model.run(&object, &[0.0; 5], 1).is_err());
     }
 }
+
+/// The committed contact-vertex models were trained on the rows the core encodes now: their
+/// cards name the current contact-vertex selection and output frame (a model trained on other
+/// rows loads and runs, but predicts from inputs it never saw), the window the file has, and the
+/// ONNX size the file has.
+#[test]
+fn committed_contact_vertex_cards_match_the_features_the_core_encodes() {
+    for shape in [ModelShape::INITIAL, ModelShape::ROLLOUT] {
+        let onnx = model_path(ActionVariant::ContactVertices, shape);
+        let card_path = onnx.with_extension("json");
+        let card: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(&card_path).unwrap_or_else(|e| panic!("{}: {e}", card_path.display())),
+        )
+        .expect("the card is JSON");
+        let at = card_path.display();
+        assert_eq!(
+            card["contact_selection"],
+            interdreamer_core::world::CONTACT_SELECTION,
+            "{at}"
+        );
+        assert_eq!(
+            card["output_frame"],
+            interdreamer_core::world::OUTPUT_FRAME,
+            "{at}"
+        );
+        assert_eq!(card["variant"], "contact_vertices", "{at}");
+        assert_eq!(card["shape"]["history"], shape.history, "{at}");
+        assert_eq!(card["shape"]["future"], shape.future, "{at}");
+        let bytes = std::fs::metadata(&onnx).expect("the model file").len();
+        assert_eq!(card["onnx_bytes"], bytes, "{at}");
+    }
+}

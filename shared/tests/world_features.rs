@@ -241,7 +241,8 @@ fn each_variant_shows_its_own_points_and_contact_vertices_are_the_near_ones_kept
         let d = object
             .signed_distance(object_from_world.transform_point(now[i]))
             .abs();
-        // Near now or in an earlier past frame.
+        // Near now or in an earlier past frame, or arriving: near the last known pose in a
+        // future frame. The prior may attach only the first kind.
         let near_before = (0..shape.history).any(|h| {
             let p = points.at((t + 1 - shape.history + h) as isize)[i];
             object
@@ -249,7 +250,20 @@ fn each_variant_shows_its_own_points_and_contact_vertices_are_the_near_ones_kept
                 .abs()
                 <= CONTACT_RADIUS
         });
-        assert!(d <= CONTACT_RADIUS || near_before);
+        let arriving = (1..=shape.future).any(|f| {
+            let p = points.at((t + f) as isize)[i];
+            object
+                .signed_distance(object_from_world.transform_point(p))
+                .abs()
+                <= CONTACT_RADIUS
+        });
+        assert!(d <= CONTACT_RADIUS || near_before || arriving);
+        if step.prior_point_ids.contains(&i) {
+            assert!(
+                d <= CONTACT_RADIUS || near_before,
+                "vertex {i} is only arriving"
+            );
+        }
         for &j in &step.point_ids[..k] {
             assert!(now[i].distance(now[j]) >= CONTACT_SPACING - 1e-6);
         }
@@ -438,6 +452,86 @@ fn penetration_counts_object_points_inside_the_body() {
     assert_eq!(penetration_pct(&sdf, &away, &samples), 0.0);
 }
 
+/// The body, the small box, the carry and the carry's contact-mesh vertices.
+struct CarryScene {
+    body: BodyModel,
+    object: ObjectModel,
+    motion: HumanMotion,
+    points: ActionPoints,
+}
+
+fn carry_scene() -> CarryScene {
+    let body = body();
+    let motion = carry(&body);
+    let points = ActionPoints::new(ActionVariant::ContactVertices, &body, &motion.poses).unwrap();
+    CarryScene {
+        body,
+        object: object("boxsmall"),
+        motion,
+        points,
+    }
+}
+
+/// Just before the hands reach the box, the step already shows the network the hand vertices
+/// its known future motion brings to the box, while the prior, which attaches only vertices that
+/// touched the box in the past, keeps it where it is; once the hands are on it, the prior has
+/// candidates and the step shows vertices.
+#[test]
+fn contact_vertices_include_the_arriving_hand_but_the_prior_attaches_only_past_contacts() {
+    let shape = ModelShape::ROLLOUT;
+    let CarryScene {
+        object,
+        motion,
+        points,
+        ..
+    } = carry_scene();
+    let truth = &motion.intended_world_from_object;
+    let step_at = |t: usize| {
+        encode_step(
+            shape,
+            &object,
+            &points,
+            &truth[t + 1 - shape.history..=t],
+            t,
+        )
+        .unwrap()
+    };
+    let first_contact = (shape.history - 1..held_frame(&motion))
+        .find(|&t| !step_at(t).prior_point_ids.is_empty())
+        .expect("the hands reach the box before it is held");
+    let before = step_at(first_contact - 1);
+    assert!(before.prior_point_ids.is_empty());
+    assert!(before.n > 0, "no arriving vertex one frame before contact");
+    let now_from_world = truth[first_contact - 1].inverse();
+    for &i in &before.point_ids {
+        let nearest = (1..=shape.future)
+            .map(|f| {
+                let p = points.at((first_contact - 1 + f) as isize)[i];
+                object
+                    .signed_distance(now_from_world.transform_point(p))
+                    .abs()
+            })
+            .fold(f32::INFINITY, f32::min);
+        assert!(
+            nearest <= CONTACT_RADIUS,
+            "vertex {i} never comes near: {nearest} m"
+        );
+    }
+    for prior in &before.world_from_prior {
+        assert!(
+            prior
+                .translation
+                .distance(before.world_from_canonical.translation)
+                < 1e-6
+        );
+        assert!(rotation_error(prior.rotation, before.world_from_canonical.rotation) < 1e-6);
+    }
+    let held = step_at(held_frame(&motion));
+    assert!(!held.prior_point_ids.is_empty());
+    let shown = held.point_ids.len();
+    assert!(shown <= MAX_CONTACT_VERTICES && shown >= held.prior_point_ids.len().min(4));
+}
+
 /// The kinematic prior: mid-carry the hands' contact vertices are attached and carry the box
 /// where the synthesiser's path takes it (within a few millimetres over the whole future window);
 /// before any contact nothing is attached and the prior is the box staying put. The
@@ -446,11 +540,13 @@ fn penetration_counts_object_points_inside_the_body() {
 #[test]
 fn the_prior_carries_a_held_object_with_its_contact_vertices() {
     let shape = ModelShape::ROLLOUT;
-    let body = body();
-    let object = object("boxsmall");
-    let motion = carry(&body);
+    let CarryScene {
+        body,
+        object,
+        motion,
+        points,
+    } = carry_scene();
     let truth = &motion.intended_world_from_object;
-    let points = ActionPoints::new(ActionVariant::ContactVertices, &body, &motion.poses).unwrap();
     let t = held_frame(&motion);
     let past = &truth[t + 1 - shape.history..=t];
     let step = encode_step(shape, &object, &points, past, t).unwrap();
@@ -458,7 +554,7 @@ fn the_prior_carries_a_held_object_with_its_contact_vertices() {
     let attached = interdreamer_core::world::prior::attached_points(
         &object,
         &points,
-        &step.point_ids,
+        &step.prior_point_ids,
         past,
         t,
     );

@@ -95,6 +95,9 @@ pub struct ModelCard {
     pub outputs: usize,
     /// What the outputs are relative to ([`interdreamer_core::world::OUTPUT_FRAME`]).
     pub output_frame: String,
+    /// Which contact vertices the steps show
+    /// ([`interdreamer_core::world::CONTACT_SELECTION`]).
+    pub contact_selection: String,
     /// What the dataset is ([`describe_dataset`]), its train/val sample counts and the sampling
     /// settings.
     pub data: String,
@@ -331,6 +334,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         vertex_features: shape.vertex_features(),
         outputs: shape.outputs(),
         output_frame: interdreamer_core::world::OUTPUT_FRAME.to_string(),
+        contact_selection: interdreamer_core::world::CONTACT_SELECTION.to_string(),
         data: describe_dataset(&job.data),
         train_samples: train.len(),
         val_samples: val.len(),

@@ -28,6 +28,10 @@ pub struct StepInput {
     pub n: usize,
     /// Indices (into [`ActionPoints::rest`]) of the points in `vertices`, in row order.
     pub point_ids: Vec<usize>,
+    /// Indices of the points the kinematic prior could attach ([`prior::attached_points`]):
+    /// for contact vertices the paper's selection, those near the object in a past frame, which
+    /// leaves out the arriving vertices of `point_ids`; for the other variants `point_ids`.
+    pub prior_point_ids: Vec<usize>,
     /// The step's canonical frame: the object's pose at the last known frame.
     pub world_from_canonical: RigidTransform,
     /// The kinematic prior ([`super::prior`]): for each of the F future frames, where the object
@@ -72,9 +76,13 @@ pub fn encode_step(
     object_in.extend_from_slice(&canonical_from_world.transform_vector(Vec3::Y).to_array());
     object_in.push(world_from_canonical.translation.y);
 
-    let point_ids = select_points(shape, object, points, world_from_object_past, t);
+    let Selection {
+        shown: point_ids,
+        prior: prior_point_ids,
+    } = select_points(shape, object, points, world_from_object_past, t);
     // The prior goes in too: the network corrects it, so it must know what it is.
-    let attached = prior::attached_points(object, points, &point_ids, world_from_object_past, t);
+    let attached =
+        prior::attached_points(object, points, &prior_point_ids, world_from_object_past, t);
     let world_from_prior =
         prior::prior_poses(points, &attached, &world_from_canonical, t, shape.future);
     for world_from_prior in &world_from_prior {
@@ -113,68 +121,133 @@ pub fn encode_step(
         n: point_ids.len(),
         vertices,
         point_ids,
+        prior_point_ids,
         world_from_canonical,
         world_from_prior,
         frame: t,
     })
 }
 
-/// The points a step shows the network: none, all markers or joints, or the contact vertices
-/// (the paper's selection: |SDF| ≤ [`CONTACT_RADIUS`] in any past frame, nearest first, kept
-/// [`CONTACT_SPACING`] apart at frame `t`, at most [`MAX_CONTACT_VERTICES`]).
+/// The points of one step: what the network sees and what the kinematic prior may attach.
+struct Selection {
+    /// Rows of the vertex tensor, in order.
+    shown: Vec<usize>,
+    /// The candidates of [`prior::attached_points`].
+    prior: Vec<usize>,
+}
+
+/// The points a step shows the network: none, all markers or joints, or the contact vertices.
+///
+/// Contact vertices (see [`select_contact_vertices`]) are the paper's (|SDF| ≤
+/// [`CONTACT_RADIUS`] in any past frame) together with the arriving ones, those the step's known
+/// future human motion brings within [`CONTACT_RADIUS`] of the object's last known pose: one
+/// nearest-first order over both, kept [`CONTACT_SPACING`] apart at frame `t`, at most
+/// [`MAX_CONTACT_VERTICES`]. The kinematic prior attaches only the paper's, so that a vertex
+/// that has not touched the object yet never carries it.
 fn select_points(
     shape: ModelShape,
     object: &ObjectModel,
     points: &ActionPoints,
     world_from_object_past: &[RigidTransform],
     t: usize,
-) -> Vec<usize> {
+) -> Selection {
     match points.variant {
-        ActionVariant::NoAction => Vec::new(),
-        ActionVariant::Markers | ActionVariant::RawMotion => (0..points.rest.len()).collect(),
+        ActionVariant::NoAction => Selection {
+            shown: Vec::new(),
+            prior: Vec::new(),
+        },
+        ActionVariant::Markers | ActionVariant::RawMotion => {
+            let all: Vec<usize> = (0..points.rest.len()).collect();
+            Selection {
+                shown: all.clone(),
+                prior: all,
+            }
+        }
         ActionVariant::ContactVertices => {
-            let aabb = object.mesh.aabb();
-            let mut near: Vec<(f32, usize)> = Vec::new();
-            let first = t as isize + 1 - shape.history as isize;
-            let mut best = vec![f32::INFINITY; points.rest.len()];
-            for (k, world_from_object) in world_from_object_past.iter().enumerate() {
-                let object_from_world = world_from_object.inverse();
-                for (i, p) in points.at(first + k as isize).iter().enumerate() {
-                    let q = object_from_world.transform_point(*p);
-                    let outside = (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO);
-                    if outside.length() > CONTACT_RADIUS {
-                        continue;
-                    }
-                    let d = object.signed_distance(q).abs();
-                    if let Some(b) = best.get_mut(i) {
-                        *b = b.min(d);
-                    }
-                }
-            }
-            for (i, d) in best.iter().enumerate() {
-                if *d <= CONTACT_RADIUS {
-                    near.push((*d, i));
-                }
-            }
-            near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let (past, future) =
+                contact_distances(shape, object, points, world_from_object_past, t);
             let now = points.at(t as isize);
-            let mut kept: Vec<usize> = Vec::new();
-            for (_, i) in near {
-                let Some(p) = now.get(i) else { continue };
-                let apart = kept.iter().all(|&j| {
-                    now.get(j)
-                        .is_none_or(|q| q.distance_squared(*p) >= CONTACT_SPACING * CONTACT_SPACING)
-                });
-                if apart {
-                    kept.push(i);
-                    if kept.len() == MAX_CONTACT_VERTICES {
-                        break;
-                    }
-                }
+            let near_in_past: Vec<(f32, usize)> = past
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| **d <= CONTACT_RADIUS)
+                .map(|(i, d)| (*d, i))
+                .collect();
+            let near_ever: Vec<(f32, usize)> = past
+                .iter()
+                .zip(&future)
+                .enumerate()
+                .map(|(i, (p, f))| (p.min(*f), i))
+                .filter(|(d, _)| *d <= CONTACT_RADIUS)
+                .collect();
+            Selection {
+                shown: kept_apart(near_ever, now),
+                prior: kept_apart(near_in_past, now),
             }
-            kept
         }
     }
+}
+
+/// For every contact-mesh vertex, its least |SDF| to the object over the past frames (each at
+/// that frame's pose), and over the F future frames to the last known pose (the object staying
+/// where it is last known); infinity where it never comes within [`CONTACT_RADIUS`] of the
+/// object's bounding box.
+fn contact_distances(
+    shape: ModelShape,
+    object: &ObjectModel,
+    points: &ActionPoints,
+    world_from_object_past: &[RigidTransform],
+    t: usize,
+) -> (Vec<f32>, Vec<f32>) {
+    let aabb = object.mesh.aabb();
+    let least = |best: &mut Vec<f32>, object_from_world: &RigidTransform, frame: isize| {
+        for (i, p) in points.at(frame).iter().enumerate() {
+            let q = object_from_world.transform_point(*p);
+            let outside = (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO);
+            if outside.length() > CONTACT_RADIUS {
+                continue;
+            }
+            let d = object.signed_distance(q).abs();
+            if let Some(b) = best.get_mut(i) {
+                *b = b.min(d);
+            }
+        }
+    };
+    let mut past = vec![f32::INFINITY; points.rest.len()];
+    let first = t as isize + 1 - world_from_object_past.len() as isize;
+    for (k, world_from_object) in world_from_object_past.iter().enumerate() {
+        least(&mut past, &world_from_object.inverse(), first + k as isize);
+    }
+    let mut future = vec![f32::INFINITY; points.rest.len()];
+    if let Some(world_from_now) = world_from_object_past.last() {
+        let now_from_world = world_from_now.inverse();
+        for f in 1..=shape.future {
+            least(&mut future, &now_from_world, (t + f) as isize);
+        }
+    }
+    (past, future)
+}
+
+/// `candidates` (distance, vertex id), nearest first (ties by id), each kept when it is
+/// [`CONTACT_SPACING`] from those kept before it at the positions `now`, at most
+/// [`MAX_CONTACT_VERTICES`].
+fn kept_apart(mut candidates: Vec<(f32, usize)>, now: &[Vec3]) -> Vec<usize> {
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut kept: Vec<usize> = Vec::new();
+    for (_, i) in candidates {
+        let Some(p) = now.get(i) else { continue };
+        let apart = kept.iter().all(|&j| {
+            now.get(j)
+                .is_none_or(|q| q.distance_squared(*p) >= CONTACT_SPACING * CONTACT_SPACING)
+        });
+        if apart {
+            kept.push(i);
+            if kept.len() == MAX_CONTACT_VERTICES {
+                break;
+            }
+        }
+    }
+    kept
 }
 
 fn push_pose(out: &mut Vec<f32>, canonical_from_object: &RigidTransform) {

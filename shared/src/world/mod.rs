@@ -51,7 +51,8 @@ pub const TRANSLATION_SCALE: f32 = 10.0;
 /// Velocities enter the features in units of 10 m/s.
 pub const VELOCITY_SCALE: f32 = 0.1;
 /// A human vertex is a contact-vertex candidate within this distance of the object (metres,
-/// |SDF| in any of the past frames): the paper's δ1.
+/// |SDF| in any of the past frames, the paper's δ1, or to the last known pose in a future frame
+/// of the known human motion: [`CONTACT_SELECTION`]).
 pub const CONTACT_RADIUS: f32 = 0.05;
 /// Selected contact vertices are at least this far apart (metres): the paper's δ2.
 pub const CONTACT_SPACING: f32 = 0.025;
@@ -61,6 +62,11 @@ pub const MAX_CONTACT_VERTICES: usize = 64;
 /// frame's kinematic prior pose ([`prior`]). (Models before the prior output `canonical` poses,
 /// relative to the last known pose, and are not compatible.)
 pub const OUTPUT_FRAME: &str = "prior";
+/// Which contact vertices a step shows the network, as written in model cards:
+/// `past_or_arriving`, the paper's (near the object in a past frame) and the arriving ones (near
+/// its last known pose in a future frame), one nearest-first order ([`features`]). (Models
+/// trained on the paper's alone, before, see different rows and are not compatible.)
+pub const CONTACT_SELECTION: &str = "past_or_arriving";
 /// Predicted frames used from each step (the paper's m).
 pub const STEP_FRAMES: usize = 4;
 
