@@ -29,8 +29,10 @@ pub struct StepInput {
     /// Indices (into [`ActionPoints::rest`]) of the points in `vertices`, in row order.
     pub point_ids: Vec<usize>,
     /// Indices of the points the kinematic prior could attach ([`prior::attached_points`]):
-    /// for contact vertices the paper's selection, those near the object in a past frame, which
-    /// leaves out the arriving vertices of `point_ids`; for the other variants `point_ids`.
+    /// for contact vertices the paper's selection, those near the object in a past frame, kept
+    /// apart among themselves (so it leaves out the arriving vertices of `point_ids`, and can
+    /// keep some that an arriving vertex pushed out of `point_ids`); for the other variants
+    /// `point_ids`.
     pub prior_point_ids: Vec<usize>,
     /// The step's canonical frame: the object's pose at the last known frame.
     pub world_from_canonical: RigidTransform,
@@ -138,7 +140,7 @@ struct Selection {
 
 /// The points a step shows the network: none, all markers or joints, or the contact vertices.
 ///
-/// Contact vertices (see [`select_contact_vertices`]) are the paper's (|SDF| ≤
+/// Contact vertices ([`contact_distances`], [`kept_apart`]) are the paper's (|SDF| ≤
 /// [`CONTACT_RADIUS`] in any past frame) together with the arriving ones, those the step's known
 /// future human motion brings within [`CONTACT_RADIUS`] of the object's last known pose: one
 /// nearest-first order over both, kept [`CONTACT_SPACING`] apart at frame `t`, at most
