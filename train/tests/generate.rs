@@ -333,7 +333,15 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
     assert_eq!(plan_check(Push, &tipped), PlanCheck::Toppled);
     tipped.object_tilt_deg = None;
     assert_eq!(plan_check(Push, &tipped), PlanCheck::Met);
-    // Only a push claims the object stays upright.
+    // A pull grips, and then also leaves the object upright.
+    tipped.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG + 5.0);
+    assert_eq!(plan_check(Pull, &tipped), PlanCheck::NoGrasp);
+    tipped.grasps = 2;
+    assert_eq!(plan_check(Pull, &tipped), PlanCheck::Toppled);
+    tipped.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG - 5.0);
+    assert_eq!(plan_check(Pull, &tipped), PlanCheck::Met);
+    tipped.grasps = 0;
+    // Only a push or a pull claims the object stays upright.
     tipped.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG + 5.0);
     tipped.grasps = 1;
     assert_eq!(plan_check(Rotate, &tipped), PlanCheck::Met);

@@ -630,6 +630,27 @@ fn objects_on_a_pole_or_rail_are_pulled_by_it() {
     assert!(failures.is_empty(), "pulls that failed: {failures:#?}");
 }
 
+/// Every category the dataset grammar pulls ([`ActionKind::Pull`]) is reached, gripped and dragged
+/// along with the hands, upright, the body kept out of it. Stood 0.4 m off, the person squatting
+/// at a basketball's sides kept its hands 7 to 12 cm short of the ball: all 34 basketball pulls
+/// of `gen --seed 0` were `no_grasp`, the ball never touched. Balls are now pulled from 0.3 m.
+#[test]
+fn every_pullable_category_is_gripped_and_dragged() {
+    use interdreamer_core::object::CATEGORIES;
+    use interdreamer_train::generate::grammar::ActionKind;
+    let pulled: Vec<&str> = CATEGORIES
+        .iter()
+        .filter(|c| ActionKind::Pull.fits(c))
+        .map(|c| c.id)
+        .collect();
+    assert!(pulled.contains(&"basketball"), "{pulled:?}");
+    let failures: Vec<String> = pulled
+        .into_iter()
+        .filter_map(|object| slide_failure(object, "pull", ContactKind::Hold))
+        .collect();
+    assert!(failures.is_empty(), "pulls that failed: {failures:#?}");
+}
+
 /// Picking up thin or top-heavy objects from generated sequences that all failed to grip: the
 /// hand reaching in knocked the mop and the tripod out of its 2 cm grasp distance (contacts were
 /// meant to be off then, but the human colliders' solver groups let them through), and the
@@ -774,6 +795,45 @@ fn objects_carried_by_a_handle_hang_from_either_hand() {
         }
         // The hands mirror each other.
         assert!((worst[0] - worst[1]).abs() < 15.0, "{object}: {worst:?}");
+    }
+}
+
+/// An object carried by its handle hangs clear of the legs, with either hand. Only the gripping
+/// hand collides with it (`ContactParts::Intended`), so a thigh would walk through it: hung 20 cm
+/// out, the simulated objects did (0.4 to 1.3% of their surface inside the body on a carry, the
+/// toolbox's test split 2.4%), from 25 cm they do not.
+#[test]
+fn objects_carried_by_a_handle_hang_clear_of_the_legs() {
+    for object in ["suitcase", "toolbox", "backpack"] {
+        for hand in ["left", "right"] {
+            let case = run(
+                object,
+                &format!(
+                    r#"[{{"type":"approach"}},{{"type":"pick_up","hands":"{hand}"}},
+                        {{"type":"carry","hands":"{hand}","direction":"forward","distance_m":2.0}}]"#
+                ),
+                |_| {},
+            );
+            let grip = case.out.grasps.first().cloned();
+            let grip = grip.unwrap_or_else(|| panic!("{object} {hand}: no grip"));
+            let samples = case.object.sample_points();
+            let (mut inside, mut total) = (0usize, 0usize);
+            for f in grip.start_frame..grip.end_frame.min(case.motion.frame_count()) {
+                let joints = case.body.forward_kinematics(&case.motion.poses[f]);
+                let sdf = case.body.posed_sdf(&joints).unwrap();
+                let world_from_object = case.out.world_from_object[f];
+                inside += samples
+                    .iter()
+                    .filter(|p| sdf.contains(world_from_object.transform_point(**p)))
+                    .count();
+                total += samples.len();
+            }
+            let pct = 100.0 * inside as f32 / total.max(1) as f32;
+            assert!(
+                pct < 0.1,
+                "{object} {hand}: {pct:.3}% of it inside the body"
+            );
+        }
     }
 }
 

@@ -234,6 +234,13 @@ pub(crate) fn grips(
     out
 }
 
+/// How far out from the body's centre line (metres) the near side of an object carried by its
+/// handle hangs: clear of the thigh. At 20 cm the simulated toolbox, backpack and suitcase, hanging
+/// from where the hand really is (up to 10 to 18 cm from the motion's own idea of the carry), swung
+/// into the thigh: in `gen --seed 0` the toolbox's data penetration was 2.4% of its surface on
+/// carries, almost all of it the thighs.
+const HANDLE_CARRY_CLEARANCE_M: f32 = 0.25;
+
 /// Where the object sits while carried, relative to the body frame (pelvis on the ground,
 /// facing +Z): `body_from_object`, for an object currently at `world_from_object` and a body frame
 /// `world_from_body`. Keeps the object's yaw relative to the body except for handle carries.
@@ -266,7 +273,7 @@ pub(crate) fn carry_pose(
             let q = Quat::from_rotation_y(side * core::f32::consts::FRAC_PI_2);
             let tmp = r(q);
             let thick = half_extent(object, &tmp, Vec3::X);
-            let top = Vec3::new(side * (0.2 + thick), 0.76, 0.03);
+            let top = Vec3::new(side * (HANDLE_CARRY_CLEARANCE_M + thick), 0.76, 0.03);
             let bottom = top - Vec3::Y * size.y;
             RigidTransform::new(q, bottom - q * bottom_now)
         }

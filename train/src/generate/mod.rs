@@ -79,8 +79,9 @@ pub enum PlanCheck {
     /// The plan pushes the object and it moved, but the human touched it in fewer than
     /// [`MIN_PUSH_CONTACT_FRAMES`] frames: it was knocked away, not pushed.
     Knocked,
-    /// The plan pushes an object that does not roll, and it ended tilted by more than
-    /// [`MAX_PUSHED_TILT_DEG`]: it was tipped over, not slid.
+    /// The plan pushes or pulls an object that does not roll, and it ended tilted by more than
+    /// [`MAX_PUSHED_TILT_DEG`]: it was tipped over, not slid. (A pull is checked after its grip:
+    /// a pulled box that tipped over as it was let go passed as `met`.)
     Toppled,
     /// The plan says "without touching it", but some frame carries contact labels.
     Touched,
@@ -110,8 +111,8 @@ pub const MIN_PUSHED_TRAVEL_M: f32 = 0.1;
 /// A pushed object touched in fewer frames than this (half a second) was knocked, not pushed.
 pub const MIN_PUSH_CONTACT_FRAMES: usize = 15;
 
-/// A pushed object (one that does not roll) whose up axis ends further than this from the
-/// vertical (degrees) was tipped over.
+/// A pushed or pulled object (one that does not roll) whose up axis ends further than this from
+/// the vertical (degrees) was tipped over.
 pub const MAX_PUSHED_TILT_DEG: f32 = 30.0;
 
 /// A thrown object that ends nearer the thrower's pelvis than this (horizontally, metres) was
@@ -154,7 +155,7 @@ pub fn plan_check(kind: ActionKind, o: &Outcome) -> PlanCheck {
             PlanCheck::NotMoved
         }
         ActionKind::Push if o.contact_frames < MIN_PUSH_CONTACT_FRAMES => PlanCheck::Knocked,
-        ActionKind::Push
+        ActionKind::Push | ActionKind::Pull
             if o.object_tilt_deg
                 .is_some_and(|t| t.is_nan() || t > MAX_PUSHED_TILT_DEG) =>
         {

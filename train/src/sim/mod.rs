@@ -150,6 +150,9 @@ const HUMAN_GROUP: Group = Group::GROUP_1;
 const OBJECT_GROUP: Group = Group::GROUP_2;
 const GROUND_GROUP: Group = Group::GROUP_3;
 
+/// rapier's default warm-start coefficient, used on every step but the first after a release.
+const WARMSTART: f32 = 1.0;
+
 fn groups(member: Group, filter: Group) -> InteractionGroups {
     InteractionGroups::new(member, filter, InteractionTestMode::And)
 }
@@ -320,6 +323,7 @@ pub fn simulate(
             .get(object)
             .map(|b| *b.position())
             .unwrap_or(Pose::IDENTITY);
+        let was_held = grips.any_active();
         grips.update(
             f - 1,
             &mut world,
@@ -346,7 +350,13 @@ pub fn simulate(
         if let Some(c) = world.colliders.get_mut(object_collider) {
             c.set_solver_groups(groups(OBJECT_GROUP, human_contacts | GROUND_GROUP));
         }
+        // The first step after the last grip lets go starts its contacts cold: warm-started,
+        // they re-applied the impulses with which the floor had resisted the hands pressing the
+        // object into it, and a pulled box jumped 3 cm and tipped over as it was let go.
+        let let_go = was_held && !grips.any_active();
         for s in 1..=config.substeps {
+            world.integration_parameters.warmstart_coefficient =
+                if let_go && s == 1 { 0.0 } else { WARMSTART };
             let t = s as f32 / config.substeps as f32;
             for (j, handle) in part_bodies.iter().enumerate() {
                 if let (Some(rb), Some(a), Some(b)) =

@@ -136,6 +136,17 @@ fn landing_time_s(vy: f32, bottom: f32) -> f32 {
 /// object, the back bends further instead.
 const MAX_WALKING_DROP_M: f32 = 0.3;
 
+/// How far (metres) from the object's near side a pull is reached from.
+const PULL_STANDOFF_M: f32 = 0.4;
+
+/// [`PULL_STANDOFF_M`] for a ball, gripped at its equator, which curves away from a hand that
+/// falls short of it. From 0.4 m the squatting hands stopped 7 to 12 cm short of a basketball's
+/// sides and 5 to 8 cm short of the yoga ball's: every basketball pull of `gen --seed 0` (34) was
+/// `no_grasp`, the ball never touched, and one hand missed the yoga ball. (A box's side face runs
+/// the whole depth the hand falls short by, so its grip holds; from 0.3 m the knees went 6 to 8 cm
+/// into the boxes.)
+const BALL_PULL_STANDOFF_M: f32 = 0.3;
+
 /// Grip points lower than this (metres above the floor) are on the floor: [`Builder::crouch_for`]
 /// tilts the pelvis to reach them.
 const FLOOR_GRIP_M: f32 = 0.1;
@@ -1185,7 +1196,12 @@ impl Builder<'_> {
         }
         // Face the object with the pull direction behind.
         let pull = self.world_dir(direction);
-        self.stand_for(-pull, 0.4, true);
+        let standoff = if self.object.class == ObjectClass::Kickable {
+            BALL_PULL_STANDOFF_M
+        } else {
+            PULL_STANDOFF_M
+        };
+        self.stand_for(-pull, standoff, true);
         let grips = grasp::grips(
             self.object,
             &self.cur.world_from_object,
