@@ -150,9 +150,6 @@ const HUMAN_GROUP: Group = Group::GROUP_1;
 const OBJECT_GROUP: Group = Group::GROUP_2;
 const GROUND_GROUP: Group = Group::GROUP_3;
 
-/// rapier's default warm-start coefficient, used on every step but the first after a release.
-const WARMSTART: f32 = 1.0;
-
 fn groups(member: Group, filter: Group) -> InteractionGroups {
     InteractionGroups::new(member, filter, InteractionTestMode::And)
 }
@@ -312,6 +309,8 @@ pub fn simulate(
     let mut separating = false;
     // The frame the last grip (or reach) ended, while separating.
     let mut released_at: Option<usize> = None;
+    // rapier's warm-start coefficient, kept for every step but the first after a release.
+    let warmstart = world.integration_parameters.warmstart_coefficient;
 
     for f in 1..frames {
         let (Some(prev), Some(next)) = (poses.get(f - 1), poses.get(f)) else {
@@ -356,7 +355,7 @@ pub fn simulate(
         let let_go = was_held && !grips.any_active();
         for s in 1..=config.substeps {
             world.integration_parameters.warmstart_coefficient =
-                if let_go && s == 1 { 0.0 } else { WARMSTART };
+                if let_go && s == 1 { 0.0 } else { warmstart };
             let t = s as f32 / config.substeps as f32;
             for (j, handle) in part_bodies.iter().enumerate() {
                 if let (Some(rb), Some(a), Some(b)) =
