@@ -72,14 +72,25 @@ pub struct Scores {
     pub windows: usize,
 }
 
-fn mean(scores: &[WindowScore]) -> Scores {
-    let n = scores.len().max(1) as f32;
+/// The mean of each of the three scores over `items` (zero when there are none), as
+/// `[trans_err_mm, rot_err, pene_pct]` of each item, with `windows` windows.
+fn mean_by<T>(items: &[T], score: impl Fn(&T) -> [f32; 3], windows: usize) -> Scores {
+    let n = items.len().max(1) as f32;
+    let mean = |k: usize| items.iter().map(|t| score(t)[k]).sum::<f32>() / n;
     Scores {
-        trans_err_mm: scores.iter().map(|s| s.trans_err_mm).sum::<f32>() / n,
-        rot_err: scores.iter().map(|s| s.rot_err).sum::<f32>() / n,
-        pene_pct: scores.iter().map(|s| s.pene_pct).sum::<f32>() / n,
-        windows: scores.len(),
+        trans_err_mm: mean(0),
+        rot_err: mean(1),
+        pene_pct: mean(2),
+        windows,
     }
+}
+
+fn mean(scores: &[WindowScore]) -> Scores {
+    mean_by(
+        scores,
+        |s| [s.trans_err_mm, s.rot_err, s.pene_pct],
+        scores.len(),
+    )
 }
 
 /// The sample standard deviation over seeds of each score.
@@ -564,13 +575,11 @@ fn score_sequence(
 /// The mean over seeds of their scores (the windows are the first seed's: all seeds score the
 /// same ones).
 fn seed_mean(per_seed: &[Scores]) -> Scores {
-    let n = per_seed.len().max(1) as f32;
-    Scores {
-        trans_err_mm: per_seed.iter().map(|s| s.trans_err_mm).sum::<f32>() / n,
-        rot_err: per_seed.iter().map(|s| s.rot_err).sum::<f32>() / n,
-        pene_pct: per_seed.iter().map(|s| s.pene_pct).sum::<f32>() / n,
-        windows: per_seed.first().map_or(0, |s| s.windows),
-    }
+    mean_by(
+        per_seed,
+        |s| [s.trans_err_mm, s.rot_err, s.pene_pct],
+        per_seed.first().map_or(0, |s| s.windows),
+    )
 }
 
 /// The sample standard deviation over seeds (n - 1 in the denominator) of each score; zero for

@@ -213,6 +213,12 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     await generate(page, BENCH[1][1]);
     await page.fill('#prompt-text', BENCH[1][1]);
     await page.fill('#seed', '2');
+    // The interaction stage of this prompt takes about 600 ms here, and the checks below take
+    // about 300 ms before they press Cancel: on a loaded machine the run could end first (the
+    // click then found the hidden button under the form). A 4x slower CPU gives it 2 s or more;
+    // the page's slices are timed, so it still yields as often.
+    const cdp = await context.newCDPSession(page);
+    await cdp.send('Emulation.setCPUThrottlingRate', { rate: 4 });
     await page.click('#generate');
     await page.waitForFunction(() => document.body.dataset.generationProgress, null, { timeout: 60_000 });
     assert.equal(await page.locator('#cancel').isVisible(), true, 'Cancel is offered while generating');
@@ -226,7 +232,10 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     const progress = await page.evaluate(() => document.body.dataset.generationProgress);
     const [settled, total] = (progress ?? '0/0').split('/').map(Number);
     assert.ok(frames >= 5, `only ${frames} animation frames in 250 ms while generating`);
-    await page.click('#cancel');
+    const running = await page.evaluate(() => document.body.dataset.generationProgress !== undefined);
+    assert.ok(running, 'the generation ended before Cancel could be pressed');
+    await page.click('#cancel', { timeout: 10_000 });
+    await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
     await page.waitForFunction(() => document.body.dataset.generationCancelled === '1', null, { timeout: 10_000 });
     assert.match(await page.locator('#status').textContent(), /cancelled/i);
     assert.equal(await page.locator('#cancel').isVisible(), false);

@@ -614,26 +614,18 @@ fn synthesised_pushes_slide_objects_with_the_hands() {
     assert!(failures.is_empty(), "pushes that failed: {failures:#?}");
 }
 
-/// Pulls of the objects held by a pole or a rail: the person stands near enough to reach it.
-/// The clothes rack was gripped at its centre, where it has nothing (`no_grasp` in 42 of the 60
-/// pulls of it and the floor lamp in the generated data). From the side of its 54 cm shade the
-/// hands fell 7 to 13 cm short of the lamp's pole; gripped there by fixed joints, it leant with
-/// the hands' rotation (19 to 32 degrees), rocked back 13 to 18 degrees when let go, and its
-/// shade, at head height, went 9 cm into the head. Two hands on its pole now hold it by their
-/// positions (spherical joints on its axis).
-#[test]
-fn objects_on_a_pole_or_rail_are_pulled_by_it() {
-    let failures: Vec<String> = ["clothesstand", "vacuum", "floorlamp"]
-        .into_iter()
-        .filter_map(|object| slide_failure(object, "pull", ContactKind::Hold))
-        .collect();
-    assert!(failures.is_empty(), "pulls that failed: {failures:#?}");
-}
-
 /// Every category the dataset grammar pulls ([`ActionKind::Pull`]) is reached, gripped and dragged
 /// along with the hands, upright, the body kept out of it. Stood 0.4 m off, the person squatting
 /// at a basketball's sides kept its hands 7 to 12 cm short of the ball: all 34 basketball pulls
 /// of `gen --seed 0` were `no_grasp`, the ball never touched. Balls are now pulled from 0.3 m.
+///
+/// The objects held by a pole or a rail are among them. The clothes rack was gripped at its
+/// centre, where it has nothing (`no_grasp` in 42 of the 60 pulls of it and the floor lamp in
+/// the generated data). From the side of its 54 cm shade the hands fell 7 to 13 cm short of the
+/// lamp's pole; gripped there by fixed joints, it leant with the hands' rotation (19 to 32
+/// degrees), rocked back 13 to 18 degrees when let go, and its shade, at head height, went 9 cm
+/// into the head. Two hands on its pole now hold it by their positions (spherical joints on its
+/// axis).
 #[test]
 fn every_pullable_category_is_gripped_and_dragged() {
     use interdreamer_core::object::CATEGORIES;
@@ -643,7 +635,9 @@ fn every_pullable_category_is_gripped_and_dragged() {
         .filter(|c| ActionKind::Pull.fits(c))
         .map(|c| c.id)
         .collect();
-    assert!(pulled.contains(&"basketball"), "{pulled:?}");
+    for expected in ["basketball", "clothesstand", "vacuum", "floorlamp"] {
+        assert!(pulled.contains(&expected), "{pulled:?}");
+    }
     let failures: Vec<String> = pulled
         .into_iter()
         .filter_map(|object| slide_failure(object, "pull", ContactKind::Hold))
