@@ -350,6 +350,16 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
         PlanCheck::Touched
     );
     assert_eq!(plan_check(NoContact, &outcome(0, 0.0, 0)), PlanCheck::Met);
+    // Left alone, the object stays where it is, upright.
+    let mut alone = outcome(0, MIN_PUSHED_TRAVEL_M - 0.01, 0);
+    assert_eq!(plan_check(NoContact, &alone), PlanCheck::Met);
+    alone.object_tilt_deg = Some(MAX_PUSHED_TILT_DEG + 5.0);
+    assert_eq!(plan_check(NoContact, &alone), PlanCheck::Disturbed);
+    alone.object_tilt_deg = None;
+    alone.object_travel_m = MIN_PUSHED_TRAVEL_M;
+    assert_eq!(plan_check(NoContact, &alone), PlanCheck::Disturbed);
+    alone.object_travel_m = f32::NAN;
+    assert_eq!(plan_check(NoContact, &alone), PlanCheck::Disturbed);
     // A throw lands away from the thrower; other actions make no such claim.
     let mut dropped = outcome(2, 0.6, 40);
     dropped.object_from_pelvis_m = MIN_THROWN_DISTANCE_M - 0.1;
@@ -370,12 +380,13 @@ fn the_plan_check_names_what_the_physics_failed_to_do() {
         PlanCheck::Knocked,
         PlanCheck::Toppled,
         PlanCheck::Touched,
+        PlanCheck::Disturbed,
         PlanCheck::Dropped,
     ]
     .iter()
     .map(|c| c.id())
     .collect();
-    assert_eq!(ids.len(), 7);
+    assert_eq!(ids.len(), 8);
 }
 
 /// The trainer's rollout hooks (`interdreamer-train world-model --select-sequences`,

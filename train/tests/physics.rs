@@ -553,8 +553,15 @@ fn slide_failure(object: &str, action: &str, kind: ContactKind) -> Option<String
         .map(|f| penetration_outside(&case, f, hands_closing_in))
         .fold(0.0, f32::max);
     // Over the 0.65 m yoga ball the forearms graze its top (4.6 cm measured; 27 cm before the
-    // stooped push walk, when the body walked into it).
-    let max_penetration = if object == "yogaball" { 0.05 } else { 0.04 };
+    // stooped push walk, when the body walked into it). Pulling the floor lamp the stooped head
+    // is under the edge of its 54 cm shade, 2 to 3 cm into it and 5 cm where the lamp leans
+    // towards it (nearer than `POLE_STANDOFF_M` it went 11 cm in; further, the hands missed
+    // the pole).
+    let max_penetration = match object {
+        "yogaball" => 0.05,
+        "floorlamp" => 0.06,
+        _ => 0.04,
+    };
     let summary = format!(
         "{object} {action}: {:?}, hands {:.3} m, object {along:.3} m, lowest up {lowest_up:.3}, deepest {deepest:.3} m, grips {}",
         contact.kind,
@@ -795,7 +802,9 @@ fn objects_carried_by_a_handle_hang_from_either_hand() {
 /// An object carried by its handle hangs clear of the legs, with either hand. Only the gripping
 /// hand collides with it (`ContactParts::Intended`), so a thigh would walk through it: hung 20 cm
 /// out, the simulated objects did (0.4 to 1.3% of their surface inside the body on a carry, the
-/// toolbox's test split 2.4%), from 25 cm they do not.
+/// toolbox's test split 2.4%), from 25 cm they do not: at most 0.12% (the suitcase in the left
+/// hand, the knee grazing it by 11 mm; 0.02% before its centre of mass went low), and the
+/// toolbox 0.10%.
 #[test]
 fn objects_carried_by_a_handle_hang_clear_of_the_legs() {
     for object in ["suitcase", "toolbox", "backpack"] {
@@ -824,16 +833,23 @@ fn objects_carried_by_a_handle_hang_clear_of_the_legs() {
             }
             let pct = 100.0 * inside as f32 / total.max(1) as f32;
             assert!(
-                pct < 0.1,
+                pct < 0.2,
                 "{object} {hand}: {pct:.3}% of it inside the body"
             );
         }
     }
 }
 
-/// Every catalogue object left alone on the floor for 3 s stays where it is, upright: the data's
-/// objects only move when the human moves them. (The backpack, with its rounded bottom, fell over
-/// until its centre of mass was put near the bottom, where a bag's load settles.)
+/// Every catalogue object left alone on the floor for 10 s, the longest sequence, stays where it
+/// is and upright at every frame: the data's objects only move when the human moves them.
+/// - The backpack, with its rounded bottom, fell over until its centre of mass was put near the
+///   bottom, where a bag's load settles (it settles 12° off upright, rocking to 17° first).
+/// - The suitcase's bottom bulges, and at uniform density it rocked by up to 11° and fell over
+///   after 6 s (17 of the 20 walks past it in `gen --seed 0`); the floor lamp, its mass in its
+///   shade, crept over and fell (11 of its 28). Both now carry their mass low.
+///
+/// Left: objects resting on a convex decomposition creep (solver jitter): here the white chair
+/// 4.5 cm in the 10 s; in the data, walked past, the recycling bin up to 10.5 cm (`disturbed`).
 #[test]
 fn every_object_left_alone_stays_put() {
     let dir = default_assets_dir();
@@ -842,16 +858,25 @@ fn every_object_left_alone_stays_put() {
     let mut failures = Vec::new();
     for category in interdreamer_core::object::CATEGORIES.iter() {
         let object = load_object(&dir, category.id).unwrap();
-        let motion = motion_for(&body, &object, r#"[{"type":"idle","duration_s":3.0}]"#, 3);
+        let motion = motion_for(&body, &object, r#"[{"type":"idle","duration_s":10.0}]"#, 3);
         let out = simulate_default(&body, &colliders, &object, &motion);
-        let (first, last) = (
-            out.world_from_object[0],
-            out.world_from_object[motion.frame_count() - 1],
-        );
-        let moved = first.translation.distance(last.translation);
-        let up = last.transform_vector(Vec3::Y).y;
-        if moved > 0.03 || up < 15f32.to_radians().cos() {
-            failures.push(format!("{}: moved {moved:.3} m, up {up:.3}", category.id));
+        let first = out.world_from_object[0];
+        let moved = |f: usize| {
+            first
+                .translation
+                .distance(out.world_from_object[f].translation)
+        };
+        let (after_3s, after_10s) = (moved(90), moved(motion.frame_count() - 1));
+        let lowest_up = out
+            .world_from_object
+            .iter()
+            .map(|w| w.transform_vector(Vec3::Y).y)
+            .fold(f32::INFINITY, f32::min);
+        if after_3s > 0.03 || after_10s > 0.05 || lowest_up < 20f32.to_radians().cos() {
+            failures.push(format!(
+                "{}: moved {after_3s:.3} m in 3 s, {after_10s:.3} m in 10 s, lowest up {lowest_up:.3}",
+                category.id
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:?}");

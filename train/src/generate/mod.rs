@@ -85,6 +85,12 @@ pub enum PlanCheck {
     Toppled,
     /// The plan says "without touching it", but some frame carries contact labels.
     Touched,
+    /// The plan says "without touching it", and nothing touched the object, but it travelled
+    /// [`MIN_PUSHED_TRAVEL_M`] or more, or ended tilted by more than [`MAX_PUSHED_TILT_DEG`]: it
+    /// moved or fell over on its own. (Until the suitcase and the floor lamp carried their mass
+    /// low, 17 of the 20 walks past the suitcase and 11 of the 28 past the lamp left it lying on
+    /// its side, and passed as `met`.)
+    Disturbed,
     /// The plan throws the object, but it ended less than [`MIN_THROWN_DISTANCE_M`] from the
     /// thrower: it was dropped, not thrown.
     Dropped,
@@ -100,6 +106,7 @@ impl PlanCheck {
             PlanCheck::Knocked => "knocked",
             PlanCheck::Toppled => "toppled",
             PlanCheck::Touched => "touched",
+            PlanCheck::Disturbed => "disturbed",
             PlanCheck::Dropped => "dropped",
         }
     }
@@ -162,6 +169,14 @@ pub fn plan_check(kind: ActionKind, o: &Outcome) -> PlanCheck {
             PlanCheck::Toppled
         }
         ActionKind::NoContact if o.contact_frames > 0 => PlanCheck::Touched,
+        ActionKind::NoContact
+            if o.object_travel_m.is_nan()
+                || o.object_travel_m >= MIN_PUSHED_TRAVEL_M
+                || o.object_tilt_deg
+                    .is_some_and(|t| t.is_nan() || t > MAX_PUSHED_TILT_DEG) =>
+        {
+            PlanCheck::Disturbed
+        }
         ActionKind::Throw
             if o.object_from_pelvis_m.is_nan()
                 || o.object_from_pelvis_m < MIN_THROWN_DISTANCE_M =>
