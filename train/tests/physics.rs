@@ -104,6 +104,14 @@ fn speed(case: &Case, f: usize) -> f32 {
     w[f].translation.distance(w[f - 1].translation) * 30.0
 }
 
+/// The least vertical component of the object's up axis over `world_from_object` (1 upright).
+fn lowest_up(world_from_object: &[interdreamer_core::geometry::RigidTransform]) -> f32 {
+    world_from_object
+        .iter()
+        .map(|w| w.transform_vector(Vec3::Y).y)
+        .fold(f32::INFINITY, f32::min)
+}
+
 /// Lowest point of the object's mesh in the world at frame `f`.
 fn lowest_y(case: &Case, f: usize) -> f32 {
     let t = case.out.world_from_object[f];
@@ -535,12 +543,7 @@ fn slide_failure(object: &str, action: &str, kind: ContactKind) -> Option<String
     let along = moved.dot(flat.normalize_or_zero());
     // Upright from the approach on, through the contact and after it (the hands letting go
     // flipped a table, and walking up to it knocked a floor lamp over).
-    let lowest_up = case
-        .out
-        .world_from_object
-        .iter()
-        .map(|w| w.transform_vector(Vec3::Y).y)
-        .fold(f32::INFINITY, f32::min);
+    let lowest_up = lowest_up(&case.out.world_from_object);
     // A gripping hand closes into what it holds (10 cm into the vacuum cleaner's handle: the
     // hand mesh does not curl its fingers); the rest of the body must keep out, during the
     // contact and after it.
@@ -867,11 +870,7 @@ fn every_object_left_alone_stays_put() {
                 .distance(out.world_from_object[f].translation)
         };
         let (after_3s, after_10s) = (moved(90), moved(motion.frame_count() - 1));
-        let lowest_up = out
-            .world_from_object
-            .iter()
-            .map(|w| w.transform_vector(Vec3::Y).y)
-            .fold(f32::INFINITY, f32::min);
+        let lowest_up = lowest_up(&out.world_from_object);
         if after_3s > 0.03 || after_10s > 0.05 || lowest_up < 20f32.to_radians().cos() {
             failures.push(format!(
                 "{}: moved {after_3s:.3} m in 3 s, {after_10s:.3} m in 10 s, lowest up {lowest_up:.3}",

@@ -47,6 +47,10 @@ pub struct Category {
     pub mass_kg: f32,
     /// Coulomb friction coefficient against the floor and the hands.
     pub friction: f32,
+    /// The height of the centre of mass as a fraction of the object's height, for objects whose
+    /// mass does not spread evenly over their shape ([`BAG_COM_HEIGHT`], [`FLOOR_LAMP_COM_HEIGHT`],
+    /// [`SUITCASE_COM_HEIGHT`]); `None` for uniform density. The data's simulator reads it.
+    pub com_height: Option<f32>,
     /// Nouns and short phrases that name this category (lower case). The planner adds its own
     /// paraphrase handling on top.
     pub synonyms: &'static [&'static str],
@@ -72,8 +76,43 @@ const fn cat(
         mass_kg,
         friction,
         synonyms,
+        com_height: None,
     }
 }
+
+impl Category {
+    /// This category with its centre of mass at `fraction` of its height ([`Self::com_height`]).
+    const fn com_at(self, fraction: f32) -> Self {
+        Self {
+            com_height: Some(fraction),
+            ..self
+        }
+    }
+}
+
+/// A bag's centre of mass, as a fraction of its height: its load settles at the bottom. The
+/// backpack's hull has a rounded bottom: with the centre of mass at the shape's centroid (46% of
+/// the height), and still at 25%, it fell over on its own within a second of standing on the
+/// floor; at 8% it settles tilted by 12° and stays.
+pub const BAG_COM_HEIGHT: f32 = 0.08;
+
+/// A floor lamp's centre of mass, as a fraction of its height. A floor lamp stands on a weighted
+/// base plate under a cloth shade: with about 60% of its 4 kg in the base, 20% in the pole and
+/// 20% in the shade and socket, the centre of mass is at 27% of the 1.72 m height, and the lamp
+/// tips over its 16 cm base past 19°. At uniform density the 54 cm shade held most of the
+/// volume, the centre of mass was at 80% (1.37 m), and the lamp fell over past 7°: let go after a
+/// push or pull by the hands, which lean it 4 to 18°, it fell in 10 of the 59 pushes and pulls of
+/// `gen --seed 0` (and in 3 more as the hands reached for it, and 11 of the 28 walks past it).
+pub const FLOOR_LAMP_COM_HEIGHT: f32 = 0.27;
+
+/// The suitcase's centre of mass, as a fraction of its height. Its mesh has no feet: the bottom
+/// bulges 6 cm from the edges to the middle across its 25 cm depth, a curve of about 17 cm radius,
+/// and an object on a rounded bottom stands only if its centre of mass is below that radius. At
+/// uniform density it was at 50% (32 cm): left alone, it rocked by up to 11° and fell over in 17
+/// of the 20 walks past it of `gen --seed 0`, and in 6 of its 12 put-downs. A packed case stood
+/// upright carries its wheels, the handle's frame and its settled load low; at 20% (13 cm) it
+/// settles 3° off upright and stays.
+pub const SUITCASE_COM_HEIGHT: f32 = 0.2;
 
 use Dataset::{Behave, Omomo};
 use ObjectClass::*;
@@ -96,7 +135,8 @@ pub static CATEGORIES: [Category; 33] = [
             "daypack",
             "bag",
         ],
-    ),
+    )
+    .com_at(BAG_COM_HEIGHT),
     cat(
         "basketball",
         "Basketball",
@@ -263,7 +303,8 @@ pub static CATEGORIES: [Category; 33] = [
             "roller bag",
             "travel case",
         ],
-    ),
+    )
+    .com_at(SUITCASE_COM_HEIGHT),
     cat(
         "tablesmall",
         "Small table",
@@ -364,7 +405,8 @@ pub static CATEGORIES: [Category; 33] = [
         4.0,
         0.5,
         &["floor lamp", "lamp", "standing lamp", "standard lamp"],
-    ),
+    )
+    .com_at(FLOOR_LAMP_COM_HEIGHT),
     cat(
         "largebox",
         "Large box (OMOMO)",

@@ -1,7 +1,7 @@
 //! The object's physical description: shape, mass and friction.
 
 use glam::Vec3;
-use interdreamer_core::object::{ObjectClass, ObjectModel};
+use interdreamer_core::object::{CATEGORIES, ObjectClass, ObjectModel};
 use rapier3d::parry::transformation::vhacd::VHACDParameters;
 use rapier3d::prelude::{MassProperties, SharedShape};
 
@@ -41,47 +41,20 @@ pub struct ObjectPhysics {
     pub mass_kg: f32,
     /// Coulomb friction coefficient.
     pub friction: f32,
-    /// Centre of mass in the object frame when it is not the shape's centroid: bags
-    /// ([`BAG_COM_HEIGHT`]), the suitcase ([`SUITCASE_COM_HEIGHT`]) and the floor lamp
-    /// ([`FLOOR_LAMP_COM_HEIGHT`]).
+    /// Centre of mass in the object frame when it is not the shape's centroid: the categories
+    /// with a [`interdreamer_core::object::Category::com_height`] (the backpack, the suitcase,
+    /// the floor lamp).
     pub ballast_com_in_object: Option<Vec3>,
 }
 
-/// A bag's centre of mass, as a fraction of its height: its load settles at the bottom. The
-/// backpack's hull has a rounded bottom: with the centre of mass at the shape's centroid (46% of
-/// the height), and still at 25%, it fell over on its own within a second of standing on the
-/// floor; at 8% it settles tilted by 12° and stays.
-pub const BAG_COM_HEIGHT: f32 = 0.08;
-
-/// A floor lamp's centre of mass, as a fraction of its height. A floor lamp stands on a weighted
-/// base plate under a cloth shade: with about 60% of its 4 kg in the base, 20% in the pole and
-/// 20% in the shade and socket, the centre of mass is at 27% of the 1.72 m height, and the lamp
-/// tips over its 16 cm base past 19°. At uniform density the 54 cm shade held most of the
-/// volume, the centre of mass was at 80% (1.37 m), and the lamp fell over past 7°: let go after a
-/// push or pull by the hands, which lean it 4 to 18°, it fell in 10 of the 59 pushes and pulls of
-/// `gen --seed 0` (and in 3 more as the hands reached for it, and 11 of the 28 walks past it).
-pub const FLOOR_LAMP_COM_HEIGHT: f32 = 0.27;
-
-/// The suitcase's centre of mass, as a fraction of its height. Its mesh has no feet: the bottom
-/// bulges 6 cm from the edges to the middle across its 25 cm depth, a curve of about 17 cm radius,
-/// and an object on a rounded bottom stands only if its centre of mass is below that radius. At
-/// uniform density it was at 50% (32 cm): left alone, it rocked by up to 11° and fell over in 17
-/// of the 20 walks past it of `gen --seed 0`, and in 6 of its 12 put-downs. A packed case stood
-/// upright carries its wheels, the handle's frame and its settled load low; at 20% (13 cm) it
-/// settles 3° off upright and stays.
-pub const SUITCASE_COM_HEIGHT: f32 = 0.2;
-
-/// The height of `model`'s centre of mass as a fraction of its height, for the objects whose
-/// mass does not spread evenly over their shape; `None` for the others.
+/// The height of `model`'s centre of mass as a fraction of its height, from its category
+/// ([`interdreamer_core::object::Category::com_height`]); `None` for uniform density and for
+/// objects outside the catalogue.
 fn ballast_height(model: &ObjectModel) -> Option<f32> {
-    if model.class == ObjectClass::Wearable {
-        return Some(BAG_COM_HEIGHT);
-    }
-    match model.id.as_str() {
-        "floorlamp" => Some(FLOOR_LAMP_COM_HEIGHT),
-        "suitcase" => Some(SUITCASE_COM_HEIGHT),
-        _ => None,
-    }
+    model
+        .category
+        .and_then(|i| CATEGORIES.get(i))
+        .and_then(|c| c.com_height)
 }
 
 impl ObjectPhysics {
