@@ -101,8 +101,9 @@ pub const BAG_COM_HEIGHT: f32 = 0.08;
 /// 20% in the shade and socket, the centre of mass is at 27% of the 1.72 m height, and the lamp
 /// tips over its 16 cm base past 19°. At uniform density the 54 cm shade held most of the
 /// volume, the centre of mass was at 80% (1.37 m), and the lamp fell over past 7°: let go after a
-/// push or pull by the hands, which lean it 4 to 18°, it fell in 10 of the 59 pushes and pulls of
-/// `gen --seed 0` (and in 3 more as the hands reached for it, and 11 of the 28 walks past it).
+/// push or pull (one hand's fixed grip leant it 14 to 30° as it was walked, and it was let go at 4
+/// to 9°, in the sequences traced), it fell in 10 of the 59 pushes and pulls of `gen --seed 0`
+/// (and in 3 more as the hands reached for it, and 11 of the 28 walks past it).
 pub const FLOOR_LAMP_COM_HEIGHT: f32 = 0.27;
 
 /// The suitcase's centre of mass, as a fraction of its height. Its mesh has no feet: the bottom
