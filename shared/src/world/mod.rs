@@ -52,8 +52,11 @@ pub const TRANSLATION_SCALE: f32 = 10.0;
 pub const VELOCITY_SCALE: f32 = 0.1;
 /// A human vertex is a contact-vertex candidate within this distance of the object (metres,
 /// |SDF| in any of the past frames, the paper's δ1, or to the last known pose in a future frame
-/// of the known human motion: [`CONTACT_SELECTION`]).
-pub const CONTACT_RADIUS: f32 = 0.05;
+/// of the known human motion: [`CONTACT_SELECTION`]). Wider than the 2 cm at which the prior
+/// attaches a vertex ([`prior::ATTACH_RADIUS`]), so that a rollout that puts the object a few
+/// centimetres off still shows the hands that hold it: at 5 cm the shown set emptied as the
+/// rollout drifted, and the object was dropped (docs/world-model.md, "Where contact vertices lose").
+pub const CONTACT_RADIUS: f32 = 0.10;
 /// Selected contact vertices are at least this far apart (metres): the paper's δ2.
 pub const CONTACT_SPACING: f32 = 0.025;
 /// At most this many contact vertices per step.
