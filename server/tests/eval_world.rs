@@ -167,17 +167,19 @@ fn the_table_has_every_variant_and_contact_vertices_beat_no_action() {
         );
     }
     // And what it shows matters: on these sequences as a whole, the contact vertices beat the
-    // joints. Against the body markers these 243 windows decide nothing: over three seeds of
-    // each on the same data, contact vertices scored 31.8 to 37.9 mm here and markers 37.0 to
-    // 38.6, and the committed seed-0 pair comes out 37.9 against 37.0 while on the whole test
-    // split (5,831 windows) it is 37.2 against 40.3; docs/world-model.md has the comparison.
+    // joints and the body markers. Over three seeds of each (data ca1199794543d126), contact
+    // vertices scored 30.3 to 33.6 mm here and markers 33.5 to 38.2 (means 31.8 and 35.5); on the
+    // whole test split (5,836 windows) 34.5 to 34.7 against 35.1 to 38.1. docs/world-model.md has
+    // the comparison. Pene. is not asserted: markers lead here by about one sd.
     let trans = |v| metric("variants", v, "trans_err_mm");
-    assert!(
-        trans("contact_vertices") < trans("raw_motion"),
-        "contact vertices {} mm vs raw motion {} mm",
-        trans("contact_vertices"),
-        trans("raw_motion")
-    );
+    for other in ["raw_motion", "markers"] {
+        assert!(
+            trans("contact_vertices") < trans(other),
+            "contact vertices {} mm vs {other} {} mm",
+            trans("contact_vertices"),
+            trans(other)
+        );
+    }
 }
 
 /// `--product-only` scores each variant's product file alone, and gives what the full run reports

@@ -116,7 +116,7 @@ fn committed_models_run_for_any_vertex_count() {
 }
 
 /// The committed contact-vertex models were trained on the rows the core encodes now: their
-/// cards name the current contact-vertex selection and output frame (a model trained on other
+/// cards name the current contact-vertex selection, its radius and the output frame (a model trained on other
 /// rows loads and runs, but predicts from inputs it never saw), the window the file has, and the
 /// ONNX size the file has.
 #[test]
@@ -133,6 +133,13 @@ fn committed_contact_vertex_cards_match_the_features_the_core_encodes() {
             assert_eq!(
                 card["contact_selection"],
                 interdreamer_core::world::CONTACT_SELECTION,
+                "{at}"
+            );
+            // The same selection from another radius shows other vertices (5 cm until session 25).
+            let radius = card["contact_radius_m"].as_f64();
+            assert_eq!(
+                radius.map(|r| r as f32),
+                Some(interdreamer_core::world::CONTACT_RADIUS),
                 "{at}"
             );
             assert_eq!(

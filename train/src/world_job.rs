@@ -100,6 +100,9 @@ pub struct ModelCard {
     /// Which contact vertices the steps show
     /// ([`interdreamer_core::world::CONTACT_SELECTION`]).
     pub contact_selection: String,
+    /// How near the object a human vertex must come to be shown (metres,
+    /// [`interdreamer_core::world::CONTACT_RADIUS`]): the selection's name does not say it.
+    pub contact_radius_m: f32,
     /// What the dataset is ([`describe_dataset`]), its train/val sample counts and the sampling
     /// settings.
     pub data: String,
@@ -349,6 +352,7 @@ pub fn run(job: &WorldJob) -> anyhow::Result<ModelCard> {
         outputs: shape.outputs(),
         output_frame: interdreamer_core::world::OUTPUT_FRAME.to_string(),
         contact_selection: interdreamer_core::world::CONTACT_SELECTION.to_string(),
+        contact_radius_m: interdreamer_core::world::CONTACT_RADIUS,
         data: describe_dataset(&job.data),
         train_samples: train.len(),
         val_samples: val.len(),
