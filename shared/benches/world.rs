@@ -5,7 +5,7 @@
 //! same inputs in one run and prints both, with their ratio.
 //!
 //! `cargo bench -p interdreamer-core --bench world`; onnxruntime runs with `$INTERDREAMER_PYTHON`
-//! (else `target/ort-venv/bin/python`, which `cargo xtask test` creates).
+//! (else `ort-venv/bin/python` in `$CARGO_TARGET_DIR` or `target/`, which `cargo xtask test` creates).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -106,7 +106,12 @@ fn compare_onnxruntime(_: &mut Criterion) {
     let tract_us = samples[repeats / 2];
     let python = std::env::var_os("INTERDREAMER_PYTHON")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target/ort-venv/bin/python"));
+        .unwrap_or_else(|| {
+            // Where `cargo xtask test` makes it: in the target directory, wherever that is.
+            std::env::var_os("CARGO_TARGET_DIR")
+                .map_or_else(|| root().join("target"), |t| root().join(t))
+                .join("ort-venv/bin/python")
+        });
     let out = std::process::Command::new(&python)
         .arg(root().join("tests/onnxruntime/run_model.py"))
         .arg(model_path())

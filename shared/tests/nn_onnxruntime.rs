@@ -2,7 +2,8 @@
 //! onnxruntime (PyPI) to 1e-4, for N = 0, 1 and 64.
 //!
 //! onnxruntime runs in Python: the interpreter is `$INTERDREAMER_PYTHON`, else
-//! `target/ort-venv/bin/python` when `cargo xtask test` made it, else `python3`. It must have
+//! `ort-venv/bin/python` in `$CARGO_TARGET_DIR` (else `target/`) when `cargo xtask test` made it,
+//! else `python3`. It must have
 //! `onnxruntime` and `numpy` (`cargo xtask test` and `.ci/run` install them).
 
 use std::path::{Path, PathBuf};
@@ -20,7 +21,9 @@ fn python() -> PathBuf {
     if let Some(p) = std::env::var_os("INTERDREAMER_PYTHON") {
         return PathBuf::from(p);
     }
-    let venv = root().join("target/ort-venv/bin/python");
+    let venv = std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| root().join("target"), |t| root().join(t))
+        .join("ort-venv/bin/python");
     if venv.is_file() {
         return venv;
     }
