@@ -1,5 +1,6 @@
-//! Importing external motion: HumanML3D `.npy` joint positions written by the test itself, the
-//! CMU BVH clips from Debian's `assimp-testmodels`, and malformed inputs of both kinds.
+//! Importing external motion: HumanML3D `.npy` joint positions written by the test itself, CMU
+//! motion-capture clips (BVH, cgspeed's Daz-friendly release) from `../shared/mocap/cmu/`, and
+//! malformed inputs of both kinds.
 
 use glam::{Quat, Vec3};
 use interdreamer_core::body::{BodyModel, JOINT_COUNT, PARENTS, Pose, Skeleton, joint_index};
@@ -15,10 +16,19 @@ const ASSET: &[u8] = include_bytes!(concat!(
     "/../static/assets/body.bin"
 ));
 
-/// The CMU clips (CMU Graphics Lab Motion Capture Database, mocap.cs.cmu.edu) as Debian's
-/// `assimp-testmodels` installs them; `.ci/run` installs the package.
-const CMU_01_01: &str = "/usr/share/assimp/models/BVH/01_01.bvh";
-const CMU_01_03: &str = "/usr/share/assimp/models/BVH/01_03.bvh";
+/// Two CMU clips (CMU Graphics Lab Motion Capture Database, mocap.cs.cmu.edu): a long
+/// playground walk and a short walk, relative to the motion-capture folder.
+const CMU_01_01: &str = "01/01_01.bvh";
+const CMU_02_01: &str = "02/02_01.bvh";
+
+/// The CMU clips' folder: `$INTERDREAMER_MOCAP_DIR`, else `../shared/mocap/cmu/` beside the
+/// repository (`cargo xtask setup --check` lists it with the suite's other outside inputs).
+fn mocap_dir() -> std::path::PathBuf {
+    std::env::var_os("INTERDREAMER_MOCAP_DIR").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/mocap/cmu"),
+        std::path::PathBuf::from,
+    )
+}
 
 fn skeleton() -> Skeleton {
     BodyModel::from_bytes(ASSET)
@@ -30,9 +40,15 @@ fn j(name: &str) -> usize {
     joint_index(name).expect("SMPL joint name")
 }
 
-fn read_cmu(path: &str) -> String {
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e}; install Debian's assimp-testmodels (see .ci/run)"))
+fn read_cmu(clip: &str) -> String {
+    let path = mocap_dir().join(clip);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; the CMU clips come from ../shared/mocap/cmu/ beside the repository (or set \
+             INTERDREAMER_MOCAP_DIR); `cargo xtask setup --check` lists what the tests read",
+            path.display()
+        )
+    })
 }
 
 /// A known motion: 90 frames of walking-like swings with bent knees and elbows, a turning,
@@ -372,10 +388,10 @@ fn cmu_bvh_retargets_with_our_bone_lengths_and_its_root_path() {
     assert_eq!(motion.source, MotionSource::Bvh);
     bone_lengths_kept(&skeleton, &motion);
 
-    // The CMU conversion's unit is about 0.0564 m (inches / 0.45); the leg-length scale must
-    // land near it for an adult body.
+    // The Daz-friendly release is in centimetres of the recorded adult; the leg-length scale
+    // onto our adult body must land near 0.01 m per unit.
     assert!(
-        (0.045..0.07).contains(&info.scale_m_per_unit),
+        (0.008..0.013).contains(&info.scale_m_per_unit),
         "scale {}",
         info.scale_m_per_unit
     );
@@ -462,10 +478,10 @@ fn cmu_bvh_retargets_with_our_bone_lengths_and_its_root_path() {
 #[test]
 fn second_cmu_clip_imports_at_30_fps() {
     let skeleton = skeleton();
-    let text = read_cmu(CMU_01_03);
+    let text = read_cmu(CMU_02_01);
     let (motion, info) = import_bvh_with_info(&skeleton, &text).expect("CMU clip imports");
-    assert_eq!(info.source_frames, 4511);
-    assert_eq!(motion.frame_count(), 4510 / 4 + 1);
+    assert_eq!(info.source_frames, 344);
+    assert_eq!(motion.frame_count(), 343 / 4 + 1);
     bone_lengths_kept(&skeleton, &motion);
 }
 

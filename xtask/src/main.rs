@@ -5,11 +5,14 @@
 //! - `cargo xtask test`              everything CI runs: fmt, clippy (native + wasm32), tests, wasm
 //!   build and the browser end-to-end tests
 //! - `cargo xtask e2e`               only the browser end-to-end tests (after `build-web`)
+//! - `cargo xtask setup [--check]`   install (or only list) what the tests read from outside the
+//!   repository: apt packages, rustup parts, the e2e node packages, the onnxruntime venv, data
 //! - `cargo xtask assets body|objects|all`  rebuild the committed processed assets from their
 //!   registry packages (the anny wheel from PyPI, Debian's sweethome3d-furniture)
 
 mod assets_body;
 mod assets_objects;
+mod setup;
 mod tools;
 mod web;
 
@@ -27,7 +30,7 @@ fn workspace_root() -> PathBuf {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | assets body|objects|all>"
+    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | setup [--check] | assets body|objects|all>"
 }
 
 fn main() -> anyhow::Result<()> {
@@ -44,6 +47,11 @@ fn main() -> anyhow::Result<()> {
         "serve" => serve(&root, rest)?,
         "test" => test(&root)?,
         "e2e" => e2e(&root)?,
+        "setup" => match rest.first().map(String::as_str) {
+            None => setup::ensure(&root)?,
+            Some("--check") => setup::check(&root)?,
+            Some(other) => bail!("unknown setup option `{other}`: cargo xtask setup [--check]"),
+        },
         "assets" => match rest.first().map(String::as_str) {
             Some("body") => assets_body::run(&root)?,
             Some("objects") => assets_objects::run(&root)?,
@@ -85,6 +93,10 @@ fn step(name: &str, f: impl FnOnce() -> anyhow::Result<()>) -> anyhow::Result<()
 
 fn test(root: &Path) -> anyhow::Result<()> {
     let start = Instant::now();
+    step(
+        "set-up: what the tests read from outside the repository",
+        || setup::ensure(root),
+    )?;
     step("cargo fmt --check", || {
         tools::cargo(root, &["fmt", "--all", "--", "--check"])
     })?;

@@ -17,7 +17,7 @@ pub fn run(command: &mut Command) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn cargo_bin() -> String {
+pub fn cargo_bin() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
@@ -47,14 +47,17 @@ fn output(command: &mut Command) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
-/// Adds the wasm32 target with rustup when it is missing.
-pub fn ensure_wasm_target() -> anyhow::Result<()> {
-    let installed =
-        output(Command::new("rustup").args(["target", "list", "--installed"])).unwrap_or_default();
-    if installed
+/// Whether rustup has the wasm32 target installed.
+pub fn has_wasm_target() -> bool {
+    output(Command::new("rustup").args(["target", "list", "--installed"]))
+        .unwrap_or_default()
         .lines()
         .any(|l| l.trim() == "wasm32-unknown-unknown")
-    {
+}
+
+/// Adds the wasm32 target with rustup when it is missing.
+pub fn ensure_wasm_target() -> anyhow::Result<()> {
+    if has_wasm_target() {
         return Ok(());
     }
     println!("adding the wasm32-unknown-unknown target with rustup");
@@ -84,25 +87,35 @@ fn build_bin(root: &Path, package: &str, bin: &str) -> anyhow::Result<PathBuf> {
     Ok(path)
 }
 
-fn is_root() -> bool {
+pub fn is_root() -> bool {
     output(Command::new("id").arg("-u")).is_some_and(|s| s.trim() == "0")
+}
+
+/// `apt-get update`, then installs Debian `packages` without recommends (as root).
+pub fn apt_install(packages: &[&str]) -> anyhow::Result<()> {
+    run(Command::new("apt-get").args(["update", "-qq"]))?;
+    run(Command::new("apt-get")
+        .args(["install", "-y", "-qq", "--no-install-recommends"])
+        .args(packages)
+        .env("DEBIAN_FRONTEND", "noninteractive"))
+}
+
+/// Debian's Chromium: `$CHROMIUM_PATH` when set, else `/usr/bin/chromium(-browser)`.
+pub fn find_chromium() -> Option<PathBuf> {
+    [
+        std::env::var("CHROMIUM_PATH").ok(),
+        Some("/usr/bin/chromium".into()),
+        Some("/usr/bin/chromium-browser".into()),
+    ]
+    .into_iter()
+    .flatten()
+    .map(PathBuf::from)
+    .find(|p| p.is_file())
 }
 
 /// Finds Debian's Chromium, installing it with apt when running as root.
 pub fn ensure_chromium() -> anyhow::Result<PathBuf> {
-    let candidates = [
-        std::env::var("CHROMIUM_PATH").ok(),
-        Some("/usr/bin/chromium".into()),
-        Some("/usr/bin/chromium-browser".into()),
-    ];
-    let find = || {
-        candidates
-            .iter()
-            .flatten()
-            .map(PathBuf::from)
-            .find(|p| p.is_file())
-    };
-    if let Some(found) = find() {
+    if let Some(found) = find_chromium() {
         return Ok(found);
     }
     if !is_root() {
@@ -112,11 +125,18 @@ pub fn ensure_chromium() -> anyhow::Result<PathBuf> {
         );
     }
     println!("installing Debian's chromium with apt-get");
-    run(Command::new("apt-get").arg("update"))?;
-    run(Command::new("apt-get")
-        .args(["install", "-y", "--no-install-recommends", "chromium"])
-        .env("DEBIAN_FRONTEND", "noninteractive"))?;
-    find().context("apt-get installed chromium but /usr/bin/chromium is missing")
+    apt_install(&["chromium"])?;
+    find_chromium().context("apt-get installed chromium but /usr/bin/chromium is missing")
+}
+
+/// Whether `dir/node_modules` was installed from the current lock file.
+pub fn node_modules_fresh(dir: &Path) -> bool {
+    let marker = dir.join("node_modules/.package-lock.json");
+    let lock = dir.join("package-lock.json");
+    match (marker.metadata(), lock.metadata()) {
+        (Ok(m), Ok(l)) => m.modified().ok() >= l.modified().ok(),
+        _ => false,
+    }
 }
 
 /// Installs the e2e harness's node packages (playwright-core, pngjs, gltf-validator, three) from
@@ -127,13 +147,7 @@ pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
             "Node.js 20 or newer is needed for the browser tests: `sudo apt-get install nodejs npm`"
         );
     }
-    let marker = dir.join("node_modules/.package-lock.json");
-    let lock = dir.join("package-lock.json");
-    let fresh = match (marker.metadata(), lock.metadata()) {
-        (Ok(m), Ok(l)) => m.modified().ok() >= l.modified().ok(),
-        _ => false,
-    };
-    if fresh {
+    if node_modules_fresh(dir) {
         return Ok(());
     }
     println!("installing the e2e node packages with npm ci");
@@ -147,30 +161,46 @@ pub fn ensure_node_modules(dir: &Path) -> anyhow::Result<()> {
 /// The onnxruntime version the parity test runs the committed ONNX files in.
 pub const ONNXRUNTIME_VERSION: &str = "1.32.0";
 
+/// The Python whose onnxruntime and numpy the parity test uses, when it is ready:
+/// `$INTERDREAMER_PYTHON` when set, else the venv at `<target>/ort-venv`.
+pub fn onnxruntime_python(root: &Path) -> Option<PathBuf> {
+    let python = std::env::var_os("INTERDREAMER_PYTHON").map_or_else(
+        || target_dir(root).join("ort-venv").join("bin").join("python"),
+        PathBuf::from,
+    );
+    let ready = Command::new(&python)
+        .args(["-c", "import onnxruntime, numpy"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    ready.then_some(python)
+}
+
 /// A Python with onnxruntime and numpy for the world-model parity test: `$INTERDREAMER_PYTHON`
 /// when set, else a venv at `<target>/ort-venv`, created and filled from PyPI on first use.
 pub fn ensure_onnxruntime(root: &Path) -> anyhow::Result<PathBuf> {
+    if let Some(python) = onnxruntime_python(root) {
+        return Ok(python);
+    }
     if let Some(p) = std::env::var_os("INTERDREAMER_PYTHON") {
-        return Ok(PathBuf::from(p));
+        bail!(
+            "INTERDREAMER_PYTHON={} cannot import onnxruntime and numpy",
+            PathBuf::from(p).display()
+        );
     }
     let venv = target_dir(root).join("ort-venv");
     let python = venv.join("bin").join("python");
-    let ready = Command::new(&python)
-        .args(["-c", "import onnxruntime, numpy"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !ready {
-        run(Command::new("python3").arg("-m").arg("venv").arg(&venv))
-            .context("creating a Python venv (install python3-venv)")?;
-        run(Command::new(&python).args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            &format!("onnxruntime=={ONNXRUNTIME_VERSION}"),
-            "numpy",
-        ]))
-        .context("installing onnxruntime from PyPI")?;
-    }
+    run(Command::new("python3").arg("-m").arg("venv").arg(&venv))
+        .context("creating a Python venv (install python3-venv)")?;
+    run(Command::new(&python).args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        &format!("onnxruntime=={ONNXRUNTIME_VERSION}"),
+        "numpy",
+    ]))
+    .context("installing onnxruntime from PyPI")?;
     Ok(python)
 }

@@ -11,8 +11,10 @@
 //! - hips and knees: thigh/shin directions exactly, twist from the knee's hinge plane (the plane
 //!   of hip, knee and ankle), blended towards the foot's direction as the leg straightens, so the
 //!   twist stays stable when the hinge plane is undefined;
-//! - shoulders and elbows: the same with the elbow's hinge plane, blended towards the least
-//!   twist from the parent as the arm straightens;
+//! - shoulders and elbows: the same with the elbow's hinge plane; where the arm is straight
+//!   (the plane undefined) the upper arm's twist is carried over from the nearest frames where
+//!   the elbow is clearly bent, so that it never flips (least twist from the parent in a clip
+//!   whose arm is never bent);
 //! - spine1/spine2: twist interpolated between the hip axis and the shoulder axis; spine3: the
 //!   shoulder axis;
 //! - ankles, collars, neck: the least rotation from the parent's frame (the 22 joints carry no
@@ -129,9 +131,18 @@ pub fn fit_joint_positions(
         ));
     }
     let rest = RestFrame::new(skeleton);
+    // Two passes: the first measures what each frame's elbow hinge says of the upper arms'
+    // twist, the second fits with that twist carried across frames where the arm is straight.
+    let measured: Vec<[Option<ArmTwist>; 2]> = joints
+        .iter()
+        .map(|frame| fit_frame(skeleton, &rest, frame, None).1)
+        .collect();
+    let left = resolve_arm_twist(measured.iter().map(|m| m[0]));
+    let right = resolve_arm_twist(measured.iter().map(|m| m[1]));
     let mut poses: Vec<Pose> = joints
         .iter()
-        .map(|frame| fit_frame(skeleton, &rest, frame))
+        .zip(left.iter().zip(&right))
+        .map(|(frame, (&l, &r))| fit_frame(skeleton, &rest, frame, Some([l, r])).0)
         .collect();
     // One vertical offset for the clip: the fitted feet's lowest point meets the target's.
     let mut target_low = f32::INFINITY;
@@ -220,8 +231,17 @@ fn elbow_hinge_rest(left: bool) -> Vec3 {
     if left { Vec3::NEG_Y } else { Vec3::Y }
 }
 
-fn fit_frame(skeleton: &Skeleton, rest: &RestFrame, t: &[Vec3; HUMANML3D_JOINT_COUNT]) -> Pose {
+/// Fits one frame. `arm_twist_rad` gives each upper arm's twist about its bone from the least
+/// twist (left, right; from [`resolve_arm_twist`]); without it the elbow hinge of this frame
+/// alone sets it. Also returns what this frame's elbow hinges say of that twist.
+fn fit_frame(
+    skeleton: &Skeleton,
+    rest: &RestFrame,
+    t: &[Vec3; HUMANML3D_JOINT_COUNT],
+    arm_twist_rad: Option<[f32; 2]>,
+) -> (Pose, [Option<ArmTwist>; 2]) {
     let mut world = [Quat::IDENTITY; JOINT_COUNT];
+    let mut measured = [None; 2];
 
     // Pelvis: hip axis exact, spine as close as possible.
     world[PELVIS] = align(
@@ -303,10 +323,13 @@ fn fit_frame(skeleton: &Skeleton, rest: &RestFrame, t: &[Vec3; HUMANML3D_JOINT_C
     world[HEAD] = world[NECK];
 
     // Arms: collar by least twist, upper arm and forearm with the elbow hinge.
-    for (collar, shoulder, elbow, wrist, left) in [
+    for (side, (collar, shoulder, elbow, wrist, left)) in [
         (L_COLLAR, L_SHOULDER, L_ELBOW, L_WRIST, true),
         (R_COLLAR, R_SHOULDER, R_ELBOW, R_WRIST, false),
-    ] {
+    ]
+    .into_iter()
+    .enumerate()
+    {
         world[collar] = swing(world[SPINE3], rest.bones[shoulder], t[shoulder] - t[collar]);
         let upper = t[elbow] - t[shoulder];
         let lower = t[wrist] - t[elbow];
@@ -317,7 +340,19 @@ fn fit_frame(skeleton: &Skeleton, rest: &RestFrame, t: &[Vec3; HUMANML3D_JOINT_C
             rest_lower: rest.bones[wrist],
             hinge: hinge_rest,
         };
-        world[shoulder] = chain.solve_upper(upper, lower, swing_only);
+        let hinge = chain.hinge_upper(upper, lower, swing_only);
+        measured[side] = hinge.map(|(bent, weight)| ArmTwist {
+            hinge_rad: twist_about(bent * swing_only.inverse(), upper),
+            weight,
+        });
+        world[shoulder] = match (arm_twist_rad, direction(upper)) {
+            (Some(twist), Some(axis)) => {
+                (Quat::from_axis_angle(axis, twist[side]) * swing_only).normalize()
+            }
+            _ => hinge.map_or(swing_only, |(bent, w)| {
+                swing_only.slerp(bent, w).normalize()
+            }),
+        };
         world[elbow] = align(
             rest.bones[wrist],
             lower,
@@ -337,7 +372,77 @@ fn fit_frame(skeleton: &Skeleton, rest: &RestFrame, t: &[Vec3; HUMANML3D_JOINT_C
         pose.local_rotations[i] = (parent.inverse() * world[i]).normalize();
     }
     pose.root_translation = t[PELVIS] - skeleton.rest_joints[PELVIS];
-    pose
+    (pose, measured)
+}
+
+/// What one frame's elbow hinge says of its upper arm's twist.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ArmTwist {
+    /// The hinge's twist about the upper bone, from the least twist, radians.
+    hinge_rad: f32,
+    /// How far the hinge plane is trusted: 0 for a straight arm, 1 once clearly bent.
+    weight: f32,
+}
+
+/// The signed angle of `rotation` about `axis` (its twist), radians in (-π, π].
+fn twist_about(rotation: Quat, axis: Vec3) -> f32 {
+    let axis = axis.try_normalize().unwrap_or(Vec3::ZERO);
+    let along = Vec3::new(rotation.x, rotation.y, rotation.z).dot(axis);
+    wrap_pi(2.0 * libm::atan2f(along, rotation.w))
+}
+
+/// `angle` wrapped into (-π, π].
+fn wrap_pi(angle: f32) -> f32 {
+    let tau = core::f32::consts::TAU;
+    let wrapped = angle - tau * libm::roundf(angle / tau);
+    if wrapped <= -core::f32::consts::PI {
+        wrapped + tau
+    } else {
+        wrapped
+    }
+}
+
+/// One upper arm's twist for every frame. Where the elbow is clearly bent the hinge sets it;
+/// a straight arm's twist is undefined, so it is interpolated between the nearest clearly bent
+/// frames (unwrapped, so that it never turns the long way), and the hinge of a slightly bent
+/// arm is blended in by its weight. Without any bent frame the arm keeps the least twist.
+fn resolve_arm_twist(measured: impl Iterator<Item = Option<ArmTwist>>) -> Vec<f32> {
+    let measured: Vec<Option<ArmTwist>> = measured.collect();
+    // Clearly bent frames, with their twist unwrapped along the clip.
+    let mut anchors: Vec<(usize, f32)> = Vec::new();
+    for (frame, m) in measured.iter().enumerate() {
+        let Some(m) = m.filter(|m| m.weight >= 1.0) else {
+            continue;
+        };
+        let twist = match anchors.last() {
+            Some(&(_, previous)) => previous + wrap_pi(m.hinge_rad - previous),
+            None => m.hinge_rad,
+        };
+        anchors.push((frame, twist));
+    }
+    let mut next = 0;
+    measured
+        .iter()
+        .enumerate()
+        .map(|(frame, m)| {
+            while next < anchors.len() && anchors[next].0 < frame {
+                next += 1;
+            }
+            let carried = match (next.checked_sub(1).map(|i| anchors[i]), anchors.get(next)) {
+                (_, Some(&(f, twist))) if f == frame => twist,
+                (Some((f0, a)), Some(&(f1, b))) => {
+                    a + (b - a) * (frame - f0) as f32 / (f1 - f0) as f32
+                }
+                (Some((_, a)), None) => a,
+                (None, Some(&(_, b))) => b,
+                (None, None) => 0.0,
+            };
+            match m {
+                Some(m) => carried + m.weight * wrap_pi(m.hinge_rad - carried),
+                None => carried,
+            }
+        })
+        .collect()
 }
 
 /// A two-bone chain (thigh and shin, upper arm and forearm) whose middle joint is a hinge.
@@ -356,6 +461,13 @@ impl Chain {
     /// `lower`. As the chain straightens (the hinge plane becomes undefined) the twist blends
     /// into `fallback`'s (which must also put the upper bone on `upper`).
     fn solve_upper(&self, upper: Vec3, lower: Vec3, fallback: Quat) -> Quat {
+        self.hinge_upper(upper, lower, fallback)
+            .map_or(fallback, |(bent, w)| fallback.slerp(bent, w).normalize())
+    }
+
+    /// The upper joint's world rotation that the hinge plane alone gives, with the weight it
+    /// deserves (0 to 1, from how bent the chain is); `None` when straight or degenerate.
+    fn hinge_upper(&self, upper: Vec3, lower: Vec3, fallback: Quat) -> Option<(Quat, f32)> {
         let (Some(u), Some(l), Some(t0), Some(s0), Some(h)) = (
             direction(upper),
             direction(lower),
@@ -363,11 +475,11 @@ impl Chain {
             self.rest_lower.try_normalize(),
             self.hinge.try_normalize(),
         ) else {
-            return fallback;
+            return None;
         };
         let w = smoothstep(HINGE_NONE, HINGE_FULL, u.cross(l).length());
         if w <= 0.0 {
-            return fallback;
+            return None;
         }
         // Bend angle beta about the hinge with angle(t0, R(h, beta) s0) = angle(u, l):
         // t0 . R s0 = a + b cos(beta) + c sin(beta).
@@ -376,14 +488,13 @@ impl Chain {
         let c = t0.dot(h.cross(s0));
         let r = libm::sqrtf(b * b + c * c);
         if r <= 1e-6 {
-            return fallback;
+            return None;
         }
         let phi = libm::atan2f(c, b);
         let gamma = libm::acosf(((u.dot(l) - a) / r).clamp(-1.0, 1.0));
         let beta = phi + gamma;
         let bent_rest = Quat::from_axis_angle(h, beta) * s0;
-        let bent = align(t0, u, bent_rest, l, fallback);
-        fallback.slerp(bent, w).normalize()
+        Some((align(t0, u, bent_rest, l, fallback), w))
     }
 }
 
@@ -455,6 +566,46 @@ fn direction(v: Vec3) -> Option<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn bent(hinge_rad: f32) -> Option<ArmTwist> {
+        Some(ArmTwist {
+            hinge_rad,
+            weight: 1.0,
+        })
+    }
+
+    #[test]
+    fn a_straight_arm_carries_the_twist_of_its_bent_neighbours_the_short_way() {
+        // Bent at 3.0 rad, straight for three frames, bent again at -3.0 rad (0.28 rad further
+        // on, across the ±π seam): the straight frames step across the seam, not back through 0.
+        let twist = resolve_arm_twist([bent(3.0), None, None, None, bent(-3.0)].into_iter());
+        let tau = core::f32::consts::TAU;
+        let expected = [3.0, 3.07, 3.14, 3.21, tau - 3.0];
+        for (got, want) in twist.iter().zip(expected) {
+            assert!((got - want).abs() < 0.01, "{twist:?}");
+        }
+        // A slightly bent frame blends its hinge in by its weight.
+        let half = Some(ArmTwist {
+            hinge_rad: 1.0,
+            weight: 0.5,
+        });
+        let twist = resolve_arm_twist([bent(0.0), half, bent(0.0)].into_iter());
+        assert!((twist[1] - 0.5).abs() < 1e-6, "{twist:?}");
+        // Before the first and after the last bent frame the nearest one holds; a clip that is
+        // never bent keeps the least twist.
+        let twist = resolve_arm_twist([None, bent(0.4), None].into_iter());
+        assert_eq!(twist, [0.4, 0.4, 0.4]);
+        assert_eq!(resolve_arm_twist([None, None].into_iter()), [0.0, 0.0]);
+    }
+
+    #[test]
+    fn twist_about_reads_the_signed_angle() {
+        let axis = Vec3::new(1.0, 2.0, -0.5).normalize();
+        for angle in [-3.0f32, -1.0, 0.0, 0.5, 2.9] {
+            let got = twist_about(Quat::from_axis_angle(axis, angle), axis);
+            assert!((got - angle).abs() < 1e-5, "{angle}: {got}");
+        }
+    }
 
     #[test]
     fn align_is_exact_on_primary_and_secondary() {

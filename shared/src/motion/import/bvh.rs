@@ -10,7 +10,7 @@
 //! Retargeting: every output frame (resampled to [`FPS`], interpolating each joint's local
 //! rotation and translation) is played through the BVH's own forward kinematics, the world
 //! positions of the joints that correspond to SMPL's 22 HumanML3D joints are picked by name
-//! (CMU/cgspeed and Mixamo names; see [`smpl_targets`]), scaled, and fitted with
+//! (CMU, cgspeed's Daz-friendly CMU release and Mixamo names; see `Mapping`), scaled, and fitted with
 //! [`fit_joint_positions`].
 //!
 //! Units: BVH files carry no unit (the CMU conversion uses about 0.0564 m per unit, others use
@@ -482,7 +482,7 @@ fn find(bvh: &Bvh, names: &[&str]) -> Option<usize> {
 fn require(bvh: &Bvh, names: &[&str]) -> Result<usize, MotionError> {
     find(bvh, names).ok_or_else(|| {
         MotionError::Import(format!(
-            "BVH: no joint named {} (CMU or Mixamo names are needed)",
+            "BVH: no joint named {} (CMU, Daz or Mixamo names are needed)",
             names.join(" or ")
         ))
     })
@@ -496,14 +496,23 @@ impl Mapping {
         let has_spine2 = find(bvh, &["Spine2"]).is_some();
         Ok(Self {
             hips: require(bvh, &["Hips", "Hip", "Pelvis"])?,
-            up_leg: side(&["LeftUpLeg", "LeftHip"], &["RightUpLeg", "RightHip"])?,
-            leg: side(&["LeftLeg", "LeftKnee"], &["RightLeg", "RightKnee"])?,
-            foot: side(&["LeftFoot", "LeftAnkle"], &["RightFoot", "RightAnkle"])?,
+            up_leg: side(
+                &["LeftUpLeg", "LeftHip", "lThigh"],
+                &["RightUpLeg", "RightHip", "rThigh"],
+            )?,
+            leg: side(
+                &["LeftLeg", "LeftKnee", "lShin"],
+                &["RightLeg", "RightKnee", "rShin"],
+            )?,
+            foot: side(
+                &["LeftFoot", "LeftAnkle", "lFoot"],
+                &["RightFoot", "RightAnkle", "rFoot"],
+            )?,
             toe: [
-                find(bvh, &["LeftToeBase", "LeftToe"]),
-                find(bvh, &["RightToeBase", "RightToe"]),
+                find(bvh, &["LeftToeBase", "LeftToe", "lToe"]),
+                find(bvh, &["RightToeBase", "RightToe", "rToe"]),
             ],
-            spine: require(bvh, &["Spine", "LowerBack", "Chest"])?,
+            spine: require(bvh, &["Spine", "LowerBack", "abdomen", "Chest"])?,
             spine_mid: if has_spine2 {
                 find(bvh, &["Spine1"])
             } else {
@@ -513,15 +522,21 @@ impl Mapping {
             neck: find(bvh, &["Neck1", "Neck"]),
             head: require(bvh, &["Head"])?,
             shoulder: [
-                find(bvh, &["LeftShoulder", "LeftCollar"]),
-                find(bvh, &["RightShoulder", "RightCollar"]),
+                find(bvh, &["LeftShoulder", "LeftCollar", "lCollar"]),
+                find(bvh, &["RightShoulder", "RightCollar", "rCollar"]),
             ],
-            arm: side(&["LeftArm", "LeftUpArm"], &["RightArm", "RightUpArm"])?,
-            fore_arm: side(
-                &["LeftForeArm", "LeftLowArm"],
-                &["RightForeArm", "RightLowArm"],
+            arm: side(
+                &["LeftArm", "LeftUpArm", "lShldr"],
+                &["RightArm", "RightUpArm", "rShldr"],
             )?,
-            hand: side(&["LeftHand", "LeftWrist"], &["RightHand", "RightWrist"])?,
+            fore_arm: side(
+                &["LeftForeArm", "LeftLowArm", "lForeArm"],
+                &["RightForeArm", "RightLowArm", "rForeArm"],
+            )?,
+            hand: side(
+                &["LeftHand", "LeftWrist", "lHand"],
+                &["RightHand", "RightWrist", "rHand"],
+            )?,
         })
     }
 }
