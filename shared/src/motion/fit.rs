@@ -580,9 +580,10 @@ mod tests {
         // on, across the ±π seam): the straight frames step across the seam, not back through 0.
         let twist = resolve_arm_twist([bent(3.0), None, None, None, bent(-3.0)].into_iter());
         let tau = core::f32::consts::TAU;
-        let expected = [3.0, 3.07, 3.14, 3.21, tau - 3.0];
-        for (got, want) in twist.iter().zip(expected) {
-            assert!((got - want).abs() < 0.01, "{twist:?}");
+        let step = (tau - 6.0) / 4.0;
+        for (k, got) in twist.iter().enumerate() {
+            let want = 3.0 + step * k as f32;
+            assert!((got - want).abs() < 1e-5, "{twist:?}");
         }
         // A slightly bent frame blends its hinge in by its weight.
         let half = Some(ArmTwist {
