@@ -9,13 +9,14 @@ use anyhow::Context;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::body::JOINT_COUNT;
 use interdreamer_core::metrics::InteractionMetrics;
+use interdreamer_core::metrics::Quality;
 use interdreamer_core::metrics::interaction::{
     ContactReference, contact_map_distance, part_contact_fractions,
 };
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, quality, score};
 use interdreamer_core::plan::Plan;
 use interdreamer_core::retrieval::ContactMapDb;
 use interdreamer_core::world::{ActionVariant, ModelShape};
@@ -269,6 +270,10 @@ struct Summary<'a> {
     /// CMD's contact map of the sequence: per SMPL part in contact at all, the fraction of frames
     /// it is within 3 cm of the object.
     part_contact: std::collections::BTreeMap<&'static str, f32>,
+    /// The per-sequence quality gates and every step's outcome on the object.
+    quality: &'a Quality,
+    /// The failed gates and outcomes, for people.
+    quality_failures: Vec<String>,
     sequence_fingerprint: String,
 }
 
@@ -300,6 +305,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
     let m = &run_score(body, object, &generated, &mut times)?;
+    let quality = quality(body, object, &plan, &generated, m);
     let fractions = generated_contact_fractions(body, object, &generated)?;
     let part_contact = interdreamer_core::body::JOINT_NAMES
         .iter()
@@ -338,6 +344,8 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
             penetration_intended_mm2: r.intended_penetration_energy * 1e6,
             penetration_mm2: r.penetration_energy * 1e6,
         }),
+        quality: &quality,
+        quality_failures: quality.failures(),
         sequence_fingerprint: generated.sequence.fingerprint(),
     };
     println!("{}", serde_json::to_string(&summary)?);
@@ -391,6 +399,62 @@ pub struct VariantScores {
     /// reference of the same motion (`None` without any), and how many prompts had one.
     pub cmd: Option<f32>,
     pub cmd_prompts: usize,
+    /// Each quality gate's distribution over the prompts that generated.
+    pub gates: Vec<GateDistribution>,
+    /// Step outcomes over all prompts, and how many failed.
+    pub outcomes: usize,
+    pub outcomes_failed: usize,
+    /// The prompts whose sequence failed a gate or an outcome, with what failed.
+    pub failing: Vec<FailingPrompt>,
+}
+
+/// One quality gate over a prompt list: the distribution of its per-sequence value.
+#[derive(Debug, Clone, Serialize)]
+pub struct GateDistribution {
+    pub name: &'static str,
+    pub limit: f32,
+    pub median: f32,
+    pub p95: f32,
+    pub worst: f32,
+    /// Sequences over the limit.
+    pub failed: usize,
+}
+
+/// A prompt whose sequence failed its quality gates.
+#[derive(Debug, Clone, Serialize)]
+pub struct FailingPrompt {
+    pub text: String,
+    pub failures: Vec<String>,
+}
+
+/// The distribution of every gate over `qualities` (all of one variant's sequences).
+pub fn gate_distributions(qualities: &[Quality]) -> Vec<GateDistribution> {
+    use interdreamer_core::metrics::interaction::quantile;
+    let Some(first) = qualities.first() else {
+        return Vec::new();
+    };
+    first
+        .gates
+        .iter()
+        .enumerate()
+        .map(|(i, gate)| {
+            let values: Vec<f32> = qualities
+                .iter()
+                .filter_map(|q| q.gates.get(i).map(|g| g.value))
+                .collect();
+            GateDistribution {
+                name: gate.name,
+                limit: gate.limit,
+                median: quantile(&values, 0.5),
+                p95: quantile(&values, 0.95),
+                worst: values.iter().copied().fold(0.0, f32::max),
+                failed: qualities
+                    .iter()
+                    .filter(|q| q.gates.get(i).is_some_and(|g| !g.ok))
+                    .count(),
+            }
+        })
+        .collect()
 }
 
 /// The CMD references of a file of [`ContactReference`] lines; none when the file is missing.
@@ -489,9 +553,11 @@ pub fn score_variant(
     let mut first_error = None;
     let mut times = Vec::new();
     let mut cmds = Vec::new();
+    let mut qualities = Vec::new();
+    let mut failing = Vec::new();
     for text in prompts {
         let start = Instant::now();
-        let result = (|| -> anyhow::Result<(Generated, InteractionMetrics, f64)> {
+        let result = (|| -> anyhow::Result<(Generated, InteractionMetrics, f64, Quality)> {
             let plan = interdreamer_core::plan::plan_builtin(text)?;
             let plan_ms = start.elapsed().as_secs_f64() * 1e3;
             let object = objects.get(&plan.object)?;
@@ -504,10 +570,18 @@ pub fn score_variant(
             if let Some(cmd) = cmd_against(references, text, seed, body, object, &g)? {
                 cmds.push(cmd);
             }
-            Ok((g, m, t.total_ms()))
+            let q = quality(body, object, &plan, &g, &m);
+            Ok((g, m, t.total_ms(), q))
         })();
         match result {
-            Ok((g, m, ms)) => {
+            Ok((g, m, ms, q)) => {
+                if !q.ok {
+                    failing.push(FailingPrompt {
+                        text: text.clone(),
+                        failures: q.failures(),
+                    });
+                }
+                qualities.push(q);
                 times.push(ms);
                 let m = &m;
                 gaps.extend_from_slice(&m.hold_gaps_m);
@@ -546,6 +620,14 @@ pub fn score_variant(
         median_generate_ms: median(&mut times),
         cmd: (!cmds.is_empty()).then(|| cmds.iter().sum::<f32>() / cmds.len() as f32),
         cmd_prompts: cmds.len(),
+        gates: gate_distributions(&qualities),
+        outcomes: qualities.iter().map(|q| q.outcomes.len()).sum(),
+        outcomes_failed: qualities
+            .iter()
+            .flat_map(|q| &q.outcomes)
+            .filter(|o| !o.ok)
+            .count(),
+        failing,
     })
 }
 
@@ -612,6 +694,29 @@ pub fn eval_interaction(args: EvalInteractionArgs, body: &BodyModel) -> anyhow::
         );
         if let Some(e) = &r.first_error {
             println!("    first failure: {e}");
+        }
+    }
+    for r in &rows {
+        println!(
+            "  {}: per-sequence quality gates ({} of {} sequences pass; {} of {} step outcomes failed)",
+            r.variant,
+            r.prompts - r.failed - r.failing.len(),
+            r.prompts - r.failed,
+            r.outcomes_failed,
+            r.outcomes
+        );
+        println!(
+            "    {:<18} {:>8} {:>8} {:>8} {:>8} {:>7}",
+            "gate", "limit", "median", "p95", "worst", "failed"
+        );
+        for g in &r.gates {
+            println!(
+                "    {:<18} {:>8.1} {:>8.2} {:>8.2} {:>8.2} {:>7}",
+                g.name, g.limit, g.median, g.p95, g.worst, g.failed
+            );
+        }
+        for f in &r.failing {
+            println!("    FAIL {}: {}", f.text, f.failures.join("; "));
         }
     }
     if let Some(r) = rows.first() {

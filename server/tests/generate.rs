@@ -83,6 +83,43 @@ fn generate_writes_the_sequence_it_summarises() {
     }
     assert!(summary["hold_gap_p95_mm"].as_f64().expect("gap") < 30.0);
     assert!(summary["pene_pct"].as_f64().expect("pene") < 5.0);
+    // The quality gates of this one sequence, and the outcome of each step on the box.
+    let quality = &summary["quality"];
+    let gates: Vec<&str> = quality["gates"]
+        .as_array()
+        .expect("gates")
+        .iter()
+        .map(|g| g["name"].as_str().expect("a gate name"))
+        .collect();
+    assert_eq!(
+        gates,
+        [
+            "hold_p95_mm",
+            "hold_window_mm",
+            "pene_pct",
+            "body_in_object_mm",
+            "grip_slide_mm",
+            "floating_frames"
+        ]
+    );
+    let outcomes: Vec<(&str, bool)> = quality["outcomes"]
+        .as_array()
+        .expect("outcomes")
+        .iter()
+        .map(|o| {
+            (
+                o["kind"].as_str().expect("kind"),
+                o["ok"].as_bool().expect("ok"),
+            )
+        })
+        .collect();
+    assert_eq!(outcomes, [("pick_up", true), ("carry", true)], "{quality}");
+    let failures = summary["quality_failures"].as_array().expect("failures");
+    assert_eq!(
+        quality["ok"].as_bool(),
+        Some(failures.is_empty()),
+        "{summary}"
+    );
     // The object moves: it was carried.
     let first = seq.world_from_object(0).expect("pose").translation;
     let last = seq
@@ -131,6 +168,39 @@ fn the_dev_prompts_keep_held_objects_in_the_hands() {
     assert!(get("hold_gap_p95_mm") < 30.0, "{cv}");
     assert!(get("pene_pct") < 1.0, "{cv}");
     assert!(get("max_floor_penetration_mm") < 5.0, "{cv}");
+    // Per-sequence quality: each gate's distribution over the prompts, and the failing prompts
+    // with what failed; the kicked basketballs roll (their outcome passes).
+    let gates = cv["gates"].as_array().expect("gates");
+    assert_eq!(gates.len(), 6, "{cv}");
+    for g in gates {
+        let (median, p95, worst) = (g["median"].as_f64(), g["p95"].as_f64(), g["worst"].as_f64());
+        let (median, p95, worst) = (
+            median.expect("median"),
+            p95.expect("p95"),
+            worst.expect("worst"),
+        );
+        assert!(median <= p95 && p95 <= worst, "{g}");
+    }
+    let failing = cv["failing"].as_array().expect("failing prompts");
+    let failed_gates: u64 = gates
+        .iter()
+        .map(|g| g["failed"].as_u64().expect("failed"))
+        .sum();
+    assert!(
+        failing.len() as u64 <= failed_gates + get("outcomes_failed") as u64,
+        "{cv}"
+    );
+    assert!(get("outcomes") > 40.0, "{cv}");
+    for f in failing {
+        let text = f["text"].as_str().expect("text").to_lowercase();
+        let failures = f["failures"].as_array().expect("failures");
+        assert!(!failures.is_empty(), "{f}");
+        // Only the yoga ball (heavy, slow off the foot) still rolls short.
+        let kick_failed = failures
+            .iter()
+            .any(|x| x.as_str().is_some_and(|x| x.contains(" kick:")));
+        assert!(!kick_failed || text.contains("yoga"), "a kick failed: {f}");
+    }
     // CMD against the committed physics-simulated references (`interdreamer-train
     // interaction-reference`), all 40 of the same motion.
     for row in rows {

@@ -9,7 +9,7 @@ use interdreamer_core::metrics::InteractionMetrics;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::{FrameTarget, OptimConfig, OptimError, Refiner};
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, score};
+use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, quality, score};
 use interdreamer_core::plan::plan_builtin;
 use interdreamer_core::retrieval::ContactMapDb;
 use interdreamer_core::world::{ActionVariant, ModelShape, StepPredictor};
@@ -355,6 +355,115 @@ fn an_untouched_object_falls_and_then_rests() {
         "rests on the floor: {last_height}"
     );
     assert_eq!(refiner.untouched_step(last, before), last, "and stays");
+}
+
+/// Steps an object nothing touches for `frames` frames from `start`, moving at `speed_mps`
+/// along +Z in the frame before; returns every pose.
+fn coast(
+    object: &ObjectModel,
+    start: RigidTransform,
+    speed_mps: f32,
+    frames: usize,
+) -> Vec<RigidTransform> {
+    let body = body();
+    let refiner = Refiner::new(&body, object, OptimConfig::default());
+    let mut before = start;
+    before.translation.z -= speed_mps / 30.0;
+    let mut last = start;
+    let mut out = Vec::new();
+    for _ in 0..frames {
+        let next = refiner.untouched_step(last, before);
+        before = last;
+        last = next;
+        out.push(next);
+    }
+    out
+}
+
+#[test]
+fn a_kicked_ball_rolls_on_after_the_foot_leaves_it() {
+    let body = body();
+    let models = models();
+    for text in [
+        "a person kicks the basketball forward",
+        "someone kicks the basketball with the right foot",
+    ] {
+        let g = run(text, 1, &body, &models);
+        let plan = plan_builtin(text).expect("plans");
+        let object = object(&g.sequence.object);
+        let metrics = score(&body, &object, &g).expect("scores");
+        let q = quality(&body, &object, &plan, &g, &metrics);
+        let kick = q
+            .outcomes
+            .iter()
+            .find(|o| o.kind == "kick")
+            .unwrap_or_else(|| panic!("{text}: no kick outcome in {:?}", q.outcomes));
+        assert!(kick.ok, "{text}: {kick:?}");
+    }
+}
+
+#[test]
+fn a_ball_let_go_on_the_floor_rolls_on_and_slows_to_a_stop() {
+    let ball = object("basketball");
+    let on_floor = RigidTransform::new(
+        Quat::IDENTITY,
+        Vec3::new(0.0, -lowest_y(&ball, &RigidTransform::IDENTITY), 0.0),
+    );
+    // 3 m/s, as a kick leaves it: v² / (2 a) = 9 / 3.2 = 2.8 m of rolling.
+    let path = coast(&ball, on_floor, 3.0, 150);
+    let centre = ball.mesh.aabb().center();
+    let start = on_floor.transform_point(centre);
+    let travelled = path.last().expect("frames").transform_point(centre).z - start.z;
+    assert!((2.3..3.3).contains(&travelled), "rolled {travelled} m");
+    assert!(
+        path.iter()
+            .all(|p| (p.transform_point(centre).x - start.x).abs() < 1e-4),
+        "straight"
+    );
+    // Slowing down, frame by frame, to a stop, and always on the floor.
+    let steps: Vec<f32> = path
+        .windows(2)
+        .map(|w| w[1].transform_point(centre).z - w[0].transform_point(centre).z)
+        .collect();
+    assert!(
+        steps.windows(2).all(|w| w[1] <= w[0] + 1e-5),
+        "never speeds up"
+    );
+    assert!(steps.last().copied().unwrap_or(1.0) < 1e-6, "comes to rest");
+    for p in &path {
+        assert!(
+            lowest_y(&ball, p).abs() < 1e-3,
+            "off the floor: {}",
+            lowest_y(&ball, p)
+        );
+    }
+    // It rolls: it turns about the axis across its heading, by the distance over its radius.
+    let turned = path
+        .last()
+        .expect("frames")
+        .rotation
+        .angle_between(Quat::IDENTITY);
+    assert!(turned > 0.1, "turned {turned} rad");
+}
+
+#[test]
+fn a_box_let_go_on_the_floor_stays_and_a_slow_ball_does_not_roll() {
+    // Pushes, pulls and drags are planned with the object stopping where the hands let go.
+    let boxed = object("boxmedium");
+    let on_floor = RigidTransform::new(
+        Quat::IDENTITY,
+        Vec3::new(0.0, -lowest_y(&boxed, &RigidTransform::IDENTITY), 0.0),
+    );
+    let path = coast(&boxed, on_floor, 1.0, 30);
+    assert!(path.iter().all(|p| *p == on_floor), "the box moved");
+    // A ball below the rest speed does not move either.
+    let ball = object("basketball");
+    let ball_on_floor = RigidTransform::new(
+        Quat::IDENTITY,
+        Vec3::new(0.0, -lowest_y(&ball, &RigidTransform::IDENTITY), 0.0),
+    );
+    let still = coast(&ball, ball_on_floor, 0.02, 10);
+    assert!(still.iter().all(|p| *p == ball_on_floor), "the ball rolled");
 }
 
 #[test]

@@ -7,7 +7,11 @@
 //! - **object-floor penetration**: the deepest object mesh vertex below the floor (y = 0);
 //! - **floating**: frames in which the object touches neither the body (no contact-mesh vertex
 //!   within [`SUPPORT_RADIUS_M`]) nor the floor (lowest vertex above [`SUPPORT_RADIUS_M`]) and is
-//!   not falling (vertical acceleration above −g/2).
+//!   not falling (vertical acceleration above −g/2);
+//! - per sequence, the worst of them: the worst [`HOLD_WINDOW_FRAMES`]-frame window of hold
+//!   contact distance, the worst frame's Pene., the deepest contact-mesh vertex inside the object
+//!   (an object through the head shows here) and how far a holding part's grip slides over the
+//!   object during a hold (the part's centre in the object's frame, from where the hold began).
 
 use glam::Vec3;
 
@@ -21,6 +25,9 @@ use crate::world::eval::penetration_pct;
 pub const SUPPORT_RADIUS_M: f32 = 0.02;
 /// Gravity (m/s²).
 const GRAVITY: f32 = 9.81;
+/// Frames of the window over which the worst hold contact distance is averaged (a third of a
+/// second: long enough that a one-frame graze does not count, short enough to catch a slip).
+pub const HOLD_WINDOW_FRAMES: usize = 10;
 
 /// Interaction metrics of one sequence.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
@@ -37,6 +44,43 @@ pub struct InteractionMetrics {
     /// Frames in which the object floats, and their share of all frames (percent).
     pub floating_frames: usize,
     pub floating_pct: f32,
+    /// The frame of each entry of `hold_gaps_m`.
+    #[serde(skip)]
+    pub hold_gap_frames: Vec<usize>,
+    /// The worst mean hold contact distance over [`HOLD_WINDOW_FRAMES`] consecutive hold frames
+    /// (over a shorter run of hold frames, its mean), metres.
+    pub worst_hold_window_m: f32,
+    /// The largest Pene. of a single frame (percent).
+    pub worst_frame_penetration_pct: f32,
+    /// How deep the deepest contact-mesh vertex is inside the object (metres, 0 if none).
+    pub max_body_in_object_m: f32,
+    /// How far a holding part's centre moved over the object's surface during a hold, the
+    /// largest over the holds and their parts (metres, in the object's frame).
+    pub max_grip_slide_m: f32,
+}
+
+/// The worst mean of `window` consecutive values of `gaps` whose `frames` follow each other
+/// (a run shorter than `window` counts with its own mean); 0 for none.
+pub fn worst_window_mean(gaps: &[f32], frames: &[usize], window: usize) -> f32 {
+    let window = window.max(1);
+    let mut worst: f32 = 0.0;
+    let mut run_start = 0;
+    for i in 0..=gaps.len().min(frames.len()) {
+        let run_ends =
+            i == gaps.len().min(frames.len()) || (i > run_start && frames[i] != frames[i - 1] + 1);
+        if !run_ends {
+            continue;
+        }
+        let run = &gaps[run_start..i];
+        if !run.is_empty() {
+            let width = window.min(run.len());
+            for w in run.windows(width) {
+                worst = worst.max(w.iter().sum::<f32>() / width as f32);
+            }
+        }
+        run_start = i;
+    }
+    worst
 }
 
 /// The `q`-quantile (0..=1) of `values` by nearest rank; 0 for none.
@@ -73,6 +117,9 @@ pub fn interaction_metrics(
     let mut penetration_sum = 0.0;
     let mut heights = Vec::with_capacity(frames);
     let mut touched = Vec::with_capacity(frames);
+    // Where each holding part's centre sat on the object (object frame) when its hold began,
+    // keyed by (interval, part).
+    let mut grip_origin: Vec<((usize, BodyPart), Vec3)> = Vec::new();
     for f in 0..frames {
         let joints = body.forward_kinematics(&poses[f]);
         body.contact.skin_positions_into(&joints, &mut skinned)?;
@@ -109,6 +156,49 @@ pub fn interaction_metrics(
                 }
             }
             metrics.hold_gaps_m.push(gap);
+            metrics.hold_gap_frames.push(f);
+        }
+        // Grip slide: each holding part's centre, in the object's frame.
+        for (k, interval) in intervals.iter().enumerate() {
+            if interval.kind != ContactKind::Hold
+                || f < interval.start_frame
+                || f >= interval.end_frame
+            {
+                continue;
+            }
+            for &part in &interval.parts {
+                let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| *p == part) else {
+                    continue;
+                };
+                let points: Vec<Vec3> = vertices
+                    .iter()
+                    .filter_map(|&v| skinned.get(v as usize).copied())
+                    .collect();
+                if points.is_empty() {
+                    continue;
+                }
+                let centre_in_world = points.iter().sum::<Vec3>() / points.len() as f32;
+                let centre_in_object = object_from_world.transform_point(centre_in_world);
+                match grip_origin.iter().find(|(key, _)| *key == (k, part)) {
+                    Some((_, origin)) => {
+                        metrics.max_grip_slide_m = metrics
+                            .max_grip_slide_m
+                            .max(origin.distance(centre_in_object));
+                    }
+                    None => grip_origin.push(((k, part), centre_in_object)),
+                }
+            }
+        }
+        // The deepest body vertex inside the object (only those inside its bounding box can be).
+        for p in &skinned {
+            let q = object_from_world.transform_point(*p);
+            if q.cmplt(aabb.min).any() || q.cmpgt(aabb.max).any() {
+                continue;
+            }
+            let d = object.signed_distance(q);
+            if d < 0.0 {
+                metrics.max_body_in_object_m = metrics.max_body_in_object_m.max(-d);
+            }
         }
         // Pene.: only where the object is within reach of the body.
         let near_body = skinned
@@ -116,7 +206,9 @@ pub fn interaction_metrics(
             .any(|p| p.distance_squared(centre) < (radius + 0.05) * (radius + 0.05));
         if near_body {
             let sdf = body.posed_sdf(&joints)?;
-            penetration_sum += penetration_pct(&sdf, &pose, &samples);
+            let pct = penetration_pct(&sdf, &pose, &samples);
+            penetration_sum += pct;
+            metrics.worst_frame_penetration_pct = metrics.worst_frame_penetration_pct.max(pct);
         }
         let lowest = hull
             .iter()
@@ -152,6 +244,11 @@ pub fn interaction_metrics(
     }
     metrics.hold_gap_median_m = quantile(&metrics.hold_gaps_m, 0.5);
     metrics.hold_gap_p95_m = quantile(&metrics.hold_gaps_m, 0.95);
+    metrics.worst_hold_window_m = worst_window_mean(
+        &metrics.hold_gaps_m,
+        &metrics.hold_gap_frames,
+        HOLD_WINDOW_FRAMES,
+    );
     Ok(metrics)
 }
 
@@ -271,4 +368,27 @@ pub fn parse_prompt_list(data: &str) -> Result<Vec<String>, PromptListError> {
         return Err(PromptListError::Empty);
     }
     Ok(prompts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_worst_window_is_taken_within_runs_of_consecutive_hold_frames() {
+        // Two holds: frames 0..12 clean but for one 30 mm graze, frames 20..25 slipping.
+        let mut gaps = vec![0.0; 12];
+        gaps[5] = 0.03;
+        let mut frames: Vec<usize> = (0..12).collect();
+        gaps.extend([0.01, 0.02, 0.03, 0.04, 0.05]);
+        frames.extend(20..25);
+        let worst = worst_window_mean(&gaps, &frames, 10);
+        // The short run counts with its own mean (30 mm); the graze averages to 3 mm.
+        assert!((worst - 0.03).abs() < 1e-6, "{worst}");
+        // Windows do not bridge the gap between the runs: joined, 10 frames would mix both.
+        let joined: Vec<usize> = (0..17).collect();
+        let bridged = worst_window_mean(&gaps, &joined, 10);
+        assert!(bridged < worst, "{bridged}");
+        assert_eq!(worst_window_mean(&[], &[], 10), 0.0);
+    }
 }

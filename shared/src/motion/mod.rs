@@ -33,6 +33,10 @@ pub use rig::Rig;
 pub use synth::{kick_speed_mps, synthesize};
 
 /// Frames per second of every motion the core makes or imports.
+/// How fast a ball rolling on the floor slows down, m/s²: the synthesiser's planned rolls and
+/// the pipeline's untouched ball ([`crate::optim::untouched`]) use the same value, so that a ball
+/// ends where the steps planned after it expect it.
+pub const ROLL_DECEL_MPS2: f32 = 1.6;
 pub const FPS: u32 = 30;
 
 /// Longest motion accepted, in frames (5 minutes at [`FPS`]).

@@ -20,8 +20,11 @@
 //! the paper optimises only above a loss threshold. The object is always lifted out of the
 //! floor.
 //!
-//! An object nothing touches is not the world model's to move ([`Refiner::untouched_step`]): it
-//! falls under gravity, keeping its velocity and spin, and rests where it lands.
+//! An object nothing touches is not the world model's to move ([`Refiner::untouched_step`], in
+//! [`untouched`]): it falls under gravity, keeping its velocity and spin, and rests where it
+//! lands; a ball rolls on until rolling resistance stops it.
+
+pub mod untouched;
 
 use glam::{DVec3, Mat3, Quat, Vec3};
 
@@ -356,40 +359,6 @@ impl<'a> Refiner<'a> {
         } else {
             0.0
         }
-    }
-
-    /// The next pose of an object nothing touches, from its last two poses (most recent first):
-    /// in the air it keeps its velocity and spin and falls under gravity; on the floor (lowest
-    /// point within 2 mm of it) it stays where it is. It never ends below the floor.
-    pub fn untouched_step(&self, last: RigidTransform, before: RigidTransform) -> RigidTransform {
-        const GRAVITY: f32 = 9.81;
-        const ON_FLOOR_M: f32 = 0.002;
-        let dt = 1.0 / crate::motion::FPS as f32;
-        let lowest = self
-            .hull_in_object
-            .iter()
-            .map(|p| last.transform_point(*p).y)
-            .fold(f32::INFINITY, f32::min);
-        let mut next = last;
-        if lowest.is_finite() && lowest > ON_FLOOR_M {
-            // Velocities from the last two poses, about the centre.
-            let centre = last.transform_point(self.centre_in_object);
-            let velocity = centre - before.transform_point(self.centre_in_object);
-            let spin = (last.rotation * before.rotation.inverse()).normalize();
-            let rotation = (spin * last.rotation).normalize();
-            let moved = centre + velocity + Vec3::new(0.0, -GRAVITY * dt * dt, 0.0);
-            next = RigidTransform::new(rotation, moved - rotation * self.centre_in_object);
-            if self.lift_out_of_floor(&mut next) > 0.0 {
-                // Landed: it comes to rest on the floor, as it was turned, half a step on.
-                next = last;
-                next.translation.x += 0.5 * velocity.x;
-                next.translation.z += 0.5 * velocity.z;
-                next.translation.y -= lowest;
-            }
-        } else {
-            self.lift_out_of_floor(&mut next);
-        }
-        next
     }
 
     /// `point_in_object` moved towards its closest surface point by at most

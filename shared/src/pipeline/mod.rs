@@ -272,6 +272,27 @@ pub fn score(
     .map_err(|e| PipelineError::Metrics(e.to_string()))
 }
 
+/// The quality gates of a generated sequence ([`crate::metrics::Quality`]): its interaction
+/// `metrics` (from [`score`]) and the outcome of every step on the object, on what is stored.
+pub fn quality(
+    body: &BodyModel,
+    object: &ObjectModel,
+    plan: &Plan,
+    generated: &Generated,
+    metrics: &InteractionMetrics,
+) -> crate::metrics::Quality {
+    let sequence = &generated.sequence;
+    let outcomes = crate::metrics::check_outcomes(
+        &body.skeleton,
+        plan,
+        &ObjectSpec::from_model(object),
+        &generated.motion,
+        &sequence.poses(),
+        &sequence.object_path(),
+    );
+    crate::metrics::Quality::new(metrics, outcomes)
+}
+
 /// The world models of one action variant.
 #[derive(Clone, Copy)]
 pub struct WorldModels<'a> {
@@ -394,6 +415,37 @@ pub fn holding_parts(body: &BodyModel, motion: &HumanMotion) -> Vec<Vec<Vec<u32>
         .collect()
 }
 
+/// Per frame of `motion`, whether it follows a strike (a kick) that was the last touch of its
+/// step: the strike's contact lasts a frame or two, too short for the refinement to carry the
+/// impulse, so the world model's predicted flight stands there. After a hold or a press the
+/// object stops where the hands let go, as the step planned (or falls, when let go in the air).
+pub fn after_strike(motion: &HumanMotion) -> Vec<bool> {
+    let frames = motion.frame_count();
+    (0..frames)
+        .map(|f| {
+            let step_end = motion
+                .steps
+                .iter()
+                .find(|s| s.start_frame <= f && f < s.end_frame)
+                .map_or(frames, |s| s.end_frame);
+            let touches = || {
+                motion
+                    .contacts
+                    .iter()
+                    .filter(|c| c.kind != ContactKind::Support)
+            };
+            let last_before = touches()
+                .filter(|c| c.end_frame <= f)
+                .max_by_key(|c| c.end_frame);
+            let touched_now = touches().any(|c| c.start_frame <= f && f < c.end_frame);
+            let touched_again = touches().any(|c| c.start_frame > f && c.start_frame < step_end);
+            !touched_now
+                && !touched_again
+                && last_before.is_some_and(|c| c.kind == ContactKind::Strike)
+        })
+        .collect()
+}
+
 /// Runs the world model and the refinement over `motion` with `object`, to the end.
 pub fn simulate_interaction(
     body: &BodyModel,
@@ -416,6 +468,8 @@ pub struct InteractionRun<'a> {
     models: WorldModels<'a>,
     refiner: Refiner<'a>,
     candidates: Vec<Vec<u32>>,
+    /// Per frame, whether the world model's prediction stands without contact ([`after_strike`]).
+    after_strike: Vec<bool>,
     holding: Vec<Vec<Vec<u32>>>,
     /// Built at the first step (it skins every frame).
     points: Option<ActionPoints>,
@@ -469,6 +523,7 @@ impl<'a> InteractionRun<'a> {
             models,
             refiner: Refiner::new(body, object, config),
             candidates: contact_candidates(body, motion),
+            after_strike: after_strike(motion),
             holding: holding_parts(body, motion),
             points: None,
             history,
@@ -526,8 +581,10 @@ impl<'a> InteractionRun<'a> {
         let shape = step.shape();
         let t = self.t;
         let keep = STEP_FRAMES.min(frames - 1 - t);
-        // Frames that nothing may touch are not the world model's: the object falls or rests.
-        // The model runs only for steps in which something may touch the object.
+        // The model runs only for steps in which something may touch the object (and its
+        // prediction is used right after a kick, see `settle`). Steps that nothing may touch
+        // are not the model's: there the object falls, rolls on, or rests
+        // (`Refiner::untouched_step`).
         let touched =
             (t + 1..=t + keep).any(|f| self.candidates.get(f).is_some_and(|c| !c.is_empty()));
         let future = if touched {
@@ -573,8 +630,8 @@ impl<'a> InteractionRun<'a> {
         Ok(self.done)
     }
 
-    /// Settles `frame`: refined from the world model's `predicted` pose, or, where no part may
-    /// touch the object, left to fall or rest.
+    /// Settles `frame`: refined from the world model's `predicted` pose, or, without contact
+    /// (unless right after a kick), left to fall, roll or rest.
     fn settle(
         &mut self,
         frame: usize,
@@ -588,8 +645,10 @@ impl<'a> InteractionRun<'a> {
             .copied()
             .unwrap_or(last);
         let candidates = self.candidates.get(frame).map(Vec::as_slice).unwrap_or(&[]);
+        // Without contact the world model's prediction stands only right after a kick.
+        let after_strike = self.after_strike.get(frame).copied().unwrap_or(false);
         let predicted = match predicted {
-            Some(p) if !candidates.is_empty() => p,
+            Some(p) if !candidates.is_empty() || after_strike => p,
             _ => {
                 let pose = self.refiner.untouched_step(last, before);
                 self.report.untouched_frames += 1;

@@ -938,7 +938,7 @@ impl Builder<'_> {
                     start: self.cur.world_from_object,
                     dir: fwd,
                     speed,
-                    decel: 1.6,
+                    decel: crate::motion::ROLL_DECEL_MPS2,
                     radius: r,
                     frame: self.frames.len(),
                 });
