@@ -10,6 +10,7 @@ pub mod history_policy;
 pub mod motion_view;
 pub mod plan_view;
 pub mod playback;
+pub mod quality_view;
 pub mod regenerate;
 pub mod scene;
 pub mod seed;

@@ -114,6 +114,33 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     assert.ok(web.json === cli.json, 'the page and the CLI wrote different sequence JSON');
     assert.equal(touching(a), touching(b));
     assert.ok(touching(a) > 60, 'the box is held in the page');
+    // The page measures the same quality gates and step outcomes as the CLI's summary line, and
+    // says so in the status line once the sequence plays.
+    await page.waitForFunction(() => document.body.dataset.quality, null, { timeout: 60_000 });
+    const quality = await page.evaluate(() => ({
+      ok: document.body.dataset.quality,
+      failures: JSON.parse(document.body.dataset.qualityFailures),
+      status: document.getElementById('status').textContent,
+    }));
+    assert.equal(quality.ok, cli.summary.quality.ok ? 'ok' : 'fail');
+    assert.deepEqual(quality.failures, cli.summary.quality_failures);
+    assert.match(quality.status, /quality check/);
+    // A sequence that fails a gate fails it the same way in both (sitting sinks into the seat).
+    const sit = 'A person sits on the black chair.';
+    await generate(page, sit);
+    const sitNative = native(process.env.INTERDREAMER_BIN, sit, 1);
+    await page.waitForFunction(() => document.body.dataset.quality, null, { timeout: 60_000 });
+    const sitQuality = await page.evaluate(() => ({
+      ok: document.body.dataset.quality,
+      failures: JSON.parse(document.body.dataset.qualityFailures),
+      status: document.getElementById('status').textContent,
+    }));
+    assert.equal(sitQuality.ok, 'fail', JSON.stringify(sitNative.summary.quality));
+    assert.ok(sitQuality.failures.length > 0);
+    assert.deepEqual(sitQuality.failures, sitNative.summary.quality_failures);
+    assert.match(sitQuality.status, /quality checks? failed: /);
+    t.diagnostic(JSON.stringify({ quality, sitQuality }));
+    await page.fill('#seed', '1');
     // The same seed again in the page gives the same bytes.
     const again = await generate(page, CARRY);
     assert.equal(again.json, web.json, 'the page is not reproducible');

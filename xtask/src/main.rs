@@ -157,8 +157,7 @@ fn e2e(root: &Path) -> anyhow::Result<()> {
     }
     let chromium = tools::ensure_chromium()?;
     tools::ensure_node_modules(&root.join("tests/e2e"))?;
-    let server = tools::build_server(root)?;
-    let train = tools::build_train(root)?;
+    let (server, train) = tools::build_suite_bins(root)?;
     let artifacts = root.join("target/e2e-artifacts");
     std::fs::create_dir_all(&artifacts)?;
     tools::run(

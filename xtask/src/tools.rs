@@ -71,10 +71,21 @@ pub fn build_server(root: &Path) -> anyhow::Result<PathBuf> {
     build_bin(root, "interdreamer-server", "interdreamer")
 }
 
-/// Builds the data tools (`interdreamer-train`, debug) and returns the binary's path: the
-/// browser tests generate a few simulated sequences with it and play them in the web app.
-pub fn build_train(root: &Path) -> anyhow::Result<PathBuf> {
-    build_bin(root, "interdreamer-train", "interdreamer-train")
+/// The server and data-tool binaries (`interdreamer`, `interdreamer-train`, debug) as the
+/// workspace tests build them: `cargo test --workspace --no-run`, so that after the tests they are
+/// already fresh (a `cargo build -p` of each resolves other features and rebuilt both, 10 minutes
+/// of a cold run). The browser tests serve the app with the first and simulate sequences with the
+/// second.
+pub fn build_suite_bins(root: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
+    cargo(root, &["test", "--workspace", "--no-run"])?;
+    let found = |bin: &str| -> anyhow::Result<PathBuf> {
+        let path = target_dir(root).join("debug").join(bin);
+        if !path.is_file() {
+            bail!("the {bin} binary is not at {}", path.display());
+        }
+        Ok(path)
+    };
+    Ok((found("interdreamer")?, found("interdreamer-train")?))
 }
 
 /// Builds binary `bin` of package `package` (debug) and returns its path.

@@ -1102,6 +1102,8 @@ fn start_motion(
         "motionError",
         "sequenceFingerprint",
         "contactFrames",
+        "quality",
+        "qualityFailures",
         "generationCancelled",
         "regenerateUrl",
     ] {
@@ -1123,23 +1125,61 @@ fn start_motion(
         }
         show_cancel(false);
         dom::remove_body_data("generationProgress");
-        let mut v = viewer.borrow_mut();
-        let installed = outcome.and_then(|(generated, object, elapsed_ms)| {
-            v.install_generated(generated, &object, seed, elapsed_ms, autoplay)
-        });
+        let (installed, body) = {
+            let mut v = viewer.borrow_mut();
+            let installed = outcome.and_then(|(generated, object, elapsed_ms)| {
+                let checked = generated.clone();
+                v.install_generated(generated, &object, seed, elapsed_ms, autoplay)
+                    .map(|summary| (summary, checked, object))
+            });
+            if installed.is_err() {
+                v.timeline.clear("no motion");
+            }
+            (installed, v.body.clone())
+        };
         match installed {
-            Ok(summary) => {
+            Ok((summary, generated, object)) => {
                 dom::set_text("status", &summary);
                 warm_offline_cache();
+                // The quality gates cost about as much as the interaction stage: they follow
+                // once the sequence plays.
+                yield_to_page().await;
+                if !current(&viewer) {
+                    return;
+                }
+                let phrase = check_quality(&body, &object, &plan, &generated);
+                dom::set_text("status", &format!("{summary}; {phrase}"));
             }
             Err(message) => {
                 let message = format!("cannot generate the interaction: {message}");
-                v.timeline.clear("no motion");
                 dom::set_text("status", &message);
                 dom::set_body_data("motionError", &message);
             }
         }
     });
+}
+
+/// The quality gates and step outcomes of a generated sequence, as the CLI's summary line has
+/// them: sets `data-quality` (`ok` or `fail`) and `data-quality-failures` (a JSON array of the
+/// failures, as `interdreamer generate` prints them) and returns the status phrase.
+fn check_quality(
+    body: &BodyModel,
+    object: &ObjectModel,
+    plan: &Plan,
+    generated: &pipeline::Generated,
+) -> String {
+    let metrics = match pipeline::score(body, object, generated) {
+        Ok(m) => m,
+        Err(e) => {
+            dom::set_body_data("quality", "unavailable");
+            return format!("quality not measured: {e}");
+        }
+    };
+    let quality = pipeline::quality(body, object, plan, generated, &metrics);
+    dom::set_body_data("quality", if quality.ok { "ok" } else { "fail" });
+    let failures = serde_json::to_string(&quality.failures()).unwrap_or_else(|_| "[]".into());
+    dom::set_body_data("qualityFailures", &failures);
+    crate::quality_view::status_phrase(&quality)
 }
 
 /// Longest stretch of pipeline work between two yields to the event loop, seconds.

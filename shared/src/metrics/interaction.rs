@@ -126,12 +126,15 @@ pub fn interaction_metrics(
         let pose = world_from_object[f];
         let object_from_world = pose.inverse();
         let centre = pose.transform_point(aabb.center());
+        // Far from the object, the distance to its bounding sphere (a lower bound that stays
+        // finite, so that a hand that lost the object counts in every quantile).
         let distance = |v: usize| -> f32 {
             skinned
                 .get(v)
                 .map(|p| {
-                    if p.distance(centre) > radius + 0.5 {
-                        f32::INFINITY
+                    let from_centre = p.distance(centre);
+                    if from_centre > radius + 0.5 {
+                        from_centre - radius
                     } else {
                         object.signed_distance(object_from_world.transform_point(*p))
                     }
