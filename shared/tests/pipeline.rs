@@ -357,6 +357,14 @@ fn an_untouched_object_falls_and_then_rests() {
     assert_eq!(refiner.untouched_step(last, before), last, "and stays");
 }
 
+/// `object` upright with its lowest point on the floor.
+fn resting_on_floor(object: &ObjectModel) -> RigidTransform {
+    RigidTransform::new(
+        Quat::IDENTITY,
+        Vec3::new(0.0, -lowest_y(object, &RigidTransform::IDENTITY), 0.0),
+    )
+}
+
 /// Steps an object nothing touches for `frames` frames from `start`, moving at `speed_mps`
 /// along +Z in the frame before; returns every pose.
 fn coast(
@@ -405,10 +413,7 @@ fn a_kicked_ball_rolls_on_after_the_foot_leaves_it() {
 #[test]
 fn a_ball_let_go_on_the_floor_rolls_on_and_slows_to_a_stop() {
     let ball = object("basketball");
-    let on_floor = RigidTransform::new(
-        Quat::IDENTITY,
-        Vec3::new(0.0, -lowest_y(&ball, &RigidTransform::IDENTITY), 0.0),
-    );
+    let on_floor = resting_on_floor(&ball);
     // 3 m/s, as a kick leaves it: v² / (2 a) = 9 / 3.2 = 2.8 m of rolling.
     let path = coast(&ball, on_floor, 3.0, 150);
     let centre = ball.mesh.aabb().center();
@@ -450,18 +455,12 @@ fn a_ball_let_go_on_the_floor_rolls_on_and_slows_to_a_stop() {
 fn a_box_let_go_on_the_floor_stays_and_a_slow_ball_does_not_roll() {
     // Pushes, pulls and drags are planned with the object stopping where the hands let go.
     let boxed = object("boxmedium");
-    let on_floor = RigidTransform::new(
-        Quat::IDENTITY,
-        Vec3::new(0.0, -lowest_y(&boxed, &RigidTransform::IDENTITY), 0.0),
-    );
+    let on_floor = resting_on_floor(&boxed);
     let path = coast(&boxed, on_floor, 1.0, 30);
     assert!(path.iter().all(|p| *p == on_floor), "the box moved");
     // A ball below the rest speed does not move either.
     let ball = object("basketball");
-    let ball_on_floor = RigidTransform::new(
-        Quat::IDENTITY,
-        Vec3::new(0.0, -lowest_y(&ball, &RigidTransform::IDENTITY), 0.0),
-    );
+    let ball_on_floor = resting_on_floor(&ball);
     let still = coast(&ball, ball_on_floor, 0.02, 10);
     assert!(still.iter().all(|p| *p == ball_on_floor), "the ball rolled");
 }

@@ -162,10 +162,9 @@ pub const REQUIREMENTS: &[Requirement] = &[
     },
 ];
 
-/// The line that installs `missing` (those with an `Install::Apt` merged into one command).
-fn install_lines(missing: &[&Requirement], as_root: bool) -> Vec<String> {
-    let sudo = if as_root { "" } else { "sudo " };
-    let apt: Vec<&str> = missing
+/// The Debian packages of the `Install::Apt` requirements among `missing`.
+fn apt_packages(missing: &[&Requirement]) -> Vec<&'static str> {
+    missing
         .iter()
         .filter_map(|r| match r.install {
             Install::Apt(p) => Some(p),
@@ -173,7 +172,13 @@ fn install_lines(missing: &[&Requirement], as_root: bool) -> Vec<String> {
         })
         .flatten()
         .copied()
-        .collect();
+        .collect()
+}
+
+/// The line that installs `missing` (those with an `Install::Apt` merged into one command).
+fn install_lines(missing: &[&Requirement], as_root: bool) -> Vec<String> {
+    let sudo = if as_root { "" } else { "sudo " };
+    let apt = apt_packages(missing);
     let mut lines = Vec::new();
     if !apt.is_empty() {
         lines.push(format!(
@@ -251,15 +256,7 @@ pub fn check(root: &Path) -> anyhow::Result<()> {
 /// checks them all again and fails with the install lines of what is still missing.
 pub fn ensure(root: &Path) -> anyhow::Result<()> {
     let first = missing(root);
-    let apt: Vec<&str> = first
-        .iter()
-        .filter_map(|r| match r.install {
-            Install::Apt(p) => Some(p),
-            _ => None,
-        })
-        .flatten()
-        .copied()
-        .collect();
+    let apt = apt_packages(&first);
     if !apt.is_empty() && tools::is_root() {
         println!("installing Debian packages: {}", apt.join(" "));
         tools::apt_install(&apt)?;

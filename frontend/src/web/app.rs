@@ -23,6 +23,7 @@ use super::gpu::{self, Tier};
 use super::history::{History, NewEntry};
 use super::history_panel;
 use super::plan_card;
+use super::quality;
 use super::renderer::{Layer, Renderer};
 use super::retrieval::{PageContactMaps, fetch_maps};
 use super::world::PageWorldModels;
@@ -1147,7 +1148,7 @@ fn start_motion(
                 if !current(&viewer) {
                     return;
                 }
-                let phrase = check_quality(&body, &object, &plan, &generated);
+                let phrase = quality::check(&body, &object, &plan, &generated);
                 dom::set_text("status", &format!("{summary}; {phrase}"));
             }
             Err(message) => {
@@ -1157,29 +1158,6 @@ fn start_motion(
             }
         }
     });
-}
-
-/// The quality gates and step outcomes of a generated sequence, as the CLI's summary line has
-/// them: sets `data-quality` (`ok` or `fail`) and `data-quality-failures` (a JSON array of the
-/// failures, as `interdreamer generate` prints them) and returns the status phrase.
-fn check_quality(
-    body: &BodyModel,
-    object: &ObjectModel,
-    plan: &Plan,
-    generated: &pipeline::Generated,
-) -> String {
-    let metrics = match pipeline::score(body, object, generated) {
-        Ok(m) => m,
-        Err(e) => {
-            dom::set_body_data("quality", "unavailable");
-            return format!("quality not measured: {e}");
-        }
-    };
-    let quality = pipeline::quality(body, object, plan, generated, &metrics);
-    dom::set_body_data("quality", if quality.ok { "ok" } else { "fail" });
-    let failures = serde_json::to_string(&quality.failures()).unwrap_or_else(|_| "[]".into());
-    dom::set_body_data("qualityFailures", &failures);
-    crate::quality_view::status_phrase(&quality)
 }
 
 /// Longest stretch of pipeline work between two yields to the event loop, seconds.

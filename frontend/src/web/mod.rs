@@ -8,6 +8,7 @@ mod gpu;
 mod history;
 mod history_panel;
 mod plan_card;
+mod quality;
 mod renderer;
 mod retrieval;
 mod world;

@@ -173,14 +173,14 @@ pub fn interaction_metrics(
                 let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| *p == part) else {
                     continue;
                 };
-                let points: Vec<Vec3> = vertices
+                let (sum, count) = vertices
                     .iter()
-                    .filter_map(|&v| skinned.get(v as usize).copied())
-                    .collect();
-                if points.is_empty() {
+                    .filter_map(|&v| skinned.get(v as usize))
+                    .fold((Vec3::ZERO, 0usize), |(sum, n), p| (sum + *p, n + 1));
+                if count == 0 {
                     continue;
                 }
-                let centre_in_world = points.iter().sum::<Vec3>() / points.len() as f32;
+                let centre_in_world = sum / count as f32;
                 let centre_in_object = object_from_world.transform_point(centre_in_world);
                 match grip_origin.iter().find(|(key, _)| *key == (k, part)) {
                     Some((_, origin)) => {

@@ -7,9 +7,10 @@
 use glam::Vec3;
 use serde::Serialize;
 
+use super::steps::dir_vec;
 use crate::body::{Pose, Skeleton};
 use crate::geometry::RigidTransform;
-use crate::motion::targets::{forward, left};
+use crate::motion::targets::forward;
 use crate::motion::{ContactKind, HumanMotion, ObjectSpec, StepSpan};
 use crate::object::ObjectClass;
 use crate::plan::{Action, Direction, Plan};
@@ -112,15 +113,6 @@ fn name(d: Direction) -> &'static str {
         Direction::Backward => "backward",
         Direction::Left => "left",
         Direction::Right => "right",
-    }
-}
-
-fn direction_vector(d: Direction, heading: f32) -> Vec3 {
-    match d {
-        Direction::Forward => forward(heading),
-        Direction::Backward => -forward(heading),
-        Direction::Left => left(heading),
-        Direction::Right => -left(heading),
     }
 }
 
@@ -237,7 +229,7 @@ fn outcome(
                 Action::Push { .. } | Action::Roll { .. } => DEFAULT_PUSH_M,
                 _ => DEFAULT_PULL_M,
             });
-            let way = direction_vector(direction, path.heading(a));
+            let way = dir_vec(direction, path.heading(a));
             let d = flat(path.centre(b) - path.centre(a));
             let along = d.dot(way);
             let across = (d - way * along).length();
@@ -263,7 +255,7 @@ fn outcome(
         } => {
             let end = effect_end(motion, span, frames);
             let want = distance_m.unwrap_or(DEFAULT_THROW_M);
-            let way = direction_vector(direction, path.heading(a));
+            let way = dir_vec(direction, path.heading(a));
             let along = flat(path.centre(end) - path.centre(a)).dot(way);
             let landed = path.lowest(end) <= ON_FLOOR_M;
             (
@@ -336,11 +328,8 @@ mod tests {
     #[test]
     fn direction_vectors_turn_with_the_heading() {
         let h = core::f32::consts::FRAC_PI_2;
-        assert!(direction_vector(Direction::Forward, 0.0).distance(Vec3::Z) < 1e-6);
-        assert!(direction_vector(Direction::Forward, h).distance(Vec3::X) < 1e-6);
-        assert!(
-            direction_vector(Direction::Left, 0.0).dot(direction_vector(Direction::Right, 0.0))
-                < -0.99
-        );
+        assert!(dir_vec(Direction::Forward, 0.0).distance(Vec3::Z) < 1e-6);
+        assert!(dir_vec(Direction::Forward, h).distance(Vec3::X) < 1e-6);
+        assert!(dir_vec(Direction::Left, 0.0).dot(dir_vec(Direction::Right, 0.0)) < -0.99);
     }
 }

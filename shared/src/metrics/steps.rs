@@ -113,7 +113,8 @@ impl Ctx<'_> {
     }
 }
 
-fn dir_vec(d: Direction, h: f32) -> Vec3 {
+/// The world direction of `d` for a person facing `h` (radians about +Y).
+pub(super) fn dir_vec(d: Direction, h: f32) -> Vec3 {
     match d {
         Direction::Forward => forward(h),
         Direction::Backward => -forward(h),

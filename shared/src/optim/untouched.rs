@@ -6,6 +6,7 @@
 use glam::{Quat, Vec3};
 
 use super::Refiner;
+use crate::geometry::RigidTransform;
 use crate::motion::ROLL_DECEL_MPS2;
 use crate::object::ObjectClass;
 
@@ -23,11 +24,7 @@ impl Refiner<'_> {
     /// floor (lowest point within 2 mm of it) a ball rolls on without slipping, slowed by
     /// [`ROLL_DECEL_MPS2`], until it stops, and anything else stays where it is. It never ends
     /// below the floor.
-    pub fn untouched_step(
-        &self,
-        last: crate::geometry::RigidTransform,
-        before: crate::geometry::RigidTransform,
-    ) -> crate::geometry::RigidTransform {
+    pub fn untouched_step(&self, last: RigidTransform, before: RigidTransform) -> RigidTransform {
         let dt = 1.0 / crate::motion::FPS as f32;
         let lowest = self
             .hull_in_object
@@ -42,10 +39,7 @@ impl Refiner<'_> {
             let spin = (last.rotation * before.rotation.inverse()).normalize();
             let rotation = (spin * last.rotation).normalize();
             let moved = centre + velocity + Vec3::new(0.0, -GRAVITY * dt * dt, 0.0);
-            next = crate::geometry::RigidTransform::new(
-                rotation,
-                moved - rotation * self.centre_in_object,
-            );
+            next = RigidTransform::new(rotation, moved - rotation * self.centre_in_object);
             if self.lift_out_of_floor(&mut next) > 0.0 {
                 // Landed, as it was turned: a ball rolls on at its speed along the floor;
                 // anything else comes to rest half a step on.
@@ -73,7 +67,7 @@ impl Refiner<'_> {
             let axis = Vec3::Y.cross(heading).normalize_or(Vec3::X);
             let rotation =
                 (Quat::from_axis_angle(axis, travel / radius) * last.rotation).normalize();
-            next = crate::geometry::RigidTransform::new(
+            next = RigidTransform::new(
                 rotation,
                 centre + heading * travel - rotation * self.centre_in_object,
             );
