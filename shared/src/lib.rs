@@ -4,6 +4,7 @@
 //! bases (`body`, `object`, `geometry`, `sequence`, `metrics`, `export`). The core takes bytes and
 //! returns values: no files, no network, no threads, no clocks. It builds for native and wasm32.
 
+pub(crate) mod actions;
 pub mod body;
 pub mod dataset;
 pub mod export;

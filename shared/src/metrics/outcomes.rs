@@ -7,12 +7,9 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::steps::dir_vec;
 use crate::body::{Pose, Skeleton};
 use crate::geometry::RigidTransform;
-use crate::motion::targets::forward;
 use crate::motion::{ContactKind, HumanMotion, ObjectSpec, StepSpan};
-use crate::object::ObjectClass;
 use crate::plan::{Action, Direction, Plan};
 
 /// How far a kicked ball must roll (metres).
@@ -28,15 +25,15 @@ pub const CARRY_TOLERANCE_M: f32 = 0.25;
 /// A picked-up object's lowest point rises at least this (metres).
 pub const LIFTED_M: f32 = 0.03;
 /// The object counts as resting on the floor when its lowest point is within this (metres).
-const ON_FLOOR_M: f32 = 0.03;
+pub(crate) const ON_FLOOR_M: f32 = 0.03;
 /// Resting: the object's centre moves less than this over the last frames of the step (m/s).
-const AT_REST_MPS: f32 = 0.1;
+pub(crate) const AT_REST_MPS: f32 = 0.1;
 /// The distance of a push or roll with none stated, and of a pull or drag (metres).
-const DEFAULT_PUSH_M: f32 = 1.5;
-const DEFAULT_PULL_M: f32 = 1.0;
+pub(crate) const DEFAULT_PUSH_M: f32 = 1.5;
+pub(crate) const DEFAULT_PULL_M: f32 = 1.0;
 /// A throw with no distance stated must land at least this far (metres).
-const DEFAULT_THROW_M: f32 = 2.5;
-const PELVIS: usize = 0;
+pub(crate) const DEFAULT_THROW_M: f32 = 2.5;
+pub(crate) const PELVIS: usize = 0;
 
 /// What one step did to the object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -52,26 +49,26 @@ pub struct Outcome {
     pub ok: bool,
 }
 
-struct Path<'a> {
-    skeleton: &'a Skeleton,
-    poses: &'a [Pose],
-    world_from_object: &'a [RigidTransform],
-    object: &'a ObjectSpec,
+pub(crate) struct Path<'a> {
+    pub(crate) skeleton: &'a Skeleton,
+    pub(crate) poses: &'a [Pose],
+    pub(crate) world_from_object: &'a [RigidTransform],
+    pub(crate) object: &'a ObjectSpec,
 }
 
 impl Path<'_> {
-    fn clamp(&self, f: usize) -> usize {
+    pub(crate) fn clamp(&self, f: usize) -> usize {
         f.min(self.world_from_object.len().saturating_sub(1))
     }
     /// The centre of the object's bounding box at frame `f` (world).
-    fn centre(&self, f: usize) -> Vec3 {
+    pub(crate) fn centre(&self, f: usize) -> Vec3 {
         let c = 0.5 * (self.object.min_in_object + self.object.max_in_object);
         self.world_from_object
             .get(self.clamp(f))
             .map_or(c, |w| w.transform_point(c))
     }
     /// The lowest corner of the object's bounding box at frame `f`.
-    fn lowest(&self, f: usize) -> f32 {
+    pub(crate) fn lowest(&self, f: usize) -> f32 {
         let Some(w) = self.world_from_object.get(self.clamp(f)) else {
             return 0.0;
         };
@@ -87,14 +84,14 @@ impl Path<'_> {
             })
             .fold(f32::INFINITY, f32::min)
     }
-    fn pelvis(&self, f: usize) -> Vec3 {
+    pub(crate) fn pelvis(&self, f: usize) -> Vec3 {
         let f = f.min(self.poses.len().saturating_sub(1));
         self.poses.get(f).map_or(Vec3::ZERO, |p| {
             self.skeleton.forward_kinematics(p).world_positions[PELVIS]
         })
     }
     /// The person's heading at frame `f` (radians about +Y, 0 facing +Z).
-    fn heading(&self, f: usize) -> f32 {
+    pub(crate) fn heading(&self, f: usize) -> f32 {
         let f = f.min(self.poses.len().saturating_sub(1));
         let ahead = self.poses.get(f).map_or(Vec3::Z, |p| {
             self.skeleton.forward_kinematics(p).world_rotations[PELVIS] * Vec3::Z
@@ -103,11 +100,11 @@ impl Path<'_> {
     }
 }
 
-fn flat(v: Vec3) -> Vec3 {
+pub(crate) fn flat(v: Vec3) -> Vec3 {
     Vec3::new(v.x, 0.0, v.z)
 }
 
-fn name(d: Direction) -> &'static str {
+pub(crate) fn name(d: Direction) -> &'static str {
     match d {
         Direction::Forward => "forward",
         Direction::Backward => "backward",
@@ -118,7 +115,7 @@ fn name(d: Direction) -> &'static str {
 
 /// The last frame of a step's effect: the frame before the next contact with the object after
 /// the step ends (a kicked ball rolls on until something touches it again), or the last frame.
-fn effect_end(motion: &HumanMotion, span: &StepSpan, frames: usize) -> usize {
+pub(crate) fn effect_end(motion: &HumanMotion, span: &StepSpan, frames: usize) -> usize {
     let end = span.end_frame.max(span.start_frame + 1);
     motion
         .contacts
@@ -130,7 +127,7 @@ fn effect_end(motion: &HumanMotion, span: &StepSpan, frames: usize) -> usize {
 }
 
 /// Whether a hold interval covers the whole of frames `a..=b`.
-fn held_throughout(motion: &HumanMotion, a: usize, b: usize) -> bool {
+pub(crate) fn held_throughout(motion: &HumanMotion, a: usize, b: usize) -> bool {
     motion
         .contacts
         .iter()
@@ -179,6 +176,47 @@ pub fn check_outcomes(
     out
 }
 
+/// The frames of one step, for its family's outcome.
+#[derive(Clone, Copy)]
+pub(crate) struct OutcomeFrames<'a> {
+    pub path: &'a Path<'a>,
+    pub motion: &'a HumanMotion,
+    pub span: &'a StepSpan,
+    /// The step's first and last frame, and the number of frames in all.
+    pub a: usize,
+    pub b: usize,
+    pub frames: usize,
+}
+
+/// A carried object arrives with the person.
+pub(crate) fn carried(path: &Path, a: usize, b: usize) -> (String, String, bool) {
+    let person = flat(path.pelvis(b) - path.pelvis(a));
+    let object = flat(path.centre(b) - path.centre(a));
+    let off = (object - person).length();
+    let tolerance = CARRY_TOLERANCE_M + 0.1 * person.length();
+    (
+        format!(
+            "arrives with the person ({:.2} m, within {tolerance:.2})",
+            person.length()
+        ),
+        format!(
+            "travelled {:.2} m, {off:.2} m from the person's travel",
+            object.length()
+        ),
+        off <= tolerance,
+    )
+}
+
+/// An object the step only touches or rests on stays where it was.
+pub(crate) fn stays_put(path: &Path, a: usize, b: usize) -> (String, String, bool) {
+    let moved = flat(path.centre(b) - path.centre(a)).length();
+    (
+        format!("stays where it was (within {STAYS_PUT_M:.2} m)"),
+        format!("moved {moved:.3} m"),
+        moved <= STAYS_PUT_M,
+    )
+}
+
 fn outcome(
     path: &Path,
     motion: &HumanMotion,
@@ -188,142 +226,21 @@ fn outcome(
     b: usize,
     frames: usize,
 ) -> Option<(String, String, bool)> {
-    let moved = flat(path.centre(b) - path.centre(a)).length();
-    Some(match *action {
-        Action::Kick { .. } => {
-            let end = effect_end(motion, span, frames);
-            let ahead = forward(path.heading(a));
-            let along = (path.centre(end) - path.centre(a)).dot(ahead);
-            let (want, what) = if path.object.class == ObjectClass::Kickable {
-                (KICKED_BALL_ROLL_M, "rolls")
-            } else {
-                (KICKED_OBJECT_MOVE_M, "moves")
-            };
-            (
-                format!("{what} at least {want:.2} m ahead"),
-                format!("{along:.2} m ahead by frame {end}"),
-                along >= want,
-            )
-        }
-        Action::Push {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Pull {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Drag {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Roll {
-            direction,
-            distance_m,
-            ..
-        } => {
-            let want = distance_m.unwrap_or(match action {
-                Action::Push { .. } | Action::Roll { .. } => DEFAULT_PUSH_M,
-                _ => DEFAULT_PULL_M,
-            });
-            let way = dir_vec(direction, path.heading(a));
-            let d = flat(path.centre(b) - path.centre(a));
-            let along = d.dot(way);
-            let across = (d - way * along).length();
-            let ok = (along - want).abs() <= MOVE_TOLERANCE * want
-                && across <= MOVE_TOLERANCE * want + 0.05;
-            (
-                format!(
-                    "moves {want:.2} m {} (±{:.0}%)",
-                    name(direction),
-                    100.0 * MOVE_TOLERANCE
-                ),
-                format!(
-                    "{along:.2} m {}, {across:.2} m off the line",
-                    name(direction)
-                ),
-                ok,
-            )
-        }
-        Action::Throw {
-            direction,
-            distance_m,
-            ..
-        } => {
-            let end = effect_end(motion, span, frames);
-            let want = distance_m.unwrap_or(DEFAULT_THROW_M);
-            let way = dir_vec(direction, path.heading(a));
-            let along = flat(path.centre(end) - path.centre(a)).dot(way);
-            let landed = path.lowest(end) <= ON_FLOOR_M;
-            (
-                format!(
-                    "lands at least {:.2} m {} and rests",
-                    0.6 * want,
-                    name(direction)
-                ),
-                format!(
-                    "{along:.2} m {} by frame {end}, lowest point {:.3} m",
-                    name(direction),
-                    path.lowest(end)
-                ),
-                along >= 0.6 * want && landed,
-            )
-        }
-        Action::PickUp { .. } => {
-            let rose = path.lowest(b) - path.lowest(a);
-            (
-                format!("lifted at least {LIFTED_M:.2} m off its support"),
-                format!("its lowest point rose {rose:.3} m"),
-                rose >= LIFTED_M,
-            )
-        }
-        Action::PutDown { .. } => {
-            let lowest = path.lowest(b);
-            let tail = b.saturating_sub(5).max(a);
-            let speed = (path.centre(b) - path.centre(tail)).length() * crate::motion::FPS as f32
-                / (b - tail).max(1) as f32;
-            (
-                "rests on the floor".to_string(),
-                format!("lowest point {lowest:.3} m, moving {speed:.2} m/s at the step's end"),
-                lowest.abs() <= ON_FLOOR_M && speed <= AT_REST_MPS,
-            )
-        }
-        Action::Carry { .. } | Action::Walk { .. } if held_throughout(motion, a, b) => {
-            let person = flat(path.pelvis(b) - path.pelvis(a));
-            let object = flat(path.centre(b) - path.centre(a));
-            let off = (object - person).length();
-            let tolerance = CARRY_TOLERANCE_M + 0.1 * person.length();
-            (
-                format!(
-                    "arrives with the person ({:.2} m, within {tolerance:.2})",
-                    person.length()
-                ),
-                format!(
-                    "travelled {:.2} m, {off:.2} m from the person's travel",
-                    object.length()
-                ),
-                off <= tolerance,
-            )
-        }
-        Action::Touch { .. }
-        | Action::SitOn { .. }
-        | Action::LieOn { .. }
-        | Action::StandOn { .. }
-        | Action::LeanOn { .. } => (
-            format!("stays where it was (within {STAYS_PUT_M:.2} m)"),
-            format!("moved {moved:.3} m"),
-            moved <= STAYS_PUT_M,
-        ),
-        _ => return None,
-    })
+    let o = OutcomeFrames {
+        path,
+        motion,
+        span,
+        a,
+        b,
+        frames,
+    };
+    crate::actions::family_of(action).and_then(|family| (family.outcome)(&o, action))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::metrics::steps::dir_vec;
 
     #[test]
     fn direction_vectors_turn_with_the_heading() {

@@ -6,9 +6,9 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::body::JointTransforms;
-use crate::motion::targets::{forward, left, wrap_angle as wrap};
-use crate::motion::{FPS, HumanMotion, ObjectSpec, Rig};
-use crate::plan::{Action, Direction, Hands, Plan, Side};
+use crate::motion::targets::{forward, left};
+use crate::motion::{HumanMotion, ObjectSpec, Rig};
+use crate::plan::{Action, Direction, Hands, Plan};
 
 /// The result of checking one step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,35 +23,35 @@ pub struct StepCheck {
     pub detail: String,
 }
 
-const PELVIS: usize = 0;
-const HEAD: usize = 15;
-const TOE: [usize; 2] = [10, 11];
-const WRIST: [usize; 2] = [20, 21];
-const SHOULDER: [usize; 2] = [16, 17];
+pub(crate) const PELVIS: usize = 0;
+pub(crate) const HEAD: usize = 15;
+pub(crate) const TOE: [usize; 2] = [10, 11];
+pub(crate) const WRIST: [usize; 2] = [20, 21];
+pub(crate) const SHOULDER: [usize; 2] = [16, 17];
 
-struct Ctx<'a> {
-    joints: Vec<JointTransforms>,
-    motion: &'a HumanMotion,
-    object: &'a ObjectSpec,
+pub(crate) struct Ctx<'a> {
+    pub(crate) joints: Vec<JointTransforms>,
+    pub(crate) motion: &'a HumanMotion,
+    pub(crate) object: &'a ObjectSpec,
 }
 
 impl Ctx<'_> {
-    fn joint(&self, f: usize, j: usize) -> Vec3 {
+    pub(crate) fn joint(&self, f: usize, j: usize) -> Vec3 {
         let f = f.min(self.joints.len().saturating_sub(1));
         self.joints
             .get(f)
             .map_or(Vec3::ZERO, |t| t.world_positions[j])
     }
     /// Upright on the floor: both toes down and the pelvis at standing height.
-    fn standing(&self, f: usize, stand: f32) -> bool {
+    pub(crate) fn standing(&self, f: usize, stand: f32) -> bool {
         TOE.iter().all(|&t| self.joint(f, t).y < 0.05) && self.joint(f, PELVIS).y >= 0.93 * stand
     }
-    fn ground(&self, f: usize) -> Vec3 {
+    pub(crate) fn ground(&self, f: usize) -> Vec3 {
         let p = self.joint(f, PELVIS);
         Vec3::new(p.x, 0.0, p.z)
     }
     /// Facing at frame `f`: the pelvis's forward axis projected on the ground.
-    fn heading(&self, f: usize) -> f32 {
+    pub(crate) fn heading(&self, f: usize) -> f32 {
         let f = f.min(self.joints.len().saturating_sub(1));
         let fwd = self
             .joints
@@ -59,7 +59,7 @@ impl Ctx<'_> {
             .map_or(Vec3::Z, |t| t.world_rotations[PELVIS] * Vec3::Z);
         libm::atan2f(fwd.x, fwd.z)
     }
-    fn object_bottom(&self, f: usize) -> Vec3 {
+    pub(crate) fn object_bottom(&self, f: usize) -> Vec3 {
         let f = f.min(
             self.motion
                 .intended_world_from_object
@@ -74,7 +74,7 @@ impl Ctx<'_> {
             .map_or(bottom, |w| w.transform_point(bottom))
     }
     /// Lowest point of the object's bounding box at frame `f`.
-    fn object_lowest(&self, f: usize) -> f32 {
+    pub(crate) fn object_lowest(&self, f: usize) -> f32 {
         let f = f.min(
             self.motion
                 .intended_world_from_object
@@ -97,7 +97,7 @@ impl Ctx<'_> {
         m
     }
     /// Distance from a world point to the object's bounding box at frame `f`.
-    fn distance_to_object(&self, f: usize, p: Vec3) -> f32 {
+    pub(crate) fn distance_to_object(&self, f: usize, p: Vec3) -> f32 {
         let f = f.min(
             self.motion
                 .intended_world_from_object
@@ -114,7 +114,7 @@ impl Ctx<'_> {
 }
 
 /// The world direction of `d` for a person facing `h` (radians about +Y).
-pub(super) fn dir_vec(d: Direction, h: f32) -> Vec3 {
+pub(crate) fn dir_vec(d: Direction, h: f32) -> Vec3 {
     match d {
         Direction::Forward => forward(h),
         Direction::Backward => -forward(h),
@@ -161,7 +161,7 @@ pub fn check_steps(
     out
 }
 
-fn walk_check(
+pub(crate) fn walk_check(
     ctx: &Ctx,
     a: usize,
     b: usize,
@@ -185,12 +185,48 @@ fn walk_check(
     )
 }
 
-fn hands_of(h: Hands) -> Vec<usize> {
+pub(crate) fn hands_of(h: Hands) -> Vec<usize> {
     match h {
         Hands::Left => vec![0],
         Hands::Right => vec![1],
         Hands::Both => vec![0, 1],
     }
+}
+
+/// The frames of one step, for its family's check.
+#[derive(Clone)]
+pub(crate) struct StepFrames<'a> {
+    pub ctx: &'a Ctx<'a>,
+    /// The step's first and last frame.
+    pub a: usize,
+    pub b: usize,
+    pub frames: core::ops::RangeInclusive<usize>,
+    /// The pelvis height of standing.
+    pub stand: f32,
+}
+
+impl StepFrames<'_> {
+    /// The least of `f` over the step's frames.
+    pub(crate) fn min_over(&self, f: &dyn Fn(usize) -> f32) -> f32 {
+        self.frames.clone().map(f).fold(f32::INFINITY, f32::min)
+    }
+    /// The greatest of `f` over the step's frames.
+    pub(crate) fn max_over(&self, f: &dyn Fn(usize) -> f32) -> f32 {
+        self.frames.clone().map(f).fold(f32::NEG_INFINITY, f32::max)
+    }
+}
+
+/// Each hand of `hands` comes within 12 cm of the object (wrist) at some frame of the step.
+pub(crate) fn hands_reach(s: &StepFrames, hands: Hands) -> (bool, String) {
+    let ctx = s.ctx;
+    let near = hands_of(hands)
+        .iter()
+        .map(|&h| s.min_over(&|f| ctx.distance_to_object(f, ctx.joint(f, WRIST[h]))))
+        .fold(0.0, f32::max);
+    (
+        near <= 0.12,
+        format!("each hand came within {near:.3} m of the object (wrist)"),
+    )
 }
 
 fn check_one(
@@ -201,387 +237,14 @@ fn check_one(
     frames: core::ops::RangeInclusive<usize>,
     stand: f32,
 ) -> (bool, String) {
-    let fps = FPS as f32;
-    let min_over = |f: &dyn Fn(usize) -> f32| frames.clone().map(f).fold(f32::INFINITY, f32::min);
-    let max_over =
-        |f: &dyn Fn(usize) -> f32| frames.clone().map(f).fold(f32::NEG_INFINITY, f32::max);
-    match *action {
-        Action::Walk {
-            direction,
-            distance_m,
-            steps,
-            ..
-        } => {
-            // Measured from when the person stands on the floor (a walk after sitting or
-            // standing on something first gets up).
-            let start = frames
-                .clone()
-                .find(|&f| ctx.standing(f, stand))
-                .unwrap_or(a);
-            walk_check(ctx, start, b, direction, distance_m, steps)
-        }
-        Action::Carry {
-            direction,
-            distance_m,
-            steps,
-            ..
-        } => {
-            // The walking part starts once the object is off the floor.
-            let held = ctx.object_lowest(b);
-            let start = frames
-                .clone()
-                .find(|&f| ctx.object_lowest(f) >= 0.9 * held && ctx.standing(f, stand))
-                .unwrap_or(a);
-            let (ok, d) = walk_check(ctx, start, b, direction, distance_m, steps);
-            let lifted = ctx.object_lowest(b) > 0.03;
-            (
-                ok && lifted,
-                format!(
-                    "{d}; object held {:.2} m up at the end",
-                    ctx.object_lowest(b)
-                ),
-            )
-        }
-        Action::Turn {
-            angle_deg,
-            clockwise,
-            ..
-        } => {
-            let want = if clockwise { -angle_deg } else { angle_deg };
-            let got = wrap(ctx.heading(b) - ctx.heading(a)).to_degrees();
-            let want_w = wrap(want.to_radians()).to_degrees();
-            let err = wrap((got - want_w).to_radians()).to_degrees().abs();
-            (
-                err <= 10.0,
-                format!("turned {got:.1}° (expected {want:.1}°)"),
-            )
-        }
-        Action::WalkCircle {
-            clockwise,
-            radius_m,
-            laps,
-            ..
-        } => {
-            let laps = laps.unwrap_or(1.0);
-            let r = radius_m.unwrap_or(1.0);
-            // Total heading change, unwrapped frame by frame.
-            let mut total = 0.0;
-            for f in a..b {
-                total += wrap(ctx.heading(f + 1) - ctx.heading(f));
-            }
-            let want = if clockwise { -1.0 } else { 1.0 } * laps * core::f32::consts::TAU;
-            let start = ctx.ground(a);
-            let far = max_over(&|f| (ctx.ground(f) - start).length());
-            let want_far = if laps >= 0.5 {
-                2.0 * r
-            } else {
-                2.0 * r * libm::sinf(laps * core::f32::consts::PI)
-            };
-            let ok =
-                (total - want).abs() <= 0.35 && (far - want_far).abs() <= 0.25 * want_far + 0.1;
-            (
-                ok,
-                format!(
-                    "heading changed {:.0}° (expected {:.0}°), farthest {far:.2} m from start (expected {want_far:.2})",
-                    total.to_degrees(),
-                    want.to_degrees()
-                ),
-            )
-        }
-        Action::SitOn { .. } => {
-            let seat = ctx.object_bottom(b).y + ctx.object.seat_height();
-            let pelvis = ctx.joint(b, PELVIS).y;
-            let above = pelvis - seat;
-            (
-                (0.0..=0.2).contains(&above),
-                format!("pelvis {above:.2} m above the seat at the end (expected 0..0.2)"),
-            )
-        }
-        Action::StandUp { .. } => {
-            let p = ctx.joint(b, PELVIS).y;
-            (
-                p >= 0.9 * stand,
-                format!("pelvis at {p:.2} m at the end (standing {stand:.2})"),
-            )
-        }
-        Action::LieOn { .. } => {
-            let up = ctx
-                .joints
-                .get(b)
-                .map_or(Vec3::Y, |t| t.world_rotations[PELVIS] * Vec3::Y);
-            let tilt = libm::acosf(up.y.clamp(-1.0, 1.0)).to_degrees();
-            (
-                tilt >= 45.0,
-                format!("pelvis tilted {tilt:.0}° from upright (expected ≥ 45°)"),
-            )
-        }
-        Action::StandOn { .. } => {
-            let top = ctx.object_bottom(b).y + ctx.object.size().y;
-            let feet = TOE
-                .iter()
-                .map(|&t| ctx.joint(b, t).y)
-                .fold(f32::INFINITY, f32::min);
-            (
-                (feet - top) >= -0.03,
-                format!("lower toe {feet:.2} m, object top {top:.2} m"),
-            )
-        }
-        Action::LeanOn { .. } => {
-            // The chest goes behind the pelvis (it is slightly in front when standing).
-            let back = max_over(&|f| {
-                -(ctx.joint(f, 9) - ctx.joint(f, PELVIS)).dot(forward(ctx.heading(f)))
-            });
-            (
-                back >= 0.03,
-                format!("chest at most {back:.2} m behind the pelvis (expected ≥ 0.03)"),
-            )
-        }
-        Action::PickUp { .. } => {
-            let low = min_over(&|f| ctx.joint(f, WRIST[0]).y.min(ctx.joint(f, WRIST[1]).y));
-            let end = ctx.joint(b, WRIST[0]).y.max(ctx.joint(b, WRIST[1]).y);
-            let lifted = ctx.object_lowest(b) - ctx.object_lowest(a);
-            let ok = end - low >= 0.1 && lifted >= 0.03;
-            (
-                ok,
-                format!(
-                    "hands rose {:.2} m from their lowest, object rose {lifted:.2} m",
-                    end - low
-                ),
-            )
-        }
-        Action::PutDown { .. } => {
-            let bottom = ctx.object_lowest(b);
-            (
-                bottom.abs() <= 0.03,
-                format!("object's lowest point at {bottom:.3} m at the end"),
-            )
-        }
-        Action::Kick { foot, .. } => {
-            let t = TOE[match foot {
-                Side::Left => 0,
-                Side::Right => 1,
-            }];
-            let peak = (a..b)
-                .map(|f| (ctx.joint(f + 1, t) - ctx.joint(f, t)).length() * fps)
-                .fold(0.0, f32::max);
-            (
-                peak >= 3.0,
-                format!("peak foot speed {peak:.1} m/s (expected ≥ 3)"),
-            )
-        }
-        Action::Push {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Pull {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Drag {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Roll {
-            direction,
-            distance_m,
-            ..
-        } => {
-            let h = ctx.heading(a);
-            let want_dir = dir_vec(direction, h);
-            let moved = (ctx.object_bottom(b) - ctx.object_bottom(a)).dot(want_dir);
-            let want = distance_m.unwrap_or(match action {
-                Action::Push { .. } => 1.5,
-                Action::Roll { .. } => 1.5,
-                _ => 1.0,
-            });
-            (
-                moved >= 0.6 * want,
-                format!("object moved {moved:.2} m {direction:?} (expected about {want:.2})"),
-            )
-        }
-        Action::LiftOverhead { .. } => {
-            let best = max_over(&|f| {
-                ctx.joint(f, WRIST[0])
-                    .y
-                    .min(ctx.joint(f, WRIST[1]).y)
-                    .max(ctx.joint(f, WRIST[0]).y.max(ctx.joint(f, WRIST[1]).y))
-                    - ctx.joint(f, HEAD).y
-            });
-            (
-                best >= 0.0,
-                format!("hands {best:.2} m above the head at best"),
-            )
-        }
-        Action::Throw { distance_m, .. } => {
-            let last = ctx
-                .motion
-                .intended_world_from_object
-                .len()
-                .saturating_sub(1);
-            let from = ctx.object_bottom(a);
-            let to = ctx.object_bottom(last);
-            let flat = Vec3::new(to.x - from.x, 0.0, to.z - from.z).length();
-            let want = distance_m.unwrap_or(2.5);
-            let landed = ctx.object_lowest(last).abs() < 0.05;
-            (
-                flat >= 0.6 * want && landed,
-                format!("object landed {flat:.2} m away (expected about {want:.2})"),
-            )
-        }
-        Action::Catch { .. } => {
-            let v = (a..b.min(a + 10))
-                .map(|f| (ctx.object_bottom(f + 1) - ctx.object_bottom(f)).length() * fps)
-                .fold(0.0, f32::max);
-            let near = ctx
-                .distance_to_object(b, ctx.joint(b, WRIST[0]))
-                .min(ctx.distance_to_object(b, ctx.joint(b, WRIST[1])));
-            (
-                v > 1.0 && near < 0.08 && ctx.object_lowest(b) > 0.3,
-                format!("object came in at {v:.1} m/s; nearest hand {near:.3} m from it"),
-            )
-        }
-        Action::Hold { hands, .. } | Action::Touch { hands, .. } => {
-            let near = hands_of(hands)
-                .iter()
-                .map(|&s| min_over(&|f| ctx.distance_to_object(f, ctx.joint(f, WRIST[s]))))
-                .fold(0.0, f32::max);
-            (
-                near <= 0.12,
-                format!("each hand came within {near:.3} m of the object (wrist)"),
-            )
-        }
-        Action::Rotate { angle_deg, .. } => {
-            let rel = |f: usize| {
-                let w = ctx
-                    .motion
-                    .intended_world_from_object
-                    .get(f)
-                    .map(|t| t.rotation)
-                    .unwrap_or_default();
-                let body = ctx
-                    .joints
-                    .get(f)
-                    .map(|t| t.world_rotations[PELVIS])
-                    .unwrap_or_default();
-                body.conjugate() * w
-            };
-            let d = rel(b) * rel(a).conjugate();
-            let got = 2.0 * libm::acosf(d.w.abs().min(1.0)).to_degrees();
-            let want = angle_deg.rem_euclid(360.0);
-            let want = want.min(360.0 - want);
-            (
-                (got - want).abs() <= 15.0,
-                format!("object turned {got:.0}° relative to the body (expected {want:.0}°)"),
-            )
-        }
-        Action::Shake { .. } => {
-            let base = ctx.object_bottom(a) - ctx.ground(a);
-            let spread = max_over(&|f| ((ctx.object_bottom(f) - ctx.ground(f)) - base).length());
-            (
-                spread >= 0.03,
-                format!("object moved up to {spread:.3} m relative to the body"),
-            )
-        }
-        Action::Bounce { .. } => {
-            let low = min_over(&|f| ctx.object_lowest(f));
-            let high = max_over(&|f| ctx.object_lowest(f));
-            (
-                low <= 0.03 && high >= 0.3,
-                format!("ball between {low:.2} and {high:.2} m"),
-            )
-        }
-        Action::Wear { .. } => {
-            let h = ctx.heading(b);
-            let rel = ctx.object_bottom(b) - ctx.joint(b, PELVIS);
-            let behind = -rel.dot(forward(h));
-            (
-                behind > 0.1 && ctx.object_lowest(b) > 0.6,
-                format!(
-                    "object {behind:.2} m behind the pelvis at {:.2} m",
-                    ctx.object_lowest(b)
-                ),
-            )
-        }
-        Action::TakeOff { .. } => {
-            let bottom = ctx.object_lowest(b);
-            (
-                bottom.abs() <= 0.03,
-                format!("object's lowest point at {bottom:.3} m at the end"),
-            )
-        }
-        Action::PutOnShoulder { side, .. } => {
-            let s = match side {
-                Side::Left => 0,
-                Side::Right => 1,
-            };
-            let shoulder = ctx.joint(b, SHOULDER[s]).y;
-            let low = ctx.object_lowest(b);
-            (
-                low >= shoulder - 0.05,
-                format!("object's lowest point {low:.2} m, shoulder {shoulder:.2} m"),
-            )
-        }
-        Action::BalanceOnHead { .. } => {
-            let head = ctx.joint(b, HEAD).y;
-            let low = ctx.object_lowest(b);
-            (
-                low >= head,
-                format!("object's lowest point {low:.2} m, head joint {head:.2} m"),
-            )
-        }
-        Action::Sweep { .. } => {
-            let on_floor = frames
-                .clone()
-                .filter(|&f| ctx.object_lowest(f) < 0.03)
-                .count() as f32
-                / (b - a + 1) as f32;
-            let h = ctx.heading(a);
-            let zs: Vec<f32> = frames
-                .clone()
-                .map(|f| (ctx.object_bottom(f) - ctx.ground(f)).dot(forward(h)))
-                .collect();
-            let range = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max)
-                - zs.iter().copied().fold(f32::INFINITY, f32::min);
-            (
-                on_floor >= 0.5 && range >= 0.2,
-                format!(
-                    "object on the floor {:.0}% of the time, swept over {range:.2} m",
-                    on_floor * 100.0
-                ),
-            )
-        }
-        Action::HandOver { to, .. } => {
-            let s = match to {
-                Side::Left => 0,
-                Side::Right => 1,
-            };
-            let near = ctx.distance_to_object(b, ctx.joint(b, WRIST[s]));
-            (
-                near <= 0.1,
-                format!("receiving hand {near:.3} m from the object at the end"),
-            )
-        }
-        Action::Approach { .. } => {
-            let d = ctx.distance_to_object(b, ctx.ground(b) + Vec3::Y * 0.3);
-            let to = ctx.object_bottom(b) - ctx.ground(b);
-            let facing = Vec3::new(to.x, 0.0, to.z)
-                .normalize_or(Vec3::Z)
-                .dot(forward(ctx.heading(b)));
-            (
-                d <= 0.8 && facing >= 0.9,
-                format!("ended {d:.2} m from the object, facing it by {facing:.2}"),
-            )
-        }
-        Action::Idle { duration_s } => {
-            let moved = max_over(&|f| (ctx.ground(f) - ctx.ground(a)).length());
-            let len = (b - a + 1) as f32 / fps;
-            (
-                moved < 0.05 && (len - duration_s).abs() < 0.1,
-                format!("drifted {moved:.3} m over {len:.2} s"),
-            )
-        }
-    }
+    let s = StepFrames {
+        ctx,
+        a,
+        b,
+        frames,
+        stand,
+    };
+    crate::actions::family_of(action)
+        .and_then(|family| (family.check)(&s, action))
+        .unwrap_or_else(|| (false, format!("no check for a {} step", action.kind())))
 }

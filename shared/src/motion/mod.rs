@@ -14,12 +14,12 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod fit;
-mod gait;
-mod grasp;
+pub(crate) mod gait;
+pub(crate) mod grasp;
 pub mod import;
-mod rig;
-mod solve;
-mod synth;
+pub(crate) mod rig;
+pub(crate) mod solve;
+pub(crate) mod synth;
 pub(crate) mod targets;
 
 use glam::{Vec2, Vec3};

@@ -117,22 +117,22 @@ fn untouched_placement(
 
 /// Seeded personal style: gait, tempo and preferences.
 #[derive(Debug, Clone, Copy)]
-struct Style {
-    step_length: f32,
-    step_frames: usize,
-    clearance: f32,
-    arm_gain: f32,
-    squat_preference: f32,
-    tempo: f32,
-    toe_out: f32,
-    sway: f32,
-    first_foot: usize,
-    approach_distance: f32,
-    handed: usize,
+pub(crate) struct Style {
+    pub(crate) step_length: f32,
+    pub(crate) step_frames: usize,
+    pub(crate) clearance: f32,
+    pub(crate) arm_gain: f32,
+    pub(crate) squat_preference: f32,
+    pub(crate) tempo: f32,
+    pub(crate) toe_out: f32,
+    pub(crate) sway: f32,
+    pub(crate) first_foot: usize,
+    pub(crate) approach_distance: f32,
+    pub(crate) handed: usize,
 }
 
 impl Style {
-    fn new(rng: &mut Rng) -> Self {
+    pub(crate) fn new(rng: &mut Rng) -> Self {
         Self {
             step_length: rng.range_f32(0.60, 0.74),
             step_frames: 15 + rng.below(4),
@@ -151,7 +151,7 @@ impl Style {
 
 /// How the body is supported.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Posture {
+pub(crate) enum Posture {
     Standing,
     /// Sitting; `stand_pelvis` is where the pelvis was before sitting down.
     Sitting {
@@ -171,7 +171,7 @@ enum Posture {
 
 /// Where a held object is attached.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Anchor {
+pub(crate) enum Anchor {
     /// Rigidly to the body frame (pelvis on the ground, facing the heading).
     Body(RigidTransform),
     /// The action moves it itself (`cur.world_from_object`).
@@ -179,48 +179,48 @@ enum Anchor {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Hold {
-    grips: [Option<Grip>; 2],
-    anchor: Anchor,
+pub(crate) struct Hold {
+    pub(crate) grips: [Option<Grip>; 2],
+    pub(crate) anchor: Anchor,
 }
 
-struct Builder<'a> {
-    rig: &'a Rig,
-    object: &'a ObjectSpec,
-    rng: Rng,
-    style: Style,
-    frames: Vec<FrameTargets>,
-    cur: FrameTargets,
-    posture: Posture,
-    placed: bool,
-    rest_pose: RigidTransform,
-    hold: Option<Hold>,
+pub(crate) struct Builder<'a> {
+    pub(crate) rig: &'a Rig,
+    pub(crate) object: &'a ObjectSpec,
+    pub(crate) rng: Rng,
+    pub(crate) style: Style,
+    pub(crate) frames: Vec<FrameTargets>,
+    pub(crate) cur: FrameTargets,
+    pub(crate) posture: Posture,
+    pub(crate) placed: bool,
+    pub(crate) rest_pose: RigidTransform,
+    pub(crate) hold: Option<Hold>,
     /// The object moves on its own (rolling after a kick, flying after a throw).
-    flight: Option<actions::Flight>,
+    pub(crate) flight: Option<moves::Flight>,
     /// The object is worn on the back.
-    worn: bool,
-    contacts: Vec<ContactInterval>,
-    open: Vec<(BodyPart, usize, ContactKind)>,
-    stand_height: f32,
+    pub(crate) worn: bool,
+    pub(crate) contacts: Vec<ContactInterval>,
+    pub(crate) open: Vec<(BodyPart, usize, ContactKind)>,
+    pub(crate) stand_height: f32,
 }
 
 /// The body frame: pelvis projected on the ground, facing the heading.
-fn body_frame(t: &FrameTargets) -> RigidTransform {
+pub(crate) fn body_frame(t: &FrameTargets) -> RigidTransform {
     RigidTransform::new(yaw(t.heading), Vec3::new(t.pelvis.x, 0.0, t.pelvis.z))
 }
 
-fn lerp(a: f32, b: f32, t: f32) -> f32 {
+pub(crate) fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
 }
 
-fn side_index(side: Side) -> usize {
+pub(crate) fn side_index(side: Side) -> usize {
     match side {
         Side::Left => 0,
         Side::Right => 1,
     }
 }
 
-fn which(hands: Hands) -> [bool; 2] {
+pub(crate) fn which(hands: Hands) -> [bool; 2] {
     match hands {
         Hands::Left => [true, false],
         Hands::Right => [false, true],
@@ -228,7 +228,7 @@ fn which(hands: Hands) -> [bool; 2] {
     }
 }
 
-fn hand_part(s: usize) -> BodyPart {
+pub(crate) fn hand_part(s: usize) -> BodyPart {
     if s == 0 {
         BodyPart::LeftHand
     } else {
@@ -237,7 +237,7 @@ fn hand_part(s: usize) -> BodyPart {
 }
 
 impl<'a> Builder<'a> {
-    fn new(rig: &'a Rig, object: &'a ObjectSpec, seed: u64) -> Self {
+    pub(crate) fn new(rig: &'a Rig, object: &'a ObjectSpec, seed: u64) -> Self {
         let mut rng = Rng::new(seed).fork("motion");
         let style = Style::new(&mut rng);
         let stand_height = rig.rest(joint::PELVIS).y - 0.012;
@@ -283,7 +283,7 @@ impl<'a> Builder<'a> {
     }
 
     /// Frames for a duration: the plan's when given, else `default_s` scaled by the tempo.
-    fn frames_for(&self, plan_s: Option<f32>, default_s: f32, min_s: f32) -> usize {
+    pub(crate) fn frames_for(&self, plan_s: Option<f32>, default_s: f32, min_s: f32) -> usize {
         let s = plan_s.unwrap_or(default_s * self.style.tempo).max(min_s);
         ((s * FPS as f32).round() as usize).max(2)
     }
@@ -291,7 +291,7 @@ impl<'a> Builder<'a> {
     // ---- frame output -------------------------------------------------------------------
 
     /// Appends a frame, applying the held object's attachment and the arm swing.
-    fn push(&mut self, mut f: FrameTargets) {
+    pub(crate) fn push(&mut self, mut f: FrameTargets) {
         if self.hold.is_some() {
             self.flight = None;
         } else if let Some(flight) = &self.flight {
@@ -329,7 +329,7 @@ impl<'a> Builder<'a> {
 
     /// Appends `n` frames; `make(x, start)` gives the frame at eased progress `x` in `(0, 1]`
     /// (linear time, callers ease as they need).
-    fn animate(
+    pub(crate) fn animate(
         &mut self,
         n: usize,
         mut make: impl FnMut(&mut Self, f32, &FrameTargets) -> FrameTargets,
@@ -344,7 +344,7 @@ impl<'a> Builder<'a> {
     }
 
     /// Holds the current pose for `n` frames, breathing a little.
-    fn hold_still(&mut self, n: usize) {
+    pub(crate) fn hold_still(&mut self, n: usize) {
         let phase = self.rng.range_f32(0.0, core::f32::consts::TAU);
         self.animate(n, move |_, x, s| {
             let mut f = *s;
@@ -354,7 +354,7 @@ impl<'a> Builder<'a> {
         });
     }
 
-    fn begin_contact(&mut self, parts: &[BodyPart], kind: ContactKind) {
+    pub(crate) fn begin_contact(&mut self, parts: &[BodyPart], kind: ContactKind) {
         let now = self.frames.len();
         for &p in parts {
             if !self.open.iter().any(|(q, _, _)| *q == p) {
@@ -363,7 +363,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn end_contact(&mut self, parts: &[BodyPart]) {
+    pub(crate) fn end_contact(&mut self, parts: &[BodyPart]) {
         let now = self.frames.len();
         let mut closed: Vec<(BodyPart, usize, ContactKind)> = Vec::new();
         self.open.retain(|(p, start, kind)| {
@@ -397,7 +397,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn close_all_contacts(&mut self) {
+    pub(crate) fn close_all_contacts(&mut self) {
         let parts: Vec<BodyPart> = self.open.iter().map(|(p, _, _)| *p).collect();
         self.end_contact(&parts);
         self.contacts.sort_by_key(|c| (c.start_frame, c.end_frame));
@@ -405,7 +405,7 @@ impl<'a> Builder<'a> {
 
     /// Puts the object at `world_from_object`; before first placement this is its rest pose, and
     /// every earlier frame shows it there.
-    fn place_object(&mut self, world_from_object: RigidTransform) {
+    pub(crate) fn place_object(&mut self, world_from_object: RigidTransform) {
         if !self.placed {
             self.placed = true;
             self.rest_pose = world_from_object;
@@ -418,132 +418,26 @@ impl<'a> Builder<'a> {
 
     // ---- the script ---------------------------------------------------------------------
 
+    /// Appends the frames of one step: its family in the action table synthesises it.
     fn action(&mut self, action: &Action) {
-        match *action {
-            Action::Approach { duration_s } => self.approach(duration_s, 0.0),
-            Action::Walk {
-                direction,
-                distance_m,
-                steps,
-                duration_s,
-            } => self.walk(direction, distance_m, steps, duration_s),
-            Action::Carry {
-                hands,
-                direction,
-                distance_m,
-                steps,
-                duration_s,
-            } => {
-                if self.hold.is_none() {
-                    self.pick_up(hands, None);
-                }
-                self.walk(direction, distance_m, steps, duration_s);
-            }
-            Action::Turn {
-                angle_deg,
-                clockwise,
-                duration_s,
-            } => {
-                self.stand();
-                let sign = if clockwise { -1.0 } else { 1.0 };
-                self.turn_by(sign * angle_deg.to_radians(), duration_s);
-            }
-            Action::WalkCircle {
-                clockwise,
-                radius_m,
-                laps,
-                duration_s,
-            } => self.walk_circle(clockwise, radius_m, laps, duration_s),
-            Action::PickUp { hands, duration_s } => self.pick_up(hands, duration_s),
-            Action::PutDown { duration_s } => self.put_down(duration_s),
-            Action::Hold { hands, duration_s } => self.hold_step(hands, duration_s),
-            Action::SitOn { duration_s } => self.sit_on(duration_s),
-            Action::StandUp { duration_s } => self.stand_up(duration_s),
-            Action::LieOn { duration_s } => self.lie_on(duration_s),
-            Action::StandOn { duration_s } => self.stand_on(duration_s),
-            Action::LeanOn { duration_s } => self.lean_on(duration_s),
-            Action::Kick { foot, duration_s } => self.kick(side_index(foot), duration_s),
-            Action::Push {
-                hands,
-                direction,
-                distance_m,
-                duration_s,
-            } => self.push_object(hands, direction, distance_m, duration_s, false),
-            Action::Pull {
-                hands,
-                direction,
-                distance_m,
-                duration_s,
-            }
-            | Action::Drag {
-                hands,
-                direction,
-                distance_m,
-                duration_s,
-            } => self.pull_object(hands, direction, distance_m, duration_s),
-            Action::Roll {
-                hands,
-                foot,
-                direction,
-                distance_m,
-                duration_s,
-            } => match (hands, foot) {
-                (_, Some(foot)) => {
-                    self.roll_with_foot(side_index(foot), direction, distance_m, duration_s)
-                }
-                (hands, None) => self.push_object(
-                    hands.unwrap_or(Hands::Both),
-                    direction,
-                    distance_m,
-                    duration_s,
-                    true,
-                ),
-            },
-            Action::LiftOverhead { hands, duration_s } => self.lift_overhead(hands, duration_s),
-            Action::Throw {
-                hands,
-                direction,
-                distance_m,
-                duration_s,
-            } => self.throw(hands, direction, distance_m, duration_s),
-            Action::Catch { hands, duration_s } => self.catch(hands, duration_s),
-            Action::HandOver {
-                from,
-                to,
-                duration_s,
-            } => self.hand_over(side_index(from), side_index(to), duration_s),
-            Action::Rotate {
-                angle_deg,
-                axis,
-                clockwise,
-                duration_s,
-            } => self.rotate_held(angle_deg, axis, clockwise, duration_s),
-            Action::Shake { hands, duration_s } => self.shake(hands, duration_s),
-            Action::Bounce { hands, duration_s } => self.bounce(hands, duration_s),
-            Action::Touch { hands, duration_s } => self.touch(hands, duration_s),
-            Action::Wear { duration_s } => self.wear(duration_s),
-            Action::TakeOff { duration_s } => self.take_off(duration_s),
-            Action::PutOnShoulder { side, duration_s } => {
-                self.put_on_shoulder(side_index(side), duration_s)
-            }
-            Action::BalanceOnHead { duration_s } => self.balance_on_head(duration_s),
-            Action::Sweep { hands, duration_s } => self.sweep(hands, duration_s),
-            Action::Idle { duration_s } => {
-                let n = self.frames_for(Some(duration_s), 1.0, 0.1);
-                self.hold_still(n);
-            }
+        if let Some(family) = crate::actions::family_of(action) {
+            (family.synthesize)(self, action);
         }
     }
 }
 
-mod actions;
-mod locomotion;
+pub(crate) mod locomotion;
+pub(crate) mod moves;
 
-pub use actions::kick_speed_mps;
+pub use crate::actions::strike::kick_speed_mps;
 
 impl Builder<'_> {
     /// The pelvis-height pass, the solve, and the output.
-    fn finish(mut self, seed: u64, steps: Vec<StepSpan>) -> Result<HumanMotion, MotionError> {
+    pub(crate) fn finish(
+        mut self,
+        seed: u64,
+        steps: Vec<StepSpan>,
+    ) -> Result<HumanMotion, MotionError> {
         lower_pelvis_to_reach(self.rig, &mut self.frames);
         let poses = solve::solve_sequence(self.rig, &self.frames);
         let intended = self.frames.iter().map(|f| f.world_from_object).collect();

@@ -9,7 +9,7 @@ use super::lexicon::{Generic, Target, V};
 use super::parse::{self, Event, HandSpec, Link, Mention, PartSpec, Toks};
 use super::text::tokenize;
 use super::types::{
-    Action, Axis, BodyPart, Direction, Hands, MAX_ACTIONS, MAX_TEXT_CHARS, PLAN_VERSION, Plan,
+    Action, BodyPart, Direction, Hands, MAX_ACTIONS, MAX_TEXT_CHARS, PLAN_VERSION, Plan,
     PlannerInfo, Side,
 };
 use crate::object::catalogue::{self, Category, ObjectClass};
@@ -32,7 +32,7 @@ pub fn check_text(text: &str) -> Result<&str, PlanError> {
 
 /// What an event does, once its verb's particles and context are read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum K {
+pub(crate) enum K {
     PickUp,
     Hug,
     Hold,
@@ -813,7 +813,7 @@ fn default_hands(k: K, cat: &Category) -> Hands {
 }
 
 /// The hands a step uses: what the text says, else the usual ones.
-fn hands_for(k: K, spec: &PartSpec, cat: &Category) -> (Hands, &'static str) {
+pub(crate) fn hands_for(k: K, spec: &PartSpec, cat: &Category) -> (Hands, &'static str) {
     let excl = spec.hands_excluded;
     let pick_free = |preferred: Hands| -> Hands {
         match (excl, preferred) {
@@ -926,28 +926,44 @@ fn class_default_parts(cat: &Category) -> Vec<BodyPart> {
 // ---------------------------------------------------------------------------------------------
 // The action script
 
-struct ScriptBuilder<'c> {
-    cat: &'c Category,
-    out: Vec<Action>,
-    held: bool,
-    hands: Hands,
-    seated: bool,
-    worn: bool,
-    approached: bool,
+/// What one event said, read once for its family's script.
+#[derive(Clone, Copy)]
+pub(crate) struct Said<'e> {
+    pub e: &'e Event,
+    pub k: K,
+    pub spec: &'e PartSpec,
+    /// The event's target is a landmark, not the object.
+    pub landmark: bool,
+    pub hands: Hands,
+    pub dur: Option<f32>,
+    pub dist: Option<f32>,
+    pub steps: Option<u32>,
+    pub repeat: u32,
 }
 
-fn clamp_dist(d: Option<f32>) -> Option<f32> {
+/// The action script under construction, with the state its steps leave behind.
+pub(crate) struct ScriptBuilder<'c> {
+    pub(crate) cat: &'c Category,
+    pub(crate) out: Vec<Action>,
+    pub(crate) held: bool,
+    pub(crate) hands: Hands,
+    pub(crate) seated: bool,
+    pub(crate) worn: bool,
+    pub(crate) approached: bool,
+}
+
+pub(crate) fn clamp_dist(d: Option<f32>) -> Option<f32> {
     d.filter(|v| v.is_finite() && *v > 0.0)
         .map(|v| v.clamp(0.01, 100.0))
 }
 
-fn clamp_dur(d: Option<f32>) -> Option<f32> {
+pub(crate) fn clamp_dur(d: Option<f32>) -> Option<f32> {
     d.filter(|v| v.is_finite() && *v > 0.0)
         .map(|v| v.clamp(0.01, 600.0))
 }
 
 impl<'c> ScriptBuilder<'c> {
-    fn new(cat: &'c Category) -> Self {
+    pub(crate) fn new(cat: &'c Category) -> Self {
         Self {
             cat,
             out: Vec::new(),
@@ -959,7 +975,7 @@ impl<'c> ScriptBuilder<'c> {
         }
     }
 
-    fn approach(&mut self) {
+    pub(crate) fn approach(&mut self) {
         if !self.approached && !self.held && !self.worn {
             if self.seated {
                 self.out.push(Action::StandUp { duration_s: None });
@@ -970,7 +986,7 @@ impl<'c> ScriptBuilder<'c> {
         }
     }
 
-    fn ensure_held(&mut self, hands: Hands) {
+    pub(crate) fn ensure_held(&mut self, hands: Hands) {
         if !self.held {
             self.approach();
             self.out.push(Action::PickUp {
@@ -982,402 +998,36 @@ impl<'c> ScriptBuilder<'c> {
         }
     }
 
-    fn stand_if_seated(&mut self) {
+    pub(crate) fn stand_if_seated(&mut self) {
         if self.seated {
             self.out.push(Action::StandUp { duration_s: None });
             self.seated = false;
         }
     }
 
-    fn add(&mut self, e: &Event, k: K, spec: &PartSpec, landmark: bool) {
+    /// Appends the steps of one event: its family in the action table writes them.
+    pub(crate) fn add(&mut self, e: &Event, k: K, spec: &PartSpec, landmark: bool) {
         let p = &e.params;
         let (hands, _) = hands_for(k, spec, self.cat);
-        let dur = clamp_dur(p.duration_s);
         let dist = clamp_dist(p.distance_m);
-        let steps = p.steps.filter(|_| dist.is_none());
-        let repeat = p.repeat.unwrap_or(1).clamp(1, 10);
-        let dir = |default: Direction| p.direction.unwrap_or(default);
-        match k {
-            K::PickUp | K::Hug => {
-                if self.held {
-                    return;
-                }
-                self.approach();
-                self.out.push(Action::PickUp {
-                    hands,
-                    duration_s: dur,
-                });
-                self.held = true;
-                self.hands = hands;
-                self.after_lift_move(e);
-            }
-            K::Hold => {
-                let was_held = self.held;
-                self.ensure_held(hands);
-                if dur.is_some() || was_held && p.duration_s.is_some() {
-                    self.out.push(Action::Hold {
-                        hands: self.hands,
-                        duration_s: dur,
-                    });
-                }
-                self.after_lift_move(e);
-            }
-            K::Carry => {
-                self.ensure_held(hands);
-                for _ in 0..repeat {
-                    self.out.push(Action::Carry {
-                        hands: self.hands,
-                        direction: dir(Direction::Forward),
-                        distance_m: dist,
-                        steps,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::Move => {
-                let floor = matches!(
-                    self.cat.class,
-                    ObjectClass::Pushable | ObjectClass::Sittable | ObjectClass::Kickable
-                );
-                if floor && !self.held {
-                    self.approach();
-                    self.out.push(Action::Push {
-                        hands,
-                        direction: dir(Direction::Forward),
-                        distance_m: dist,
-                        duration_s: dur,
-                    });
-                } else {
-                    self.ensure_held(hands);
-                    self.out.push(Action::Carry {
-                        hands: self.hands,
-                        direction: dir(Direction::Forward),
-                        distance_m: dist,
-                        steps,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::PutDown => {
-                if !self.held {
-                    if self.worn {
-                        self.out.push(Action::TakeOff { duration_s: None });
-                        self.worn = false;
-                        return;
-                    }
-                    self.ensure_held(hands);
-                }
-                self.out.push(Action::PutDown { duration_s: dur });
-                self.held = false;
-            }
-            K::Walk => {
-                self.stand_if_seated();
-                let steps = if steps.is_none()
-                    && dist.is_none()
-                    && e.lemma == "step"
-                    && p.direction.is_some()
-                    || steps.is_none() && dist.is_none() && e.v == V::Take
-                {
-                    Some(1)
-                } else {
-                    steps
-                };
-                for _ in 0..repeat {
-                    self.out.push(Action::Walk {
-                        direction: dir(Direction::Forward),
-                        distance_m: dist,
-                        steps,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::Approach => {
-                if landmark {
-                    self.stand_if_seated();
-                    self.out.push(Action::Walk {
-                        direction: Direction::Forward,
-                        distance_m: dist,
-                        steps,
-                        duration_s: dur,
-                    });
-                } else if !self.approached && !self.held {
-                    self.stand_if_seated();
-                    self.out.push(Action::Approach { duration_s: dur });
-                    self.approached = true;
-                }
-            }
-            K::Turn => {
-                let (angle, cw) = turn_angle(e);
-                for _ in 0..repeat {
-                    self.out.push(Action::Turn {
-                        angle_deg: angle,
-                        clockwise: cw,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::Circle => {
-                self.stand_if_seated();
-                let laps = p.repeat.map(|r| r.clamp(1, 20) as f32);
-                self.out.push(Action::WalkCircle {
-                    clockwise: p.clockwise.unwrap_or(true),
-                    radius_m: p
-                        .radius_m
-                        .filter(|r| r.is_finite() && (0.1..=50.0).contains(r)),
-                    laps,
-                    duration_s: dur,
-                });
-            }
-            K::Sit => {
-                if self.seated {
-                    return;
-                }
-                self.approach();
-                self.out.push(Action::SitOn { duration_s: dur });
-                self.seated = true;
-            }
-            K::Lie => {
-                self.approach();
-                self.out.push(Action::LieOn { duration_s: dur });
-                self.seated = true;
-            }
-            K::StandUp => {
-                if !self.seated {
-                    self.approach();
-                    self.out.push(Action::SitOn { duration_s: None });
-                }
-                self.out.push(Action::StandUp { duration_s: dur });
-                self.seated = false;
-            }
-            K::StandOn | K::StepOn => {
-                self.approach();
-                self.out.push(Action::StandOn { duration_s: dur });
-            }
-            K::Lean => {
-                self.approach();
-                self.out.push(Action::LeanOn { duration_s: dur });
-            }
-            K::Kick => {
-                self.approach();
-                let foot = match spec.feet.or(spec.bare_side.map(|s| {
-                    if s == Side::Left {
-                        HandSpec::Left
-                    } else {
-                        HandSpec::Right
-                    }
-                })) {
-                    Some(HandSpec::Left) => Side::Left,
-                    _ => Side::Right,
-                };
-                for _ in 0..repeat {
-                    self.out.push(Action::Kick {
-                        foot,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::Push | K::Pull | K::Drag => {
-                self.stand_if_seated();
-                if !self.held {
-                    self.approach();
-                }
-                for _ in 0..repeat {
-                    let a = match k {
-                        K::Push => Action::Push {
-                            hands,
-                            direction: dir(Direction::Forward),
-                            distance_m: dist,
-                            duration_s: dur,
-                        },
-                        K::Pull => Action::Pull {
-                            hands,
-                            direction: dir(Direction::Backward),
-                            distance_m: dist,
-                            duration_s: dur,
-                        },
-                        _ => Action::Drag {
-                            hands,
-                            direction: dir(Direction::Forward),
-                            distance_m: dist,
-                            duration_s: dur,
-                        },
-                    };
-                    self.out.push(a);
-                }
-            }
-            K::Roll => {
-                self.approach();
-                let (h, f) = if spec.feet.is_some() {
-                    let foot = if spec.feet == Some(HandSpec::Left) {
-                        Side::Left
-                    } else {
-                        Side::Right
-                    };
-                    (None, Some(foot))
-                } else {
-                    (Some(hands), None)
-                };
-                self.out.push(Action::Roll {
-                    hands: h,
-                    foot: f,
-                    direction: dir(Direction::Forward),
-                    distance_m: dist,
-                    duration_s: dur,
-                });
-            }
-            K::Throw => {
-                self.ensure_held(hands);
-                self.out.push(Action::Throw {
-                    hands: self.hands,
-                    direction: dir(Direction::Forward),
-                    distance_m: dist,
-                    duration_s: dur,
-                });
-                self.held = false;
-            }
-            K::Catch => {
-                self.out.push(Action::Catch {
-                    hands,
-                    duration_s: dur,
-                });
-                self.held = true;
-                self.hands = hands;
-                self.approached = true;
-            }
-            K::HandOver => {
-                let from = p
-                    .from_side
-                    .or_else(|| p.to_side.map(Side::other))
-                    .unwrap_or(match self.hands {
-                        Hands::Left => Side::Left,
-                        _ => Side::Right,
-                    });
-                let to = p.to_side.unwrap_or(from.other());
-                let to = if to == from { from.other() } else { to };
-                self.ensure_held(Hands::from_side(from));
-                self.out.push(Action::HandOver {
-                    from,
-                    to,
-                    duration_s: dur,
-                });
-                self.hands = Hands::from_side(to);
-            }
-            K::Rotate => {
-                let floor = matches!(
-                    self.cat.class,
-                    ObjectClass::Pushable | ObjectClass::Sittable
-                );
-                if floor && !self.held {
-                    self.approach();
-                } else {
-                    self.ensure_held(hands);
-                }
-                let (angle, axis) = if e.v == V::Flip || p.upside_down {
-                    (p.angle_deg.unwrap_or(180.0), Axis::Sideways)
-                } else if e.v == V::Spin {
-                    (p.angle_deg.unwrap_or(360.0), Axis::Vertical)
-                } else {
-                    let default = if p.around { 180.0 } else { 90.0 };
-                    (p.angle_deg.unwrap_or(default), Axis::Vertical)
-                };
-                let clockwise = p
-                    .clockwise
-                    .unwrap_or(p.direction == Some(Direction::Right) || p.direction.is_none());
-                for _ in 0..repeat {
-                    self.out.push(Action::Rotate {
-                        angle_deg: angle.clamp(0.0, 3600.0),
-                        axis,
-                        clockwise,
-                        duration_s: dur,
-                    });
-                }
-            }
-            K::Shake | K::Bounce | K::Touch | K::Sweep => {
-                if k == K::Bounce && self.seated {
-                    // Bouncing while sitting on a ball: the sitting step already covers it.
-                    return;
-                }
-                if matches!(k, K::Shake | K::Sweep) {
-                    self.ensure_held(hands);
-                } else if !self.held {
-                    self.approach();
-                }
-                let h = if self.held && matches!(k, K::Shake | K::Sweep) {
-                    self.hands
-                } else {
-                    hands
-                };
-                for _ in 0..repeat {
-                    let a = match k {
-                        K::Shake => Action::Shake {
-                            hands: h,
-                            duration_s: dur,
-                        },
-                        K::Bounce => Action::Bounce {
-                            hands: h,
-                            duration_s: dur,
-                        },
-                        K::Touch => Action::Touch {
-                            hands: h,
-                            duration_s: dur,
-                        },
-                        _ => Action::Sweep {
-                            hands: h,
-                            duration_s: dur,
-                        },
-                    };
-                    self.out.push(a);
-                }
-            }
-            K::Wear => {
-                if self.worn {
-                    return;
-                }
-                self.approach();
-                self.out.push(Action::Wear { duration_s: dur });
-                self.worn = true;
-                self.held = false;
-            }
-            K::TakeOff => {
-                if !self.worn {
-                    self.approach();
-                    self.out.push(Action::Wear { duration_s: None });
-                }
-                self.out.push(Action::TakeOff { duration_s: dur });
-                self.worn = false;
-            }
-            K::Shoulder => {
-                let side = spec.shoulder.unwrap_or(Side::Right);
-                self.approach();
-                self.out.push(Action::PutOnShoulder {
-                    side,
-                    duration_s: dur,
-                });
-                self.held = true;
-                self.after_lift_move(e);
-            }
-            K::HeadBalance => {
-                self.approach();
-                self.out.push(Action::BalanceOnHead { duration_s: dur });
-                self.held = true;
-            }
-            K::LiftOverhead => {
-                self.ensure_held(hands);
-                self.out.push(Action::LiftOverhead {
-                    hands: self.hands,
-                    duration_s: dur,
-                });
-            }
-            K::Idle => {
-                self.out.push(Action::Idle {
-                    duration_s: dur.unwrap_or(2.0),
-                });
-            }
+        let said = Said {
+            e,
+            k,
+            spec,
+            landmark,
+            hands,
+            dur: clamp_dur(p.duration_s),
+            dist,
+            steps: p.steps.filter(|_| dist.is_none()),
+            repeat: p.repeat.unwrap_or(1).clamp(1, 10),
+        };
+        if let Some(family) = crate::actions::family_planning(k) {
+            (family.script)(self, &said);
         }
     }
 
     /// "lifts the box and ... to the left": a lift with a direction also carries it.
-    fn after_lift_move(&mut self, e: &Event) {
+    pub(crate) fn after_lift_move(&mut self, e: &Event) {
         let p = &e.params;
         if let Some(direction) = p.direction {
             self.out.push(Action::Carry {
@@ -1390,12 +1040,12 @@ impl<'c> ScriptBuilder<'c> {
         }
     }
 
-    fn finish(self) -> Vec<Action> {
+    pub(crate) fn finish(self) -> Vec<Action> {
         self.out
     }
 }
 
-fn turn_angle(e: &Event) -> (f32, bool) {
+pub(crate) fn turn_angle(e: &Event) -> (f32, bool) {
     let p = &e.params;
     let cw_from_dir = match p.direction {
         Some(Direction::Left) => Some(false),

@@ -45,7 +45,7 @@ impl ChatMessage {
     }
 }
 
-const ACTION_SCHEMA: &str = r#"Action steps (JSON objects tagged by "type"; optional fields may be left out; "duration_s" (seconds) is optional on every step except idle, where it is required):
+pub(crate) const ACTION_SCHEMA: &str = r#"Action steps (JSON objects tagged by "type"; optional fields may be left out; "duration_s" (seconds) is optional on every step except idle, where it is required):
 - {"type":"approach"}                                   walk up to the object
 - {"type":"pick_up","hands":"left|right|both"}
 - {"type":"put_down"}

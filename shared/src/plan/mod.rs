@@ -5,11 +5,11 @@
 //!   the HTTP call and falls back to the built-in planner ([`Plan::with_fallback_reason`]).
 //! - [`evaluate`] and friends: Q1/Q2 accuracy on evaluation lines.
 
-mod builtin;
+pub(crate) mod builtin;
 mod error;
-mod lexicon;
+pub(crate) mod lexicon;
 pub mod llm;
-mod parse;
+pub(crate) mod parse;
 pub mod score;
 mod text;
 mod types;

@@ -6,14 +6,14 @@ use super::super::gait::{self, GaitParams, Pattern, RootPath};
 use super::super::grasp;
 use super::super::solve::smooth;
 use super::super::targets::{forward, left, wrap_angle as wrap};
-use super::actions::Crouch;
+use super::moves::Crouch;
 use super::{Builder, Posture, lerp};
 use crate::object::ObjectClass;
 use crate::plan::Direction;
 
 /// The kind of stepping, which sets its shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Gait {
+pub(crate) enum Gait {
     Forward,
     Backward,
     Sideways,
@@ -22,12 +22,12 @@ pub(super) enum Gait {
 
 impl Builder<'_> {
     /// Ground position of the pelvis now.
-    pub(super) fn ground(&self) -> Vec3 {
+    pub(crate) fn ground(&self) -> Vec3 {
         Vec3::new(self.cur.pelvis.x, 0.0, self.cur.pelvis.z)
     }
 
     /// Makes sure the person is standing on the floor (standing up, getting up, stepping down).
-    pub(super) fn stand(&mut self) {
+    pub(crate) fn stand(&mut self) {
         match self.posture {
             Posture::Standing => {}
             Posture::Sitting { .. } | Posture::Lying { .. } => self.stand_up(None),
@@ -35,7 +35,7 @@ impl Builder<'_> {
         }
     }
 
-    fn gait_params(
+    pub(crate) fn gait_params(
         &self,
         gait: Gait,
         divisions: usize,
@@ -64,13 +64,13 @@ impl Builder<'_> {
     }
 
     /// Walks along `path` with the given stepping, upright.
-    pub(super) fn walk_along(&mut self, path: &RootPath, pattern: Pattern, params: &GaitParams) {
+    pub(crate) fn walk_along(&mut self, path: &RootPath, pattern: Pattern, params: &GaitParams) {
         self.walk_along_stooped(path, pattern, params, None);
     }
 
     /// [`Self::walk_along`], keeping the crouch `stoop` (pelvis lowered and shifted back, spine
     /// bent) instead of walking upright: the hands stay low on an object pushed or pulled.
-    fn walk_along_stooped(
+    pub(crate) fn walk_along_stooped(
         &mut self,
         path: &RootPath,
         pattern: Pattern,
@@ -109,7 +109,7 @@ impl Builder<'_> {
     }
 
     /// The root the feet stand around: their midpoint, shifted to where the pelvis sits over it.
-    pub(super) fn stance_root(&self) -> Vec3 {
+    pub(crate) fn stance_root(&self) -> Vec3 {
         let mid = 0.5 * (self.cur.feet[0].ground + self.cur.feet[1].ground);
         let fwd = forward(self.cur.heading);
         let back = self.rig.rest_foot_ground[0].z - self.rig.rest(super::joint::PELVIS).z;
@@ -117,7 +117,7 @@ impl Builder<'_> {
     }
 
     /// Walks `distance` metres in `direction` (relative to the current heading), upright.
-    pub(super) fn walk_distance(
+    pub(crate) fn walk_distance(
         &mut self,
         direction: Direction,
         distance: f32,
@@ -128,7 +128,7 @@ impl Builder<'_> {
 
     /// [`Self::walk_distance`] in the crouch `stoop` when given (see
     /// [`Self::walk_along_stooped`]).
-    pub(super) fn walk_distance_stooped(
+    pub(crate) fn walk_distance_stooped(
         &mut self,
         direction: Direction,
         distance: f32,
@@ -171,7 +171,7 @@ impl Builder<'_> {
     }
 
     /// The `walk` and `carry` step.
-    pub(super) fn walk(
+    pub(crate) fn walk(
         &mut self,
         direction: Direction,
         distance_m: Option<f32>,
@@ -196,7 +196,7 @@ impl Builder<'_> {
     }
 
     /// Turns on the spot by `angle` radians (positive = left, counter-clockwise from above).
-    pub(super) fn turn_by(&mut self, angle: f32, duration_s: Option<f32>) {
+    pub(crate) fn turn_by(&mut self, angle: f32, duration_s: Option<f32>) {
         if angle.abs() < 0.02 {
             return;
         }
@@ -211,7 +211,7 @@ impl Builder<'_> {
     }
 
     /// Turns to face `heading`.
-    pub(super) fn turn_to(&mut self, heading: f32) {
+    pub(crate) fn turn_to(&mut self, heading: f32) {
         let d = wrap(heading - self.cur.heading);
         if d.abs() > 0.1 {
             self.turn_by(d, None);
@@ -219,7 +219,7 @@ impl Builder<'_> {
     }
 
     /// Walks so the pelvis ends over `target` (ground point), then faces `final_heading`.
-    pub(super) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
+    pub(crate) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
         self.stand();
         let here = self.ground();
         let delta = Vec3::new(target.x - here.x, 0.0, target.z - here.z);
@@ -257,7 +257,7 @@ impl Builder<'_> {
     }
 
     /// Walks around a circle.
-    pub(super) fn walk_circle(
+    pub(crate) fn walk_circle(
         &mut self,
         clockwise: bool,
         radius_m: Option<f32>,
@@ -296,7 +296,7 @@ impl Builder<'_> {
 
     /// Places the object (if not yet placed) and walks up to it, facing it, `gap` metres from its
     /// near side.
-    pub(super) fn approach(&mut self, _duration_s: Option<f32>, gap: f32) {
+    pub(crate) fn approach(&mut self, _duration_s: Option<f32>, gap: f32) {
         self.stand();
         let h = self.cur.heading;
         if !self.placed {
@@ -315,7 +315,7 @@ impl Builder<'_> {
     }
 
     /// Walks so the pelvis is `standoff` metres from the object's near side, facing its centre.
-    pub(super) fn go_near_object(&mut self, standoff: f32) {
+    pub(crate) fn go_near_object(&mut self, standoff: f32) {
         let centre = grasp::world_bottom_centre(self.object, &self.cur.world_from_object);
         let here = self.ground();
         let mut dir = Vec3::new(centre.x - here.x, 0.0, centre.z - here.z);
@@ -331,7 +331,7 @@ impl Builder<'_> {
 
     /// Makes sure the object is placed (in front at `standoff` from its near side if not yet) and
     /// that the person stands `standoff` from it, facing it.
-    pub(super) fn face_object(&mut self, standoff: f32) {
+    pub(crate) fn face_object(&mut self, standoff: f32) {
         self.stand();
         if !self.placed {
             let h = self.cur.heading;
