@@ -1246,85 +1246,69 @@ async fn generate_in_slices(
     if !current(viewer) {
         return Err(cancelled());
     }
-    show_stages(stages, Some("motion"));
     let body = viewer.borrow().body.clone();
-    let mut work_s = 0.0;
-    let t = dom::now_s();
-    let motion =
-        pipeline::synthesize_motion(plan, &body, &object, seed).map_err(|e| e.to_string())?;
-    let motion_s = dom::now_s() - t;
-    work_s += motion_s;
-    stages.record("motion", motion_s * 1000.0);
-    show_stages(stages, Some("retrieval"));
-    yield_to_page().await;
-    if !current(viewer) {
-        return Err(cancelled());
-    }
-    let t = dom::now_s();
-    let prepared = pipeline::retrieve_initial_pose(
+    let world = models.world_models();
+    // The core's driver sequences the stages; the page runs it in slices between frames.
+    let mut run = pipeline::GenerationRun::new(
+        prompt,
+        seed,
+        plan,
         &body,
         &object,
         maps.as_ref().ok().map(|m| m.as_ref()),
-        motion,
-        seed,
-    )
-    .map_err(|e| e.to_string())?;
-    let retrieval_s = dom::now_s() - t;
-    work_s += retrieval_s;
-    stages.record("retrieval", (retrieval_s + maps_fetch_s) * 1000.0);
-    match (&maps, &prepared.retrieval) {
-        (Err(e), _) => dom::set_body_data("retrieval", &format!("unavailable: {e}")),
-        (Ok(_), Some(r)) => dom::set_body_data("retrieval", &r.source),
-        (Ok(_), None) => dom::set_body_data("retrieval", "intended"),
-    }
-    show_stages(stages, Some("interaction"));
-    let world = models.world_models();
-    let mut run = pipeline::InteractionRun::new(
-        &body,
-        &object,
-        &prepared.motion,
         world,
         OptimConfig::default(),
-    )
-    .map_err(|e| e.to_string())?;
-    let mut interaction_s = 0.0;
-    loop {
+    );
+    let mut work_s = 0.0;
+    let mut stage_s = 0.0;
+    while let Some(stage) = run.stage() {
+        show_stages(stages, Some(stage.id()));
         let slice = dom::now_s();
-        let mut done = run.is_done();
-        while !done && dom::now_s() - slice < SLICE_S {
-            done = run.step().map_err(|e| e.to_string())?;
+        let mut ended = false;
+        while !ended && dom::now_s() - slice < SLICE_S {
+            ended = run.step().map_err(|e| e.to_string())?;
         }
-        interaction_s += dom::now_s() - slice;
-        let (settled, frames) = run.progress();
-        dom::set_body_data("generationProgress", &format!("{settled}/{frames}"));
-        dom::set_text(
-            "progress",
-            &format!(
-                "{} {}%",
-                stages.line(Some("interaction")),
-                100 * settled / frames.max(1)
-            ),
-        );
-        if done {
-            break;
+        let spent = dom::now_s() - slice;
+        work_s += spent;
+        stage_s += spent;
+        if ended {
+            // The retrieval's time includes fetching the contact maps.
+            let fetch_s = if stage == pipeline::Stage::Retrieval {
+                maps_fetch_s
+            } else {
+                0.0
+            };
+            stages.record(stage.id(), (stage_s + fetch_s) * 1000.0);
+            stage_s = 0.0;
+            if stage == pipeline::Stage::Retrieval {
+                match (&maps, run.retrieval().flatten()) {
+                    (Err(e), _) => dom::set_body_data("retrieval", &format!("unavailable: {e}")),
+                    (Ok(_), Some(r)) => dom::set_body_data("retrieval", &r.source),
+                    (Ok(_), None) => dom::set_body_data("retrieval", "intended"),
+                }
+            }
         }
-        yield_to_page().await;
-        if !current(viewer) {
-            return Err(cancelled());
+        if stage == pipeline::Stage::Interaction {
+            let progress = run.progress();
+            let (settled, frames) = (progress.settled_frames, progress.frames);
+            dom::set_body_data("generationProgress", &format!("{settled}/{frames}"));
+            dom::set_text(
+                "progress",
+                &format!(
+                    "{} {}%",
+                    stages.line(Some(stage.id())),
+                    100 * settled / frames.max(1)
+                ),
+            );
+        }
+        if run.stage().is_some() {
+            yield_to_page().await;
+            if !current(viewer) {
+                return Err(cancelled());
+            }
         }
     }
-    // The contact labels are part of the interaction stage, as in `pipeline::generate`.
-    let t = dom::now_s();
-    let interaction = run.finish();
-    interaction_s += dom::now_s() - t;
-    work_s += interaction_s;
-    stages.record("interaction", interaction_s * 1000.0);
-    let t = dom::now_s();
-    let generated = pipeline::assemble(prompt, seed, plan, &body, prepared, interaction, &world)
-        .map_err(|e| e.to_string())?;
-    let sequence_s = dom::now_s() - t;
-    work_s += sequence_s;
-    stages.record("sequence", sequence_s * 1000.0);
+    let generated = run.finish().map_err(|e| e.to_string())?;
     show_stages(stages, None);
     Ok((
         generated,

@@ -14,8 +14,9 @@ use crate::motion::grasp::{self, Grip};
 use crate::motion::synth::moves::ease_in_out;
 use crate::motion::synth::{Builder, hand_part, which};
 use crate::motion::targets::{forward, left};
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder};
 use crate::plan::{Action, Hands};
 
 /// Verb lemmas whose meaning belongs to this family.

@@ -19,8 +19,9 @@ use crate::motion::synth::moves::{ease_in_out, lerp_pose};
 use crate::motion::synth::{Anchor, Builder, Hold, body_frame, hand_part, lerp, side_index};
 use crate::motion::targets::{HandTarget, forward};
 use crate::object::ObjectClass;
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder};
 use crate::plan::{Action, Axis, Direction, Hands, Side};
 
 /// Verb lemmas whose meaning belongs to this family.

@@ -10,8 +10,9 @@ use crate::metrics::outcomes::OutcomeFrames;
 use crate::metrics::steps::StepFrames;
 use crate::motion::synth::Builder;
 use crate::plan::Action;
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder};
 
 pub(crate) mod gesture;
 pub(crate) mod hold;

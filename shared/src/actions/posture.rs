@@ -11,8 +11,9 @@ use crate::metrics::steps::{StepFrames, walk_check};
 use crate::motion::FPS;
 use crate::motion::synth::Builder;
 use crate::motion::targets::{forward, wrap_angle as wrap};
-use crate::plan::builtin::{K, Said, ScriptBuilder, turn_angle};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder, turn_angle};
 use crate::plan::{Action, Direction};
 
 /// Verb lemmas whose meaning belongs to this family.

@@ -21,9 +21,10 @@ use crate::motion::synth::moves::{
 use crate::motion::synth::{Anchor, Builder, Hold, body_frame, lerp, side_index, which};
 use crate::motion::targets::forward;
 use crate::object::ObjectClass;
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
-use crate::plan::parse::HandSpec;
+use crate::plan::params::HandSpec;
+use crate::plan::script::{Said, ScriptBuilder};
 use crate::plan::{Action, Direction, Hands, Side};
 
 /// Verb lemmas whose meaning belongs to this family.

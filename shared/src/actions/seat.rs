@@ -18,8 +18,9 @@ use crate::motion::synth::{Builder, Posture, lerp};
 use crate::motion::targets::{FootTarget, FrameTargets, forward, left};
 use crate::object::ObjectClass;
 use crate::plan::Action;
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder};
 
 /// Verb lemmas whose meaning belongs to this family.
 pub(crate) const VERBS: &[(&str, V)] = &[

@@ -23,9 +23,10 @@ use crate::motion::synth::{Anchor, Builder, Hold, body_frame, hand_part, lerp, s
 use crate::motion::targets::{FootTarget, HandTarget, forward, left};
 use crate::motion::{ContactKind, FPS};
 use crate::object::ObjectClass;
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
-use crate::plan::parse::HandSpec;
+use crate::plan::params::HandSpec;
+use crate::plan::script::{Said, ScriptBuilder};
 use crate::plan::{Action, Direction, Hands, Side};
 
 /// Verb lemmas whose meaning belongs to this family.

@@ -17,8 +17,9 @@ use crate::motion::solve::smooth;
 use crate::motion::synth::moves::lerp_pose;
 use crate::motion::synth::{Anchor, Builder, Hold, hand_part, side_index};
 use crate::motion::targets::{HandTarget, forward};
-use crate::plan::builtin::{K, Said, ScriptBuilder};
+use crate::plan::kind::K;
 use crate::plan::lexicon::V;
+use crate::plan::script::{Said, ScriptBuilder};
 use crate::plan::{Action, Hands, Side};
 
 /// Verb lemmas whose meaning belongs to this family.

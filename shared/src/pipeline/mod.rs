@@ -8,6 +8,11 @@
 //! points of that frame are recomputed from it, so the next step sees the human as refined.
 
 pub mod assets_fingerprint;
+mod run;
+
+pub use run::{GenerationRun, Progress};
+
+use std::borrow::Cow;
 
 use glam::Vec3;
 
@@ -161,15 +166,13 @@ pub fn generate(
     config: OptimConfig,
     on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Generated, PipelineError> {
-    let motion = synthesize_motion(plan, body, object, seed)?;
-    on_stage(Stage::Motion);
-    let prepared = retrieve_initial_pose(body, object, maps, motion, seed)?;
-    on_stage(Stage::Retrieval);
-    let interaction = simulate_interaction(body, object, &prepared.motion, models, config)?;
-    on_stage(Stage::Interaction);
-    let generated = assemble(prompt, seed, plan, body, prepared, interaction, &models)?;
-    on_stage(Stage::Sequence);
-    Ok(generated)
+    let mut run = GenerationRun::new(prompt, seed, plan, body, object, maps, models, config);
+    while let Some(stage) = run.stage() {
+        if run.step()? {
+            on_stage(stage);
+        }
+    }
+    run.finish()
 }
 
 /// The [`Stage::Retrieval`] of [`generate`]: the object's pose at first contact drawn from the
@@ -464,7 +467,7 @@ pub fn simulate_interaction(
 pub struct InteractionRun<'a> {
     body: &'a BodyModel,
     object: &'a ObjectModel,
-    motion: &'a HumanMotion,
+    motion: Cow<'a, HumanMotion>,
     models: WorldModels<'a>,
     refiner: Refiner<'a>,
     candidates: Vec<Vec<u32>>,
@@ -495,6 +498,17 @@ impl<'a> InteractionRun<'a> {
         models: WorldModels<'a>,
         config: OptimConfig,
     ) -> Result<Self, PipelineError> {
+        Self::with_motion(body, object, Cow::Borrowed(motion), models, config)
+    }
+
+    /// [`Self::new`] on a motion it may own ([`GenerationRun`] hands it its prepared motion).
+    pub(crate) fn with_motion(
+        body: &'a BodyModel,
+        object: &'a ObjectModel,
+        motion: Cow<'a, HumanMotion>,
+        models: WorldModels<'a>,
+        config: OptimConfig,
+    ) -> Result<Self, PipelineError> {
         let frames = motion.frame_count();
         if frames == 0 || motion.intended_world_from_object.len() != frames {
             return Err(PipelineError::Motion(format!(
@@ -503,7 +517,7 @@ impl<'a> InteractionRun<'a> {
                 motion.intended_world_from_object.len()
             )));
         }
-        let first_contact = crate::retrieval::first_contact(motion).map(|(frame, _)| frame);
+        let first_contact = crate::retrieval::first_contact(&motion).map(|(frame, _)| frame);
         let start = first_contact.unwrap_or(frames);
         // The object rests until first contact: its known past is the intended pose there.
         let rest = motion
@@ -516,15 +530,20 @@ impl<'a> InteractionRun<'a> {
         } else {
             vec![rest; models.rollout.shape().history]
         };
+        let candidates = contact_candidates(body, &motion);
+        let after_strike = after_strike(&motion);
+        let holding = holding_parts(body, &motion);
+        let poses = motion.poses.clone();
+        let world_from_object = motion.intended_world_from_object.clone();
         Ok(InteractionRun {
             body,
             object,
             motion,
             models,
             refiner: Refiner::new(body, object, config),
-            candidates: contact_candidates(body, motion),
-            after_strike: after_strike(motion),
-            holding: holding_parts(body, motion),
+            candidates,
+            after_strike,
+            holding,
             points: None,
             history,
             rest,
@@ -532,8 +551,8 @@ impl<'a> InteractionRun<'a> {
             previous_offsets: None,
             t: start,
             done: first_contact.is_none(),
-            poses: motion.poses.clone(),
-            world_from_object: motion.intended_world_from_object.clone(),
+            poses,
+            world_from_object,
             frame_reports: Vec::new(),
             report: InteractionReport {
                 first_contact_frame: first_contact,
@@ -708,6 +727,11 @@ impl<'a> InteractionRun<'a> {
     /// The result, with the contact labels of every frame (call when [`Self::step`] returned
     /// `true`; earlier, the frames not yet settled keep the motion's intended object poses).
     pub fn finish(self) -> Interaction {
+        self.finish_with_motion().0
+    }
+
+    /// [`Self::finish`], handing back the motion the stage ran on.
+    pub(crate) fn finish_with_motion(self) -> (Interaction, HumanMotion) {
         let contacts = self
             .poses
             .iter()
@@ -716,13 +740,14 @@ impl<'a> InteractionRun<'a> {
                 frame_contacts(self.body, self.object, pose, pose_of_object)
             })
             .collect();
-        Interaction {
+        let interaction = Interaction {
             poses: self.poses,
             world_from_object: self.world_from_object,
             contacts,
             frame_reports: self.frame_reports,
             report: self.report,
-        }
+        };
+        (interaction, self.motion.into_owned())
     }
 }
 

@@ -445,7 +445,7 @@ pub(crate) fn generic_default(g: Generic) -> &'static str {
 }
 
 /// Other words the lemmatiser must recognise as lemmas.
-const WORDS: &[&str] = &[
+pub(crate) const WORDS: &[&str] = &[
     "hand",
     "foot",
     "leg",
@@ -581,13 +581,13 @@ const WORDS: &[&str] = &[
     "toe",
 ];
 
-fn vocab() -> &'static [&'static str] {
+pub(crate) fn vocab() -> &'static [&'static str] {
     static VOCAB: OnceLock<Vec<&'static str>> = OnceLock::new();
     VOCAB.get_or_init(|| {
         let mut v: Vec<&'static str> = Vec::with_capacity(2048);
         v.extend(crate::actions::verbs().map(|(w, _)| w));
         v.extend(WORDS.iter().copied());
-        v.extend(super::parse::SUBJECTS.iter().copied());
+        v.extend(SUBJECTS.iter().copied());
         for (p, _) in PHRASES {
             v.extend(p.split(' '));
         }
@@ -611,53 +611,78 @@ pub(crate) fn is_known(w: &str) -> bool {
     vocab().binary_search(&w).is_ok()
 }
 
-/// A phrase of the lexicon, split into lemmas.
-pub(crate) struct Phrase {
-    pub words: Vec<String>,
-    pub target: Target,
-    /// Index into the paraphrase table (lower wins at equal length) or `usize::MAX` for catalogue.
-    pub rank: usize,
-}
+/// Words that name the person acting (also lemmas the lemmatiser must keep).
+pub(crate) const SUBJECTS: &[&str] = &[
+    "person",
+    "man",
+    "woman",
+    "someone",
+    "somebody",
+    "he",
+    "she",
+    "they",
+    "i",
+    "we",
+    "you",
+    "guy",
+    "girl",
+    "boy",
+    "lady",
+    "child",
+    "kid",
+    "human",
+    "individual",
+    "figure",
+    "player",
+    "athlete",
+    "worker",
+    "student",
+    "adult",
+    "character",
+    "people",
+];
 
-/// Every object phrase (paraphrases and catalogue synonyms), lemmatised once.
-pub(crate) fn phrases() -> &'static [Phrase] {
-    static P: OnceLock<Vec<Phrase>> = OnceLock::new();
-    P.get_or_init(|| {
-        let mut out = Vec::new();
-        let split = |s: &str| -> Vec<String> {
-            super::text::tokenize(s)
-                .into_iter()
-                .filter(|t| t.punct.is_none())
-                .map(|t| t.w)
-                .collect()
-        };
-        for (i, (p, t)) in PHRASES.iter().enumerate() {
-            out.push(Phrase {
-                words: split(p),
-                target: *t,
-                rank: i,
-            });
-        }
-        for c in CATEGORIES.iter() {
-            for s in c.synonyms {
-                out.push(Phrase {
-                    words: split(s),
-                    target: Target::Id(c.id),
-                    rank: usize::MAX,
-                });
-            }
-        }
-        out.retain(|p| !p.words.is_empty());
-        // Sorted by first word so that a token's candidates are one binary-searched run.
-        out.sort_by(|a, b| a.words.first().cmp(&b.words.first()));
-        out
-    })
-}
+pub(crate) const DETERMINERS: &[&str] = &[
+    "the", "a", "an", "this", "that", "these", "those", "his", "her", "their", "its", "my", "your",
+    "our", "some", "another", "each", "every", "any", "which", "whose",
+];
 
-/// The phrases whose first word is `w`.
-pub(crate) fn phrases_starting_with(w: &str) -> &'static [Phrase] {
-    let all = phrases();
-    let lo = all.partition_point(|p| p.words.first().map_or("", String::as_str) < w);
-    let hi = all.partition_point(|p| p.words.first().map_or("", String::as_str) <= w);
-    all.get(lo..hi).unwrap_or_default()
-}
+pub(crate) const POSSESSIVES: &[&str] =
+    &["his", "her", "their", "its", "my", "your", "our", "person"];
+
+pub(crate) const PREPOSITIONS: &[&str] = &[
+    "on", "onto", "upon", "in", "into", "at", "of", "for", "with", "from", "by", "to", "toward",
+    "next", "near", "beside", "under", "beneath", "behind", "over", "across", "around", "past",
+    "off", "inside", "atop", "through", "along", "front", "between", "against", "away", "up",
+    "down", "using",
+];
+
+pub(crate) const NEGATIONS: &[&str] = &[
+    "not", "never", "without", "no", "instead", "rather", "except", "nor",
+];
+
+pub(crate) const ADJ_SKIP: &[&str] = &[
+    "small", "big", "large", "quick", "short", "long", "little", "tiny", "slow", "few", "brief",
+    "single", "full", "half", "quarter", "first", "next", "final", "last", "heavy", "light",
+    "other", "same", "more", "further",
+];
+
+pub(crate) const BODY_NOUNS: &[&str] = &[
+    "hand", "arm", "palm", "fist", "finger", "foot", "leg", "toe", "heel", "shoulder", "knee",
+    "side", "one", "elbow", "shin",
+];
+
+/// Verbs that are more often nouns or adjectives: only verbs right after a subject, a
+/// conjunction, an auxiliary or an adverb.
+pub(crate) const HOMOGRAPHS: &[&str] = &[
+    "strap", "wheel", "shoulder", "back", "head", "seat", "rest", "set", "hang", "type", "pitch",
+    "boot", "trap", "stamp", "wave", "draw", "position", "return", "circle", "pace", "trail",
+    "tip", "lower", "release", "press", "tap", "pat", "close", "open", "switch", "shift", "stop",
+    "pass", "mop", "vacuum", "hoover", "clean", "dribble", "shoot", "launch", "reach", "near",
+    "hit", "punch", "fold", "steady", "head", "sling", "don", "settle", "trail", "march", "run",
+    "hand", "stretch",
+];
+
+pub(crate) const PARTICLES: &[&str] = &[
+    "up", "down", "over", "around", "on", "off", "back", "away", "out", "aside", "round",
+];

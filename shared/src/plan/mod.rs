@@ -4,13 +4,24 @@
 //! - [`build_llm_prompt`] / [`parse_llm_response`]: the pure halves of the LLM path; the server does
 //!   the HTTP call and falls back to the built-in planner ([`Plan::with_fallback_reason`]).
 //! - [`evaluate`] and friends: Q1/Q2 accuracy on evaluation lines.
+//!
+//! The built-in planner in layers, each using only those above it: `lexicon` (words and their
+//! meanings; verbs come from the action families), `text` (tokens and lemmas), `mentions` (object
+//! phrases), `params` (numbers, directions, named body parts), `parse` (verbs, clauses, events),
+//! `kind` (what each event does), `choice` (the object and first-contact parts), `script` (the
+//! steps, written by each event's action family), and `builtin`, which runs them in order.
 
 pub(crate) mod builtin;
+pub(crate) mod choice;
 mod error;
+pub(crate) mod kind;
 pub(crate) mod lexicon;
 pub mod llm;
+pub(crate) mod mentions;
+pub(crate) mod params;
 pub(crate) mod parse;
 pub mod score;
+pub(crate) mod script;
 mod text;
 mod types;
 

@@ -4,7 +4,7 @@
 //! abbreviations to one form, and reduces inflected words (plurals, -s/-ed/-ing verb forms,
 //! common irregular forms) to a lemma the lexicon knows.
 
-use super::lexicon;
+use super::lexicon::{self, NEGATIONS};
 
 /// One token of the normalised text.
 #[derive(Debug, Clone, PartialEq)]
@@ -387,6 +387,39 @@ fn merge_compounds(toks: Vec<Tok>) -> Vec<Tok> {
         out.push(t);
     }
     out
+}
+
+/// Token access that never panics.
+pub(crate) struct Toks<'a>(pub &'a [Tok]);
+
+impl Toks<'_> {
+    pub fn w(&self, i: usize) -> &str {
+        self.0.get(i).map_or("", |t| t.w.as_str())
+    }
+    pub fn wb(&self, i: usize, back: usize) -> &str {
+        i.checked_sub(back).map_or("", |j| self.w(j))
+    }
+    pub fn get(&self, i: usize) -> Option<&Tok> {
+        self.0.get(i)
+    }
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    pub fn is_punct(&self, i: usize) -> bool {
+        self.0.get(i).is_some_and(|t| t.punct.is_some())
+    }
+    pub fn num(&self, i: usize) -> Option<f32> {
+        self.0.get(i).and_then(|t| t.num)
+    }
+}
+
+/// A negation word at `k`; "instead" and "rather" only as "instead of" / "rather than".
+pub(crate) fn is_negation(t: &Toks, k: usize) -> bool {
+    match t.w(k) {
+        "instead" => t.w(k + 1) == "of",
+        "rather" => t.w(k + 1) == "than",
+        w => NEGATIONS.contains(&w),
+    }
 }
 
 #[cfg(test)]

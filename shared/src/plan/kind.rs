@@ -1,0 +1,360 @@
+//! What each event does: its verb's meaning read with its particles, its object and its context.
+
+use super::lexicon::V;
+use super::mentions::Mention;
+use super::parse::Event;
+use super::text::Toks;
+
+use crate::object::catalogue::{self, ObjectClass};
+
+/// What an event does, once its verb's particles and context are read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum K {
+    PickUp,
+    Hug,
+    Hold,
+    Carry,
+    PutDown,
+    Walk,
+    Approach,
+    Turn,
+    Circle,
+    Sit,
+    StandUp,
+    Lie,
+    StandOn,
+    StepOn,
+    Lean,
+    Kick,
+    Push,
+    Pull,
+    Drag,
+    Roll,
+    Throw,
+    Catch,
+    HandOver,
+    Rotate,
+    Shake,
+    Bounce,
+    Touch,
+    Wear,
+    TakeOff,
+    Shoulder,
+    HeadBalance,
+    LiftOverhead,
+    Sweep,
+    Idle,
+    Move,
+}
+
+impl K {
+    /// Touches the object (as opposed to walking, turning or waiting).
+    pub(crate) fn contacts(self) -> bool {
+        !matches!(self, K::Walk | K::Approach | K::Turn | K::Circle | K::Idle)
+    }
+}
+
+/// A carry that only accompanies another step ("walks left carrying the box") is a hold: the
+/// other step does the walking.
+pub(crate) fn held_state(item: &(Event, K)) -> K {
+    let p = &item.0.params;
+    if item.1 == K::Carry && p.direction.is_none() && p.distance_m.is_none() && p.steps.is_none() {
+        K::Hold
+    } else {
+        item.1
+    }
+}
+
+pub(crate) fn has_particle(e: &Event, p: &str) -> bool {
+    e.particles.iter().any(|x| x == p)
+}
+
+pub(crate) fn span_has(t: &Toks, e: &Event, w: &str) -> bool {
+    (e.verb_idx + 1..e.span.1).any(|i| t.w(i) == w)
+}
+
+pub(crate) fn target_class(e: &Event, mentions: &[Mention]) -> Option<ObjectClass> {
+    e.target
+        .and_then(|i| mentions.get(i))
+        .and_then(|m| catalogue::by_id(m.id))
+        .map(|c| c.class)
+}
+
+pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
+    let has_obj = e.target.is_some() || e.pronoun;
+    let direct = has_obj && e.target_prep.is_none();
+    let p = &e.parts;
+    let lift_like = |k: K| -> K {
+        if p.overhead {
+            K::LiftOverhead
+        } else if p.head {
+            K::HeadBalance
+        } else if p.shoulder.is_some() {
+            K::Shoulder
+        } else if p.back && target_class(e, mentions) == Some(ObjectClass::Wearable) {
+            K::Wear
+        } else {
+            k
+        }
+    };
+    let walkish = |e: &Event| -> K {
+        if e.params.circle
+            || (e.params.clockwise.is_some() && e.params.angle_deg.is_none())
+            || e.params.around
+        {
+            K::Circle
+        } else if e.target.is_some()
+            && matches!(
+                e.target_prep.as_deref(),
+                Some("to" | "toward" | "up" | "over")
+            )
+        {
+            K::Approach
+        } else if e.target.is_some() && e.target_prep.as_deref() == Some("around") {
+            K::Circle
+        } else {
+            K::Walk
+        }
+    };
+    let k = match e.v {
+        V::PickUp | V::Raise => lift_like(K::PickUp),
+        V::Hug => K::Hug,
+        V::Hold => lift_like(K::Hold),
+        V::Carry => lift_like(K::Carry),
+        V::PutDown | V::Drop => K::PutDown,
+        V::Set => {
+            if has_particle(e, "off") {
+                K::Walk
+            } else {
+                K::PutDown
+            }
+        }
+        V::Put => {
+            let wearable = target_class(e, mentions) == Some(ObjectClass::Wearable);
+            if has_particle(e, "on")
+                && (wearable || e.target.is_none() || e.pronoun)
+                && !span_has(t, e, "table")
+            {
+                if p.head {
+                    K::HeadBalance
+                } else if p.shoulder.is_some() {
+                    K::Shoulder
+                } else {
+                    K::Wear
+                }
+            } else if p.back && wearable {
+                K::Wear
+            } else if p.head {
+                K::HeadBalance
+            } else if p.shoulder.is_some() && !direct_part_object(t, e) {
+                K::Shoulder
+            } else if direct_part_object(t, e) {
+                K::Touch
+            } else {
+                K::PutDown
+            }
+        }
+        V::Lay => {
+            if direct || e.pronoun {
+                K::PutDown
+            } else {
+                K::Lie
+            }
+        }
+        V::Walk | V::Go => {
+            if e.v == V::Go
+                && !has_obj
+                && e.params.direction.is_none()
+                && !e.params.around
+                && !e.params.circle
+            {
+                return None;
+            }
+            walkish(e)
+        }
+        V::Step => {
+            if e.target.is_some()
+                && matches!(
+                    e.target_prep.as_deref(),
+                    Some("on" | "onto" | "upon" | "up")
+                )
+            {
+                K::StepOn
+            } else {
+                walkish(e)
+            }
+        }
+        V::Back => K::Walk,
+        V::Approach => K::Approach,
+        V::Turn | V::Spin => {
+            if has_particle(e, "on") || has_particle(e, "off") {
+                K::Touch
+            } else if direct {
+                K::Rotate
+            } else {
+                K::Turn
+            }
+        }
+        V::Circle => K::Circle,
+        V::Sit => K::Sit,
+        V::Stand => {
+            if has_particle(e, "up") {
+                K::StandUp
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
+                K::StandOn
+            } else if span_has(t, e, "still") || e.params.duration_s.is_some() {
+                K::Idle
+            } else {
+                return None;
+            }
+        }
+        V::Rise => K::StandUp,
+        V::Lie => {
+            if e.lemma == "stretch" && e.target.is_none() {
+                return None;
+            }
+            K::Lie
+        }
+        V::Lean => K::Lean,
+        V::Rest => {
+            if direct || e.pronoun {
+                K::PutDown
+            } else if e.target.is_some() {
+                match target_class(e, mentions) {
+                    Some(ObjectClass::Sittable | ObjectClass::Kickable) => K::Sit,
+                    _ => K::Lean,
+                }
+            } else {
+                K::Idle
+            }
+        }
+        V::Climb => {
+            if e.target.is_some() {
+                K::StandOn
+            } else {
+                return None;
+            }
+        }
+        V::Kick => K::Kick,
+        V::Push => K::Push,
+        V::Pull => K::Pull,
+        V::Drag => K::Drag,
+        V::Roll => K::Roll,
+        V::Throw => K::Throw,
+        V::Catch => K::Catch,
+        V::Pass => {
+            if span_has(t, e, "hand") || e.params.from_side.is_some() || e.params.to_side.is_some()
+            {
+                K::HandOver
+            } else if has_obj {
+                K::Throw
+            } else {
+                K::Walk
+            }
+        }
+        V::Rotate | V::Flip => K::Rotate,
+        V::Shake => K::Shake,
+        V::Bounce => {
+            if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
+                K::Sit
+            } else if e.parts.feet.is_some() {
+                K::Kick
+            } else {
+                K::Bounce
+            }
+        }
+        V::Touch => {
+            if e.lemma == "switch" {
+                K::Touch
+            } else if e.parts.feet.is_some() && matches!(e.lemma.as_str(), "tap" | "hit") {
+                K::Kick
+            } else {
+                K::Touch
+            }
+        }
+        V::Wear => {
+            if e.lemma == "shoulder" || p.shoulder.is_some() {
+                K::Shoulder
+            } else {
+                K::Wear
+            }
+        }
+        V::Remove => {
+            if target_class(e, mentions) == Some(ObjectClass::Wearable) || !has_obj {
+                K::TakeOff
+            } else {
+                K::Touch
+            }
+        }
+        V::Balance => {
+            if p.head {
+                K::HeadBalance
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
+                match target_class(e, mentions) {
+                    Some(ObjectClass::Kickable | ObjectClass::Sittable) => K::Sit,
+                    _ => K::StandOn,
+                }
+            } else {
+                K::Hold
+            }
+        }
+        V::Sweep => K::Sweep,
+        V::Idle => {
+            if e.lemma == "stop" && has_obj {
+                return None;
+            }
+            K::Idle
+        }
+        V::Move => {
+            if has_obj && (direct || e.pronoun) {
+                K::Move
+            } else if e.params.direction.is_some()
+                || e.target.is_some()
+                || e.params.distance_m.is_some()
+            {
+                walkish(e)
+            } else {
+                return None;
+            }
+        }
+        V::Take => {
+            if has_particle(e, "off") {
+                K::TakeOff
+            } else if span_has(t, e, "seat") {
+                K::Sit
+            } else if span_has(t, e, "step") || span_has(t, e, "stride") || span_has(t, e, "pace") {
+                K::Walk
+            } else if has_obj || span_has(t, e, "hold") {
+                lift_like(K::PickUp)
+            } else {
+                return None;
+            }
+        }
+        V::Get => {
+            if has_particle(e, "up") && !has_obj || has_particle(e, "off") {
+                K::StandUp
+            } else if (e.target.is_some() || e.pronoun) && e.target_prep.is_some() {
+                match target_class(e, mentions) {
+                    Some(ObjectClass::Sittable) => K::Sit,
+                    _ => K::StandOn,
+                }
+            } else if direct {
+                K::PickUp
+            } else {
+                return None;
+            }
+        }
+    };
+    Some(k)
+}
+
+/// "puts his hands on the table": the verb's direct object is a body part.
+pub(crate) fn direct_part_object(t: &Toks, e: &Event) -> bool {
+    let w1 = t.w(e.verb_idx + 1);
+    let w2 = t.w(e.verb_idx + 2);
+    matches!(w1, "his" | "her" | "their" | "both" | "one" | "a")
+        && matches!(
+            w2,
+            "hand" | "foot" | "arm" | "palm" | "left" | "right" | "hands"
+        )
+}
