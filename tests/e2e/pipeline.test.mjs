@@ -22,7 +22,7 @@ before(async () => { server = await startServer(); browser = await launchBrowser
 after(async () => { await browser?.close(); await server?.stop(); });
 
 const CARRY = 'a person picks up the small box with both hands and carries it to the left';
-// The benchmark's prompts (server/src/generate.rs, BENCH_PROMPTS).
+// The benchmark's prompts (cli/src/generate.rs, BENCH_PROMPTS).
 const BENCH = [
   ['6s', 'A person picks up the small box with both hands and puts it down.'],
   ['20s', 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down and sit on it'],

@@ -68,7 +68,7 @@ pub fn ensure_wasm_target() -> anyhow::Result<()> {
 
 /// Builds the server binary (dev profile) and returns its path.
 pub fn build_server(root: &Path) -> anyhow::Result<PathBuf> {
-    build_bin(root, "interdreamer-server", "interdreamer")
+    build_bin(root, "interdreamer-cli", "interdreamer")
 }
 
 /// The server and data-tool binaries (`interdreamer`, `interdreamer-train`, debug) as the

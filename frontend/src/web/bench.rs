@@ -2,7 +2,7 @@
 //! model, times one N = 64 step in wasm and writes the result as `data-world-bench-*` on `<body>`.
 //!
 //! The inputs and the output fingerprint (`interdreamer_core::world::bench`) are those of
-//! `interdreamer bench world-step` (`server/src/bench_world.rs`); `tests/e2e/world_bench.test.mjs` compares the two.
+//! `interdreamer bench world-step` (`cli/src/bench_world.rs`); `tests/e2e/world_bench.test.mjs` compares the two.
 
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::world::ModelShape;

@@ -2,15 +2,23 @@
 
 mod app;
 mod bench;
+mod controls;
+mod debug;
 mod dom;
+mod export;
 mod fetch;
+mod generation;
 mod gpu;
 mod history;
 mod history_panel;
+mod loading;
+mod local_history;
 mod plan_card;
+mod planning;
 mod quality;
 mod renderer;
 mod retrieval;
+mod sharing;
 mod world;
 
 use wasm_bindgen::prelude::*;

@@ -235,10 +235,8 @@ pub(crate) fn grips(
 }
 
 /// How far out from the body's centre line (metres) the near side of an object carried by its
-/// handle hangs: clear of the thigh. At 20 cm the simulated toolbox, backpack and suitcase, hanging
-/// from where the hand really is (up to 10 to 18 cm from the motion's own idea of the carry), swung
-/// into the thigh: in `gen --seed 0` the toolbox's data penetration was 2.4% of its surface on
-/// carries, almost all of it the thighs.
+/// handle hangs: clear of the thigh even when the simulated hand sits 10 to 18 cm from where the
+/// motion puts it.
 const HANDLE_CARRY_CLEARANCE_M: f32 = 0.25;
 
 /// Where the object sits while carried, relative to the body frame (pelvis on the ground,

@@ -192,8 +192,8 @@ impl Builder<'_> {
     ///
     /// The pelvis tilts forward (with a shallower squat) only for grips that squatting and
     /// bending cannot reach on the floor, below [`FLOOR_GRIP_M`] (a keyboard, a yoga mat), or on
-    /// the top of a low object held by its top (a 22 cm toolbox, whose lid the squatting hand
-    /// stopped 6.5 cm above: it was gripped in none of 121 generated sequences).
+    /// the top of a low object held by its top (a 22 cm toolbox's lid is below a squatting
+    /// hand's reach).
     pub(crate) fn crouch_for(&self, targets: &[(usize, Vec3)]) -> Crouch {
         let (squat, short_m) = self.crouch_within(targets, 0.5, 0);
         let on_floor = targets.iter().any(|(_, t)| t.y < FLOOR_GRIP_M);
