@@ -318,3 +318,31 @@ fn chairs_face_forward_with_the_backrest_behind() {
         );
     }
 }
+
+#[test]
+fn a_chair_is_sat_on_at_its_seat() {
+    use interdreamer_core::motion::ObjectSpec;
+    for c in CATEGORIES
+        .iter()
+        .filter(|c| c.class == interdreamer_core::object::ObjectClass::Sittable && c.size[1] > 0.7)
+    {
+        let m = load(c.id);
+        let spec = ObjectSpec::from_model(&m);
+        let bb = m.mesh.aabb();
+        let centre = bb.center();
+        let seat = Vec3::new(centre.x, bb.min.y + spec.seat_height(), centre.z);
+        // Just above the seat is free; just below it is the seat itself.
+        assert!(
+            m.signed_distance(seat + Vec3::Y * 0.01) > 0.0,
+            "{}: 1 cm above the seat is inside the chair",
+            c.id
+        );
+        assert!(
+            m.signed_distance(seat - Vec3::Y * 0.005) < 0.006,
+            "{}: the seat height {:.3} m is not on the seat ({:.3} m from it)",
+            c.id,
+            spec.seat_height(),
+            m.signed_distance(seat - Vec3::Y * 0.005)
+        );
+    }
+}

@@ -17,10 +17,10 @@ use crate::motion::solve::smooth;
 use crate::motion::synth::{Builder, Posture, lerp};
 use crate::motion::targets::{FootTarget, FrameTargets, forward, left};
 use crate::object::ObjectClass;
-use crate::plan::Action;
 use crate::plan::kind::K;
 use crate::plan::lexicon::V;
 use crate::plan::script::{Said, ScriptBuilder};
+use crate::plan::{Action, Direction};
 
 /// Verb lemmas whose meaning belongs to this family.
 pub(crate) const VERBS: &[(&str, V)] = &[
@@ -97,6 +97,24 @@ pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
     }
 }
 
+/// The least distance (metres) from a seat's centre to the spot the person sits down from.
+const MIN_FEET_AHEAD_M: f32 = 0.40;
+/// Room (metres) between a seat's front edge and the pelvis of a person who turns round there to
+/// sit: the knees and hips sweep this far as the body turns.
+const TURN_CLEARANCE_M: f32 = 0.35;
+
+/// The least room (metres) between a seat's front edge and the feet of a person sitting on it.
+const SEATED_FEET_CLEARANCE_M: f32 = 0.12;
+/// Height (metres) of the pelvis joint above the seat when seated: the thighs' and buttocks' flesh
+/// under the hip joints.
+const SEATED_PELVIS_M: f32 = 0.13;
+
+/// How far in front of a seat's centre the person stands to sit down, for a seat reaching
+/// `front_half_m` metres forward from its centre.
+fn feet_ahead(front_half_m: f32) -> f32 {
+    (front_half_m + TURN_CLEARANCE_M).max(MIN_FEET_AHEAD_M)
+}
+
 impl Builder<'_> {
     /// The world point at the centre of the seat surface, and the seat's front direction.
     fn seat(&self) -> (Vec3, Vec3) {
@@ -121,22 +139,34 @@ impl Builder<'_> {
             return;
         }
         self.stand();
-        const FEET_AHEAD: f32 = 0.40;
         if !self.placed {
-            // The seat is right behind: its centre FEET_AHEAD behind the feet, facing forward.
+            // The seat is right behind, facing forward, its edge room to turn behind the feet.
             let h = self.cur.heading;
-            let at = self.ground() - forward(h) * FEET_AHEAD;
+            let probe = grasp::placed(self.object, Vec3::ZERO, h);
+            let ahead = feet_ahead(grasp::half_extent(self.object, &probe, forward(h)));
+            let at = self.ground() - forward(h) * ahead;
             let chair_yaw = h;
             self.place_object(grasp::placed(self.object, at, chair_yaw));
         } else {
             let (top, front) = self.seat();
-            let spot = Vec3::new(top.x, 0.0, top.z) + front * FEET_AHEAD;
+            let half = grasp::half_extent(self.object, &self.cur.world_from_object, front);
+            let spot = Vec3::new(top.x, 0.0, top.z) + front * feet_ahead(half);
             self.walk_to(spot, libm::atan2f(front.x, front.z));
+        }
+        // Turned round clear of the seat, step back to where the feet stay while sitting: a
+        // thigh's length in front of the seat's centre, so that the thighs rest level on it.
+        let (top, front) = self.seat();
+        let half = grasp::half_extent(self.object, &self.cur.world_from_object, front);
+        let seated_ahead = (self.rig.leg_lengths[0].0 + 0.03).max(half + SEATED_FEET_CLEARANCE_M);
+        let ahead = (self.ground() - Vec3::new(top.x, 0.0, top.z)).dot(front);
+        if ahead - seated_ahead > 0.03 {
+            self.walk_distance(Direction::Backward, ahead - seated_ahead, None);
         }
         let (top, _) = self.seat();
         let n = self.frames_for(duration_s, 1.7, 0.8);
         let stand_pelvis = self.cur.pelvis;
-        let seat_pelvis = Vec3::new(top.x, top.y + 0.10, top.z) + forward(self.cur.heading) * 0.03;
+        let seat_pelvis =
+            Vec3::new(top.x, top.y + SEATED_PELVIS_M, top.z) + forward(self.cur.heading) * 0.03;
         let touch = (n as f32 * 0.8) as usize;
         let down = move |x: f32, s: &FrameTargets| -> FrameTargets {
             let mut f = *s;

@@ -120,6 +120,26 @@ impl TriMesh {
         (0..self.triangles.len()).filter_map(|i| self.triangle_corners(i))
     }
 
+    /// The height of the highest surface point over `(x, z)` (the vertical line through it), or
+    /// `None` when no triangle lies over it.
+    pub fn highest_over(&self, x: f32, z: f32) -> Option<f32> {
+        let at = glam::Vec2::new(x, z);
+        self.corners()
+            .filter_map(|[a, b, c]| {
+                let flat = |p: Vec3| glam::Vec2::new(p.x, p.z);
+                let (pa, pb, pc) = (flat(a), flat(b), flat(c));
+                let area = (pb - pa).perp_dot(pc - pa);
+                if area.abs() < 1e-12 {
+                    return None;
+                }
+                let u = (at - pa).perp_dot(pc - pa) / area;
+                let v = (pb - pa).perp_dot(at - pa) / area;
+                (u >= 0.0 && v >= 0.0 && u + v <= 1.0)
+                    .then_some(a.y + u * (b.y - a.y) + v * (c.y - a.y))
+            })
+            .reduce(f32::max)
+    }
+
     /// The bounding box of the vertices.
     pub fn aabb(&self) -> Aabb {
         Aabb::from_points(&self.positions).unwrap_or(Aabb {

@@ -84,6 +84,10 @@ pub struct ObjectSpec {
     /// centre gripped nothing (47 failed grips in the generated data). The bounding box's centre
     /// when no point is there, and for [`Self::solid_box`].
     pub pole_centre: Vec2,
+    /// Height above the bottom (metres) of the highest surface over the centre of the bounding
+    /// box, measured on the mesh: the seat of a chair, the top of a stool or a ball. `None` when
+    /// nothing is there, or without a mesh ([`Self::solid_box`]).
+    pub centre_top_m: Option<f32>,
 }
 
 /// Mesh points within this (metres) below the lower pole grip or above the upper one are the pole
@@ -130,6 +134,11 @@ impl ObjectSpec {
             } else {
                 c
             },
+            centre_top_m: model
+                .mesh
+                .highest_over(centre.x, centre.z)
+                .map(|y| y - aabb.min.y)
+                .filter(|h| h.is_finite() && *h > 0.0),
         }
     }
 
@@ -151,6 +160,7 @@ impl ObjectSpec {
                 0.5 * (min_in_object.x + max_in_object.x),
                 0.5 * (min_in_object.z + max_in_object.z),
             ),
+            centre_top_m: None,
         }
     }
 
@@ -170,12 +180,15 @@ impl ObjectSpec {
         self.max_in_object - self.min_in_object
     }
 
-    /// Height above the object's bottom of the surface one sits on: a chair's seat (about half
-    /// its height), else the top (a stool, a box, a ball).
+    /// Height above the object's bottom of the surface one sits on: a chair's seat (the surface
+    /// over its centre when the mesh was measured, [`Self::centre_top_m`], else about half its
+    /// height), and the top of anything else (a stool, a box, a ball, a bin's lid).
     pub fn seat_height(&self) -> f32 {
         let h = self.size().y;
         if self.class == ObjectClass::Sittable && h > 0.7 {
-            (0.47 * h).clamp(0.35, 0.55)
+            self.centre_top_m
+                .filter(|top| *top < h)
+                .unwrap_or((0.47 * h).clamp(0.35, 0.55))
         } else {
             h
         }
