@@ -738,7 +738,7 @@ pub const BENCH_PROMPTS: [(&str, &str); 2] = [
     ),
     (
         "20s",
-        "walk to the box, pick it up with both hands, carry it six steps to the left, put it down and sit on it",
+        "walk to the box, pick it up with both hands, carry it six steps to the left, put it down, sit on it and stand up",
     ),
 ];
 

@@ -25,7 +25,7 @@ const CARRY = 'a person picks up the small box with both hands and carries it to
 // The benchmark's prompts (cli/src/generate.rs, BENCH_PROMPTS).
 const BENCH = [
   ['6s', 'A person picks up the small box with both hands and puts it down.'],
-  ['20s', 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down and sit on it'],
+  ['20s', 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down, sit on it and stand up'],
 ];
 
 /** Types the prompt, presses Generate and waits; returns the page's signals and sequence. */
