@@ -377,21 +377,11 @@ impl Builder<'_> {
     }
 }
 
-/// Checks one step of this family on the motion.
-pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
-    let StepFrames { ctx, a, b, .. } = *s;
-    Some(match *action {
+/// The way and distance a push, pull, drag or roll moves the object: the stated distance, else
+/// the default one ([`DEFAULT_PUSH_M`] for a push or roll, [`DEFAULT_PULL_M`] for a pull or drag).
+fn planned_move(action: &Action) -> Option<(Direction, f32)> {
+    match *action {
         Action::Push {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Pull {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Drag {
             direction,
             distance_m,
             ..
@@ -400,15 +390,30 @@ pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
             direction,
             distance_m,
             ..
-        } => {
+        } => Some((direction, distance_m.unwrap_or(DEFAULT_PUSH_M))),
+        Action::Pull {
+            direction,
+            distance_m,
+            ..
+        }
+        | Action::Drag {
+            direction,
+            distance_m,
+            ..
+        } => Some((direction, distance_m.unwrap_or(DEFAULT_PULL_M))),
+        _ => None,
+    }
+}
+
+/// Checks one step of this family on the motion.
+pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
+    let StepFrames { ctx, a, b, .. } = *s;
+    Some(match *action {
+        Action::Push { .. } | Action::Pull { .. } | Action::Drag { .. } | Action::Roll { .. } => {
+            let (direction, want) = planned_move(action)?;
             let h = ctx.heading(a);
             let want_dir = dir_vec(direction, h);
             let moved = (ctx.object_bottom(b) - ctx.object_bottom(a)).dot(want_dir);
-            let want = distance_m.unwrap_or(match action {
-                Action::Push { .. } => 1.5,
-                Action::Roll { .. } => 1.5,
-                _ => 1.0,
-            });
             (
                 moved >= 0.6 * want,
                 format!("object moved {moved:.2} m {direction:?} (expected about {want:.2})"),
@@ -445,30 +450,8 @@ pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
 pub(crate) fn outcome(o: &OutcomeFrames, action: &Action) -> Option<OutcomeText> {
     let OutcomeFrames { path, a, b, .. } = *o;
     Some(match *action {
-        Action::Push {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Pull {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Drag {
-            direction,
-            distance_m,
-            ..
-        }
-        | Action::Roll {
-            direction,
-            distance_m,
-            ..
-        } => {
-            let want = distance_m.unwrap_or(match action {
-                Action::Push { .. } | Action::Roll { .. } => DEFAULT_PUSH_M,
-                _ => DEFAULT_PULL_M,
-            });
+        Action::Push { .. } | Action::Pull { .. } | Action::Drag { .. } | Action::Roll { .. } => {
+            let (direction, want) = planned_move(action)?;
             let way = dir_vec(direction, path.heading(a));
             let d = flat(path.centre(b) - path.centre(a));
             let along = d.dot(way);

@@ -556,7 +556,7 @@ pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
             let from = ctx.object_bottom(a);
             let to = ctx.object_bottom(last);
             let flat = Vec3::new(to.x - from.x, 0.0, to.z - from.z).length();
-            let want = distance_m.unwrap_or(2.5);
+            let want = distance_m.unwrap_or(DEFAULT_THROW_M);
             let landed = ctx.object_lowest(last).abs() < 0.05;
             (
                 flat >= 0.6 * want && landed,

@@ -209,15 +209,17 @@ pub fn interaction_metrics(
             .any(|p| p.distance_squared(centre) < (radius + 0.05) * (radius + 0.05));
         // A sample outside the posed body's bounding box cannot be inside the body, so the
         // body's SDF (a BVH build per frame) is only built when some sample is in the box.
-        let (body_lo, body_hi) = skinned.iter().fold(
-            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-        );
-        let in_body_box = |s: &Vec3| {
-            let p = pose.transform_point(*s);
-            p.cmpge(body_lo).all() && p.cmple(body_hi).all()
+        let in_body_box = || {
+            let (lo, hi) = skinned.iter().fold(
+                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            );
+            samples.iter().any(|s| {
+                let p = pose.transform_point(*s);
+                p.cmpge(lo).all() && p.cmple(hi).all()
+            })
         };
-        if near_body && samples.iter().any(in_body_box) {
+        if near_body && in_body_box() {
             let sdf = BodySdf::new(skinned.clone(), body.contact.indices())?;
             let pct = penetration_pct(&sdf, &pose, &samples);
             penetration_sum += pct;

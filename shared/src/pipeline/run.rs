@@ -202,14 +202,6 @@ impl<'a> GenerationRun<'a> {
         })
     }
 
-    /// Runs every remaining step.
-    pub fn run_to_end(mut self) -> Result<Generated, PipelineError> {
-        while self.stage().is_some() {
-            self.step()?;
-        }
-        self.finish()
-    }
-
     /// The result, once [`Self::stage`] is `None`.
     pub fn finish(self) -> Result<Generated, PipelineError> {
         match self.next {
