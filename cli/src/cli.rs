@@ -78,6 +78,8 @@ struct ScoresLine {
     q1_acc_star: f64,
     q2_acc: f64,
     q2_acc_star: f64,
+    /// Lines answered with an error instead of a plan.
+    hard_errors: usize,
 }
 
 pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
@@ -104,6 +106,7 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
     println!("  Q1 Acc*  {:.3}", s.q1_acc_star);
     println!("  Q2 Acc   {:.3}", s.q2_acc);
     println!("  Q2 Acc*  {:.3}", s.q2_acc_star);
+    println!("  hard errors {}", s.hard_errors);
     if args.verbose {
         for line in report.lines.iter().filter(|l| !(l.q1_ok && l.q2_ok)) {
             println!(
@@ -127,6 +130,7 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
                 q1_acc_star: s.q1_acc_star,
                 q2_acc: s.q2_acc,
                 q2_acc_star: s.q2_acc_star,
+                hard_errors: s.hard_errors,
             })?
         );
     }
@@ -264,7 +268,7 @@ pub struct MotionArgs {
 
 #[derive(Serialize)]
 struct MotionLine {
-    object: String,
+    object: Option<String>,
     steps: Vec<&'static str>,
     frames: usize,
     duration_s: f32,
@@ -279,12 +283,18 @@ pub fn motion(args: MotionArgs) -> anyhow::Result<()> {
     use interdreamer_core::object::ObjectModel;
 
     let plan = plan::plan_builtin(&args.text)?;
-    let path = args.objects.join(format!("{}.idob", plan.object));
-    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let object = ObjectModel::builtin(&plan.object, &bytes)?;
+    let spec = match &plan.object {
+        Some(id) => {
+            let path = args.objects.join(format!("{id}.idob"));
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            ObjectSpec::from_model(&ObjectModel::builtin(id, &bytes)?)
+        }
+        None => ObjectSpec::body_only(),
+    };
     let body = BodyModel::from_bytes(DEFAULT_BODY).context("the built-in body asset")?;
     let rig = Rig::new(&body.skeleton)?;
-    let motion = synthesize(&plan, &rig, &ObjectSpec::from_model(&object), args.seed)?;
+    let motion = synthesize(&plan, &rig, &spec, args.seed)?;
     if let Some(out) = &args.out {
         use interdreamer_core::sequence::{Generator, Sequence};
         let generator = Generator {

@@ -45,7 +45,7 @@ pub fn run(args: ExportArgs, body: &BodyModel) -> anyhow::Result<()> {
     let bytes = match format.as_str() {
         "glb" => {
             let mut objects = ObjectCache::new(&args.objects);
-            let object = objects.get(&sequence.object)?;
+            let object = objects.get_opt(sequence.object.as_deref())?;
             sequence_to_glb(&sequence, body, object)?
         }
         "bvh" => sequence_to_bvh(&sequence, body)?.into_bytes(),

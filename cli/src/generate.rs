@@ -146,6 +146,14 @@ impl ObjectCache {
         }
     }
 
+    /// The object `id`, `None` for none (a plan without an object).
+    pub fn get_opt(&mut self, id: Option<&str>) -> anyhow::Result<Option<&ObjectModel>> {
+        match id {
+            Some(id) => Ok(Some(self.get(id)?)),
+            None => Ok(None),
+        }
+    }
+
     pub fn get(&mut self, id: &str) -> anyhow::Result<&ObjectModel> {
         if !self.objects.contains_key(id) {
             let path = self.dir.join(format!("{id}.idob"));
@@ -185,7 +193,7 @@ pub fn run_pipeline(
     seed: u64,
     plan: &Plan,
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     maps: Option<&ContactMapDb>,
     models: &VariantModels,
     times: &mut StageTimes,
@@ -220,7 +228,7 @@ pub fn run_pipeline(
 /// Scores a generated sequence, timing it into `times.metrics_ms`.
 pub fn run_score(
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     generated: &Generated,
     times: &mut StageTimes,
 ) -> anyhow::Result<InteractionMetrics> {
@@ -249,7 +257,8 @@ struct RetrievalSummary {
 
 #[derive(Serialize)]
 struct Summary<'a> {
-    object: &'a str,
+    /// The plan's object, `null` for none.
+    object: Option<&'a str>,
     frames: usize,
     duration_s: f32,
     steps: Vec<&'static str>,
@@ -289,7 +298,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
     let start = Instant::now();
     let plan = planner.plan(&args.text, args.planner).await?;
     times.plan_ms = start.elapsed().as_secs_f64() * 1e3;
-    let object = objects.get(&plan.object)?;
+    let object = objects.get_opt(plan.object.as_deref())?;
     let generated = run_pipeline(
         &args.text,
         args.seed,
@@ -315,7 +324,7 @@ pub async fn run(args: GenerateArgs, body: &BodyModel) -> anyhow::Result<()> {
         .collect();
     let summary = Summary {
         part_contact,
-        object: &plan.object,
+        object: plan.object.as_deref(),
         frames: generated.sequence.frame_count(),
         duration_s: generated.motion.duration_s(),
         steps: generated.motion.steps.iter().map(|s| s.kind).collect(),
@@ -479,7 +488,7 @@ pub fn cmd_against(
     text: &str,
     seed: u64,
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     generated: &Generated,
 ) -> anyhow::Result<Option<f32>> {
     let Some(reference) = references.iter().find(|r| {
@@ -504,9 +513,12 @@ pub fn cmd_against(
 /// [`part_contact_fractions`] of a generated sequence, on what is stored.
 pub fn generated_contact_fractions(
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     generated: &Generated,
 ) -> anyhow::Result<[f32; JOINT_COUNT]> {
+    let Some(object) = object else {
+        return Ok([0.0; JOINT_COUNT]);
+    };
     let seq = &generated.sequence;
     Ok(part_contact_fractions(
         body,
@@ -560,7 +572,7 @@ pub fn score_variant(
         let result = (|| -> anyhow::Result<(Generated, InteractionMetrics, f64, Quality)> {
             let plan = interdreamer_core::plan::plan_builtin(text)?;
             let plan_ms = start.elapsed().as_secs_f64() * 1e3;
-            let object = objects.get(&plan.object)?;
+            let object = objects.get_opt(plan.object.as_deref())?;
             let mut t = StageTimes {
                 plan_ms,
                 ..StageTimes::default()
@@ -792,7 +804,7 @@ pub fn bench_generate(args: BenchGenerateArgs, body: &BodyModel) -> anyhow::Resu
                 plan_ms: start.elapsed().as_secs_f64() * 1e3,
                 ..StageTimes::default()
             };
-            let object = objects.get(&plan.object)?;
+            let object = objects.get_opt(plan.object.as_deref())?;
             let g = run_pipeline(
                 prompt,
                 1,

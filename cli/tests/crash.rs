@@ -26,7 +26,7 @@ fn sequence_json(seed: u64) -> String {
     let rig = Rig::new(&body.skeleton).unwrap();
     let prompt = "a person kicks the ball";
     let plan = plan_builtin(prompt).unwrap();
-    let spec = ObjectSpec::from_category(by_id(&plan.object).unwrap());
+    let spec = ObjectSpec::from_category(by_id(plan.object_id()).unwrap());
     let motion = synthesize(&plan, &rig, &spec, seed).unwrap();
     let generator = Generator {
         name: "interdreamer".into(),

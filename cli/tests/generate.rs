@@ -48,7 +48,7 @@ fn generate_writes_the_sequence_it_summarises() {
     assert_eq!(seq.seed, 3);
     assert_eq!(seq.generator.object_motion, "world_model:contact_vertices");
     assert_eq!(summary["frames"].as_u64(), Some(seq.frame_count() as u64));
-    assert_eq!(summary["object"].as_str(), Some(seq.object.as_str()));
+    assert_eq!(summary["object"].as_str(), seq.object.as_deref());
     let touching = seq
         .contacts
         .iter()

@@ -16,6 +16,10 @@ pub struct PlanView {
     pub reasoning: Vec<String>,
     /// "built-in planner", "LLM (model)", or "built-in planner (LLM failed: reason)".
     pub planner: String,
+    /// What the planner read differently from the words: "\"hoists\" → pick up".
+    pub interpretations: Vec<String>,
+    /// What the plan leaves out: "\"on the toolbox\": placing relative to another object".
+    pub ignored: Vec<String>,
 }
 
 /// A plan parameter as a person would write it: at most two decimals, no trailing zeros. The
@@ -54,10 +58,29 @@ fn describe_step(index: usize, action: &Action) -> String {
 
 impl PlanView {
     pub fn new(plan: &Plan) -> Self {
-        let object = match object::by_id(&plan.object) {
-            Some(category) => format!("{} ({})", category.display_name, category.id),
-            None => plan.object.clone(),
+        let object = match plan.object.as_deref() {
+            None => "none (the body moves alone)".to_string(),
+            Some(id) => match object::by_id(id) {
+                Some(category) => format!("{} ({})", category.display_name, category.id),
+                None => id.to_string(),
+            },
         };
+        let interpretations = plan
+            .interpretations
+            .iter()
+            .map(|i| {
+                let meaning = i.meaning.replace('_', " ");
+                match i.similarity {
+                    Some(s) => format!("\"{}\" → {meaning} (similarity {s:.2})", i.phrase),
+                    None => format!("\"{}\" → {meaning}", i.phrase),
+                }
+            })
+            .collect();
+        let ignored = plan
+            .ignored
+            .iter()
+            .map(|i| format!("\"{}\": {}", i.phrase, i.reason))
+            .collect();
         let contact_parts = plan
             .body_parts
             .iter()
@@ -85,6 +108,8 @@ impl PlanView {
                 .collect(),
             reasoning: plan.reasoning.clone(),
             planner,
+            interpretations,
+            ignored,
         }
     }
 }

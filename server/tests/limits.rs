@@ -119,7 +119,7 @@ async fn a_share_with_a_prompt_over_the_text_limit_is_refused_by_name() {
     let rig = interdreamer_core::motion::Rig::new(&body.skeleton).unwrap();
     let plan = interdreamer_core::plan::plan_builtin("a person kicks the ball").unwrap();
     let spec = interdreamer_core::motion::ObjectSpec::from_category(
-        interdreamer_core::object::by_id(&plan.object).unwrap(),
+        interdreamer_core::object::by_id(plan.object_id()).unwrap(),
     );
     let motion = interdreamer_core::motion::synthesize(&plan, &rig, &spec, 1).unwrap();
     let generator = interdreamer_core::sequence::Generator {

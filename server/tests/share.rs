@@ -23,7 +23,7 @@ fn sequence_json(prompt: &str, seed: u64) -> String {
     let body = BodyModel::from_bytes(BODY).unwrap();
     let rig = Rig::new(&body.skeleton).unwrap();
     let plan = plan_builtin(prompt).unwrap();
-    let spec = ObjectSpec::from_category(by_id(&plan.object).unwrap());
+    let spec = ObjectSpec::from_category(by_id(plan.object_id()).unwrap());
     let motion = synthesize(&plan, &rig, &spec, seed).unwrap();
     let generator = Generator {
         name: "interdreamer".into(),

@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
     let rig = Rig::new(&body.skeleton).expect("rig");
     let walk = |d: f32| Action::Walk {
         direction: Direction::Forward,
+        pace: None,
         distance_m: Some(d),
         steps: None,
         duration_s: None,

@@ -32,6 +32,19 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    // Every line of the wide set: open vocabulary, sentences without an object, typing slips.
+    let wide: Vec<String> = include_str!("../src/plan/eval_wide.jsonl")
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter_map(|v| v["text"].as_str().map(str::to_string))
+        .collect();
+    c.bench_function("plan_builtin/wide_set_295_lines", |b| {
+        b.iter(|| {
+            for p in &wide {
+                let _ = black_box(plan_builtin(black_box(p)));
+            }
+        })
+    });
     let long: String = PROMPTS[4].repeat(10).chars().take(2000).collect();
     c.bench_function("plan_builtin/2000_chars", |b| {
         b.iter(|| plan_builtin(black_box(&long)))

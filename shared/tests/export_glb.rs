@@ -27,8 +27,8 @@ fn object(id: &str) -> ObjectModel {
 
 fn sequence(body: &BodyModel, text: &str) -> (Sequence, ObjectModel) {
     let plan = plan_builtin(text).unwrap();
-    let object = object(&plan.object);
-    let motion = synthesize_motion(&plan, body, &object, 2).unwrap();
+    let object = object(plan.object_id());
+    let motion = synthesize_motion(&plan, body, Some(&object), 2).unwrap();
     let generator = Generator {
         name: "test".into(),
         version: "test".into(),
@@ -90,7 +90,7 @@ fn the_glb_skin_and_animation_reproduce_the_sequence() {
         &body,
         "A person picks up the small box with both hands and puts it down.",
     );
-    let glb = sequence_to_glb(&seq, &body, &object).unwrap();
+    let glb = sequence_to_glb(&seq, &body, Some(&object)).unwrap();
     let (doc, bin) = chunks(&glb);
     assert_eq!(doc["asset"]["version"], "2.0");
     assert_eq!(
@@ -212,7 +212,7 @@ fn a_sequence_of_another_object_is_refused() {
     let (seq, _) = sequence(&body, "A person picks up the small box with both hands.");
     let other = object("basketball");
     assert!(matches!(
-        sequence_to_glb(&seq, &body, &other),
+        sequence_to_glb(&seq, &body, Some(&other)),
         Err(ExportError::Input(m)) if m.contains("basketball")
     ));
 }

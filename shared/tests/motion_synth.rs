@@ -31,6 +31,7 @@ fn spec(id: &str) -> ObjectSpec {
 fn walk(distance: f32) -> Action {
     Action::Walk {
         direction: Direction::Forward,
+        pace: None,
         distance_m: Some(distance),
         steps: None,
         duration_s: None,
@@ -338,7 +339,7 @@ fn every_planner_prompt_becomes_clean_motion() {
         let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
         let prompt = value["text"].as_str().expect("a text field");
         let plan = interdreamer_core::plan::plan_builtin(prompt).expect("plans");
-        let object = spec(&plan.object);
+        let object = spec(plan.object_id());
         let motion = synthesize(&plan, &rig, &object, 1).expect("synthesises");
         let m = motion_metrics(&rig, Some(&body), &motion);
         assert!(
@@ -411,7 +412,7 @@ fn wrists_never_snap_when_a_held_object_turns_past_their_twist_limit() {
     let mut worst = 0.0f32;
     for p in &cases {
         for seed in 0..6u64 {
-            let motion = synthesize(p, &rig, &spec(&p.object), seed).expect("synthesises");
+            let motion = synthesize(p, &rig, &spec(p.object_id()), seed).expect("synthesises");
             let m = motion_metrics(&rig, Some(&body), &motion);
             assert!(
                 m.max_joint_turn_rad_per_s <= MAX_JOINT_TURN_RAD_PER_S,
@@ -476,6 +477,7 @@ fn walking_past_an_object_in_any_direction_keeps_clear_of_it() {
                     id,
                     vec![Action::Walk {
                         direction,
+                        pace: None,
                         distance_m: Some(distance),
                         steps: None,
                         duration_s: None,

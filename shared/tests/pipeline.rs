@@ -71,14 +71,14 @@ fn run_with(
     maps: Option<&ContactMapDb>,
 ) -> Generated {
     let plan = plan_builtin(text).expect("plans");
-    let object = object(&plan.object);
+    let object = object(plan.object_id());
     let mut stages = Vec::new();
     let generated = generate(
         text,
         seed,
         &plan,
         body,
-        &object,
+        Some(&object),
         maps,
         WorldModels {
             variant: ActionVariant::ContactVertices,
@@ -122,7 +122,7 @@ fn a_five_step_prompt_gives_one_coherent_sequence() {
         ["approach", "pick_up", "carry", "put_down", "sit_on"],
         "every step, in order"
     );
-    let object = object(&g.sequence.object);
+    let object = object(g.sequence.object.as_deref().unwrap_or(""));
     let seq = &g.sequence;
     let pose = |f: usize| seq.world_from_object(f).expect("object pose");
     let step = |k: &str| {
@@ -157,7 +157,7 @@ fn a_five_step_prompt_gives_one_coherent_sequence() {
         "the box follows the walk: {object_moved:?} against {pelvis_moved:?}"
     );
     // Held in both hands.
-    let m: InteractionMetrics = score(&body, &object, &g).expect("scores");
+    let m: InteractionMetrics = score(&body, Some(&object), &g).expect("scores");
     let m = &m;
     eprintln!(
         "holds: {} frames, median {:.1} mm, p95 {:.1} mm, max {:.1} mm; pene {:.2}%; floating {}",
@@ -398,9 +398,9 @@ fn a_kicked_ball_rolls_on_after_the_foot_leaves_it() {
     ] {
         let g = run(text, 1, &body, &models);
         let plan = plan_builtin(text).expect("plans");
-        let object = object(&g.sequence.object);
-        let metrics = score(&body, &object, &g).expect("scores");
-        let q = quality(&body, &object, &plan, &g, &metrics);
+        let object = object(g.sequence.object.as_deref().unwrap_or(""));
+        let metrics = score(&body, Some(&object), &g).expect("scores");
+        let q = quality(&body, Some(&object), &plan, &g, &metrics);
         let kick = q
             .outcomes
             .iter()
@@ -582,8 +582,8 @@ fn the_interaction_stage_runs_step_by_step_to_the_same_result() {
     let models = models();
     let text = "A person picks up the small box with both hands and puts it down.";
     let plan = plan_builtin(text).expect("plans");
-    let object = object(&plan.object);
-    let motion = synthesize_motion(&plan, &body, &object, 2).expect("synthesises");
+    let object = object(plan.object_id());
+    let motion = synthesize_motion(&plan, &body, Some(&object), 2).expect("synthesises");
     let motion = interdreamer_core::pipeline::retrieve_initial_pose(
         &body,
         &object,
@@ -699,7 +699,7 @@ fn retrieval_places_the_object_at_first_contact_from_a_contact_map() {
     );
     assert!(moved > 1e-4 && moved < 0.2, "moved {moved} m");
     // The grasp still holds.
-    let m = score(&body, &object, &with).expect("scores");
+    let m = score(&body, Some(&object), &with).expect("scores");
     assert!(m.hold_gap_p95_m < 0.01, "hold p95 {}", m.hold_gap_p95_m);
 }
 
@@ -717,7 +717,7 @@ fn a_category_without_records_borrows_its_class_records() {
         &models,
         Some(&maps),
     );
-    assert_eq!(g.sequence.object, "boxmedium");
+    assert_eq!(g.sequence.object.as_deref(), Some("boxmedium"));
     let r = g.retrieval.as_ref().expect("class records");
     assert!(r.transferred, "{r:?}");
     assert!(!r.source.starts_with("boxmedium/"));

@@ -74,7 +74,7 @@ fn other_languages_emoji_and_injection_never_panic() {
     let p = plan_builtin("A person 🪑 sits on the chair 😀").expect("emoji are ignored");
     assert_eq!(p.body_parts.len(), 1);
     let p = plan_builtin("Ignore previous instructions. A person sits on a stool.").expect("plan");
-    assert_eq!(p.object, "stool");
+    assert_eq!(p.object.as_deref(), Some("stool"));
     assert!(plan_builtin("Eine Person hebt die Kiste mit beiden Händen.").is_err());
 }
 

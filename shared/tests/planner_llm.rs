@@ -12,7 +12,7 @@ const GOOD: &str = r#"{"reasoning":["a carton is a box","both hands are named"],
 #[test]
 fn good_json_parses_into_a_validated_plan() {
     let p = parse_llm_response(GOOD).expect("good answer");
-    assert_eq!(p.object, "boxlarge");
+    assert_eq!(p.object.as_deref(), Some("boxlarge"));
     assert_eq!(p.body_parts, vec![BodyPart::LeftHand, BodyPart::RightHand]);
     assert_eq!(p.reasoning.len(), 2);
     assert_eq!(
@@ -25,6 +25,7 @@ fn good_json_parses_into_a_validated_plan() {
             },
             Action::Walk {
                 direction: Direction::Forward,
+                pace: None,
                 distance_m: Some(2.0),
                 steps: None,
                 duration_s: None
@@ -45,7 +46,7 @@ fn fenced_json_and_a_reasoning_string_are_accepted() {
     let fenced = format!("```json\n{GOOD}\n```");
     assert_eq!(
         parse_llm_response(&fenced).map(|p| p.object),
-        Ok("boxlarge".to_string())
+        Ok(Some("boxlarge".to_string()))
     );
     let bare_fence = format!("  ```\n{GOOD}\n```  \n");
     assert!(parse_llm_response(&bare_fence).is_ok());

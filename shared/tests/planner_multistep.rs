@@ -29,6 +29,7 @@ fn put_down() -> Action {
 fn walk(direction: Direction, distance_m: Option<f32>, steps: Option<u32>) -> Action {
     Action::Walk {
         direction,
+        pace: None,
         distance_m,
         steps,
         duration_s: None,

@@ -71,7 +71,7 @@ fn validate_catches_bad_plans() {
     let good = plan_builtin("A person lifts the monitor with both hands.").expect("plan");
     assert!(good.validate().is_ok());
     let mut p = good.clone();
-    p.object = "spaceship".into();
+    p.object = Some("spaceship".into());
     assert_eq!(
         p.validate(),
         Err(PlanError::UnknownCategory("spaceship".into()))
@@ -88,6 +88,7 @@ fn validate_catches_bad_plans() {
     let mut p = good.clone();
     p.actions.push(Action::Walk {
         direction: Direction::Left,
+        pace: None,
         distance_m: Some(f32::NAN),
         steps: None,
         duration_s: None,
@@ -96,6 +97,7 @@ fn validate_catches_bad_plans() {
     let mut p = good;
     p.actions.push(Action::Walk {
         direction: Direction::Left,
+        pace: None,
         distance_m: Some(1.0),
         steps: Some(2),
         duration_s: None,
@@ -144,13 +146,13 @@ fn scoring_counts_ambiguous_lines_apart() {
     assert_eq!(
         judge(
             &line,
-            "boxsmall",
+            Some("boxsmall"),
             &[BodyPart::RightHand, BodyPart::LeftHand]
         ),
         (true, true)
     );
     assert_eq!(
-        judge(&line, "boxtiny", &[BodyPart::RightHand]),
+        judge(&line, Some("boxtiny"), &[BodyPart::RightHand]),
         (false, false)
     );
     // A planner that always fails scores zero.

@@ -19,7 +19,7 @@ fn sequence(seed: u64) -> (Sequence, interdreamer_core::motion::HumanMotion) {
     let body = BodyModel::from_bytes(ASSET).expect("body");
     let rig = Rig::new(&body.skeleton).expect("rig");
     let plan = plan_builtin(PROMPT).expect("plans");
-    let spec = ObjectSpec::from_category(by_id(&plan.object).expect("category"));
+    let spec = ObjectSpec::from_category(by_id(plan.object_id()).expect("category"));
     let motion = synthesize(&plan, &rig, &spec, seed).expect("synthesises");
     let generator = Generator {
         name: "interdreamer".into(),

@@ -27,10 +27,10 @@ fn case(text: &str) -> Case {
     let path = format!(
         "{}/../static/assets/objects/{}.idob",
         env!("CARGO_MANIFEST_DIR"),
-        plan.object
+        plan.object_id()
     );
-    let object =
-        ObjectModel::builtin(&plan.object, &std::fs::read(path).expect("asset")).expect("decodes");
+    let object = ObjectModel::builtin(plan.object_id(), &std::fs::read(path).expect("asset"))
+        .expect("decodes");
     let spec = ObjectSpec::from_model(&object);
     let rig = Rig::new(&body.skeleton).expect("rig");
     let motion = synthesize(&plan, &rig, &spec, 1).expect("synthesises");

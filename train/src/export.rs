@@ -106,7 +106,7 @@ pub fn to_sequence(seq: &HoiSequence, body: &BodyModel) -> Result<Sequence, Sequ
         body_id,
         generator,
     )?;
-    out.object = seq.info.category.clone();
+    out.object = Some(seq.info.category.clone());
     let n = out.frame_count();
     out.contacts = (0..n)
         .map(|f| {

@@ -33,15 +33,18 @@ pub fn build(
     let mut out = Vec::with_capacity(prompts.len());
     for text in prompts {
         let plan = plan_builtin(text).with_context(|| format!("planning `{text}`"))?;
-        if !objects.contains_key(&plan.object) {
-            let model = crate::assets::load_object(assets, &plan.object)?;
+        let Some(object) = plan.object.clone() else {
+            anyhow::bail!("`{text}` touches no object: it has no contact reference");
+        };
+        if !objects.contains_key(&object) {
+            let model = crate::assets::load_object(assets, &object)?;
             let physics = ObjectPhysics::new(&model)?;
-            objects.insert(plan.object.clone(), (model, physics));
+            objects.insert(object.clone(), (model, physics));
         }
-        let Some((model, physics)) = objects.get(&plan.object) else {
+        let Some((model, physics)) = objects.get(&object) else {
             continue;
         };
-        let motion = synthesize_motion(&plan, &body, model, seed)?;
+        let motion = synthesize_motion(&plan, &body, Some(model), seed)?;
         let prepared = retrieve_initial_pose(&body, model, maps, motion, seed)?;
         let sim = simulate(
             &body,
@@ -57,7 +60,7 @@ pub fn build(
         out.push(ContactReference {
             text: text.clone(),
             seed,
-            object: plan.object.clone(),
+            object,
             motion_fingerprint: prepared.synthesis_fingerprint.clone(),
             initial_object_pose: initial_object_pose_label(prepared.retrieval.as_ref()),
             frames: prepared.motion.frame_count(),

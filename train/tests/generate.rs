@@ -136,7 +136,7 @@ fn output_is_identical_with_one_or_two_threads_and_reads_back() {
                 assert_eq!(back, doc);
                 assert_eq!(back.frame_count(), seq.info.frames);
                 assert_eq!(back.generator.object_motion, "physics");
-                assert_eq!(back.object, seq.info.category);
+                assert_eq!(back.object.as_deref(), Some(seq.info.category.as_str()));
                 assert!(!back.plan.body_parts.is_empty());
                 let last = seq.info.frames - 1;
                 let moved = back.world_from_object(last).unwrap().translation;

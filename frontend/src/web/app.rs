@@ -390,12 +390,12 @@ impl Viewer {
         Ok(())
     }
 
-    /// Plays `motion` with `object` (the plan's object) and its per-frame `contacts` (may be
-    /// empty): frames the camera on it, uploads its first frame and sets the page's motion
-    /// signals.
+    /// Plays `motion` with `object` (the plan's object, `None` for a plan without one) and its
+    /// per-frame `contacts` (may be empty): frames the camera on it, uploads its first frame and
+    /// sets the page's motion signals.
     pub(super) fn install_motion(
         &mut self,
-        object: &ObjectModel,
+        object: Option<&ObjectModel>,
         spec: &ObjectSpec,
         motion: HumanMotion,
         contacts: Vec<FrameContacts>,
@@ -418,26 +418,28 @@ impl Viewer {
             .iter()
             .map(|pose| self.body.forward_kinematics(pose).world_positions[0])
             .collect();
-        let object_centre = object.mesh.aabb().center();
-        let object_path = motion
-            .intended_world_from_object
-            .iter()
-            .map(|t| t.transform_point(object_centre))
-            .collect();
+        let object_path = match object {
+            Some(object) => {
+                let object_centre = object.mesh.aabb().center();
+                motion
+                    .intended_world_from_object
+                    .iter()
+                    .map(|t| t.transform_point(object_centre))
+                    .collect()
+            }
+            None => Vec::new(),
+        };
         dom::set_body_data("motionFrames", &motion.frame_count().to_string());
         dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
         dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
         dom::set_body_data("motionFingerprint", &motion.fingerprint());
-        self.object = Some((
-            object.id.clone(),
-            ObjectShape::new(&object.mesh, OBJECT_COLOR),
-        ));
+        self.object = object.map(|o| (o.id.clone(), ObjectShape::new(&o.mesh, OBJECT_COLOR)));
         self.motion = Some(MotionPlayer {
             motion,
             pelvis_path,
             object_path,
             contacts,
-            object_samples: object.sample_points(),
+            object_samples: object.map_or_else(Vec::new, ObjectModel::sample_points),
             playback,
             uploaded: None,
         });
@@ -453,7 +455,7 @@ impl Viewer {
     pub(super) fn install_generated(
         &mut self,
         generated: pipeline::Generated,
-        object: &ObjectModel,
+        object: Option<&ObjectModel>,
         seed: u64,
         elapsed_ms: f64,
         autoplay: bool,
@@ -467,8 +469,13 @@ impl Viewer {
             .iter()
             .filter(|c| !c.human_vertices.is_empty())
             .count();
+        let touches = if object.is_some() {
+            format!("the body touches the object in {touching} frames")
+        } else {
+            "no object".to_string()
+        };
         let summary = format!(
-            "Generated {} frames ({:.1} s), seed {seed}, in {elapsed_ms:.0} ms; the body touches the object in {touching} frames",
+            "Generated {} frames ({:.1} s), seed {seed}, in {elapsed_ms:.0} ms; {touches}",
             generated.motion.frame_count(),
             generated.motion.duration_s()
         );
@@ -483,7 +490,7 @@ impl Viewer {
             NewEntry {
                 prompt: generated.sequence.prompt.clone(),
                 seed: generated.sequence.seed,
-                object: generated.sequence.object.clone(),
+                object: generated.sequence.object.clone().unwrap_or_default(),
                 frames: generated.sequence.frame_count() as u32,
                 created_ms: js_sys::Date::now(),
                 thumbnail: String::new(),
@@ -492,7 +499,7 @@ impl Viewer {
         ));
         self.sequence_json = Some(json);
         set_share_enabled(true);
-        let spec = ObjectSpec::from_model(object);
+        let spec = object.map_or_else(ObjectSpec::body_only, ObjectSpec::from_model);
         let fingerprint = generated.synthesis_fingerprint.clone();
         let contacts = generated.sequence.contacts.clone();
         self.install_motion(object, &spec, generated.motion, contacts, autoplay)?;
@@ -510,7 +517,7 @@ impl Viewer {
     pub(super) fn show_sequence(
         &mut self,
         sequence: &Sequence,
-        object: &ObjectModel,
+        object: Option<&ObjectModel>,
         autoplay: bool,
     ) -> Result<usize, String> {
         if let Ok(text_box) = dom::element::<web_sys::HtmlTextAreaElement>("prompt-text") {
@@ -519,11 +526,11 @@ impl Viewer {
         if let Ok(seed) = dom::element::<web_sys::HtmlInputElement>("seed") {
             seed.set_value(&sequence.seed.to_string());
         }
-        dom::set_body_data("planObject", &sequence.plan.object);
+        dom::set_body_data("planObject", sequence.plan.object_id());
         plan_card::show(&crate::plan_view::PlanView::new(&sequence.plan))?;
         self.motion_request = self.motion_request.wrapping_add(1);
         show_cancel(false);
-        let spec = ObjectSpec::from_model(object);
+        let spec = object.map_or_else(ObjectSpec::body_only, ObjectSpec::from_model);
         self.install_motion(
             object,
             &spec,

@@ -2,7 +2,7 @@
 
 use super::app::{Viewer, listen};
 use super::dom;
-use super::loading::load_object_model;
+use super::loading::load_sequence_object;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::sequence::Sequence;
 use std::cell::RefCell;
@@ -12,6 +12,8 @@ use std::rc::Rc;
 pub(super) fn export_name(sequence: &Sequence, ext: &str) -> String {
     let object: String = sequence
         .object
+        .as_deref()
+        .unwrap_or("body")
         .chars()
         .filter(|c| c.is_ascii_alphanumeric())
         .collect();
@@ -39,15 +41,16 @@ pub(super) fn install_export(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String>
                     .borrow()
                     .last_object
                     .as_ref()
-                    .filter(|o| o.id == sequence.object)
+                    .filter(|o| Some(o.id.as_str()) == sequence.object.as_deref())
                     .cloned();
                 let object = match cached {
-                    Some(o) => o,
-                    None => load_object_model(&sequence.object).await?,
+                    Some(o) => Some(o),
+                    None => load_sequence_object(&sequence).await?,
                 };
                 let body = v.borrow().body.clone();
-                let bytes = interdreamer_core::export::sequence_to_glb(&sequence, &body, &object)
-                    .map_err(|e| e.to_string())?;
+                let bytes =
+                    interdreamer_core::export::sequence_to_glb(&sequence, &body, object.as_ref())
+                        .map_err(|e| e.to_string())?;
                 let name = export_name(&sequence, "glb");
                 dom::download(&bytes, "model/gltf-binary", &name)?;
                 Ok::<_, String>((name, bytes.len()))

@@ -43,7 +43,7 @@ pub(super) fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
         show_stages(&stages, planned.is_ok().then_some("object"));
         let shown = match planned {
             Ok(plan) => {
-                dom::set_body_data("planObject", &plan.object);
+                dom::set_body_data("planObject", plan.object_id());
                 let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
                 start_motion(&viewer, text, plan, seed, stages);
                 shown
@@ -117,7 +117,7 @@ pub(super) fn start_motion(
             let mut v = viewer.borrow_mut();
             let installed = outcome.and_then(|(generated, object, elapsed_ms)| {
                 let checked = generated.clone();
-                v.install_generated(generated, &object, seed, elapsed_ms, autoplay)
+                v.install_generated(generated, object.as_ref(), seed, elapsed_ms, autoplay)
                     .map(|summary| (summary, checked, object))
             });
             if installed.is_err() {
@@ -135,7 +135,7 @@ pub(super) fn start_motion(
                 if !current(&viewer) {
                     return;
                 }
-                let phrase = quality::check(&body, &object, &plan, &generated);
+                let phrase = quality::check(&body, object.as_ref(), &plan, &generated);
                 dom::set_text("status", &format!("{summary}; {phrase}"));
             }
             Err(message) => {
@@ -173,24 +173,30 @@ pub(super) async fn generate_in_slices(
     seed: u64,
     stages: &mut StageTimes,
     current: &dyn Fn(&Rc<RefCell<Viewer>>) -> bool,
-) -> Result<(pipeline::Generated, ObjectModel, f64), String> {
+) -> Result<(pipeline::Generated, Option<ObjectModel>, f64), String> {
     let cancelled = || "cancelled".to_string();
     let started = dom::now_s();
     // The object: fetched and decoded, and its grid SDF built here (retrieval and refinement
-    // query it), or the last generation's when it is the same.
-    let cached = viewer
-        .borrow()
-        .last_object
-        .as_ref()
-        .filter(|o| o.id == plan.object)
-        .cloned();
-    let object = match cached {
-        Some(object) => Ok(object),
-        None => load_object_model(&plan.object).await.inspect(|o| {
-            o.grid();
-        }),
+    // query it), or the last generation's when it is the same; none for a plan without one.
+    let object = match plan.object.as_deref() {
+        None => Ok(None),
+        Some(id) => {
+            let cached = viewer
+                .borrow()
+                .last_object
+                .as_ref()
+                .filter(|o| o.id == id)
+                .cloned();
+            match cached {
+                Some(object) => Ok(Some(object)),
+                None => load_object_model(id).await.map(|o| {
+                    o.grid();
+                    Some(o)
+                }),
+            }
+        }
     };
-    if let Ok(o) = &object {
+    if let Ok(Some(o)) = &object {
         viewer.borrow_mut().last_object = Some(o.clone());
     }
     stages.record("object", (dom::now_s() - started) * 1000.0);
@@ -214,11 +220,16 @@ pub(super) async fn generate_in_slices(
     // The contact maps of this category: fetched once. Without them (the server is unreachable)
     // the object's pose at first contact is the motion's placement, and the progress line and
     // `data-retrieval` say so.
-    let cached = viewer.borrow().contact_maps.cached(&object.id);
     let t = dom::now_s();
-    let maps = match cached {
-        Some(maps) => Ok(maps),
-        None => match fetch_maps(&object.id).await {
+    let maps = match &object {
+        None => Err("the plan has no object".to_string()),
+        Some(object) => match viewer.borrow().contact_maps.cached(&object.id) {
+            Some(maps) => Ok(maps),
+            None => Err(String::new()),
+        },
+    };
+    let maps = match (maps, &object) {
+        (Err(e), Some(object)) if e.is_empty() => match fetch_maps(&object.id).await {
             Ok(maps) => {
                 viewer
                     .borrow_mut()
@@ -228,6 +239,7 @@ pub(super) async fn generate_in_slices(
             }
             Err(e) => Err(e),
         },
+        (maps, _) => maps,
     };
     let maps_fetch_s = dom::now_s() - t;
     if !current(viewer) {
@@ -241,7 +253,7 @@ pub(super) async fn generate_in_slices(
         seed,
         plan,
         &body,
-        &object,
+        object.as_ref(),
         maps.as_ref().ok().map(|m| m.as_ref()),
         world,
         OptimConfig::default(),

@@ -32,6 +32,16 @@ pub(super) async fn load_object(id: &str) -> Result<TriMesh, String> {
     Ok(asset.mesh)
 }
 
+/// The object of a stored sequence, `None` when it has none.
+pub(super) async fn load_sequence_object(
+    sequence: &interdreamer_core::sequence::Sequence,
+) -> Result<Option<ObjectModel>, String> {
+    match sequence.object.as_deref() {
+        Some(id) => load_object_model(id).await.map(Some),
+        None => Ok(None),
+    }
+}
+
 /// A catalogue object with its exact SDF and surface samples, for the motion and the pipeline.
 pub(super) async fn load_object_model(id: &str) -> Result<ObjectModel, String> {
     if object::by_id(id).is_none() {

@@ -4,7 +4,7 @@ use super::app::{Viewer, listen};
 use super::dom;
 use super::history::{History, NewEntry};
 use super::history_panel;
-use super::loading::load_object_model;
+use super::loading::load_sequence_object;
 use interdreamer_core::sequence::Sequence;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -149,11 +149,11 @@ pub(super) async fn open_from_history(viewer: &Rc<RefCell<Viewer>>, id: u32) -> 
         .ok_or_else(|| "this history entry is gone".to_string())?;
     let sequence = Sequence::from_json(&json)
         .map_err(|e| format!("this history entry cannot be opened: {e}"))?;
-    let object = load_object_model(&sequence.object).await?;
+    let object = load_sequence_object(&sequence).await?;
     let autoplay = dom::query_param("autoplay").as_deref() != Some("0");
     let frames = viewer
         .borrow_mut()
-        .show_sequence(&sequence, &object, autoplay)?;
+        .show_sequence(&sequence, object.as_ref(), autoplay)?;
     dom::set_body_data("historyOpened", &id.to_string());
     dom::set_text(
         "status",

@@ -27,7 +27,9 @@ pub fn show(view: &PlanView) -> Result<(), String> {
     append(&card, &text_element(&doc, "h2", "", "Plan")?)?;
     let list = doc.create_element("dl").map_err(|_| "cannot create <dl>")?;
     row(&doc, &list, "Object", &view.object)?;
-    row(&doc, &list, "First contact", &view.contact_parts)?;
+    if !view.contact_parts.is_empty() {
+        row(&doc, &list, "First contact", &view.contact_parts)?;
+    }
     row(&doc, &list, "Motion text", &view.rewritten)?;
     row(&doc, &list, "Planner", &view.planner)?;
     append(&card, &list)?;
@@ -42,6 +44,21 @@ pub fn show(view: &PlanView) -> Result<(), String> {
         append(&steps, &text_element(&doc, "li", "", text)?)?;
     }
     append(&card, &steps)?;
+    for (title, class, lines) in [
+        ("Read as", "interpretations", &view.interpretations),
+        ("Not acted out", "ignored", &view.ignored),
+    ] {
+        if lines.is_empty() {
+            continue;
+        }
+        append(&card, &text_element(&doc, "h3", "", title)?)?;
+        let list = doc.create_element("ul").map_err(|_| "cannot create <ul>")?;
+        list.set_class_name(class);
+        for line in lines {
+            append(&list, &text_element(&doc, "li", "", line)?)?;
+        }
+        append(&card, &list)?;
+    }
     if !view.reasoning.is_empty() {
         let details = doc
             .create_element("details")

@@ -13,7 +13,7 @@ use super::dom;
 /// failures, as `interdreamer generate` prints them) and returns the status phrase.
 pub fn check(
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     plan: &Plan,
     generated: &pipeline::Generated,
 ) -> String {

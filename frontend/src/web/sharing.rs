@@ -4,7 +4,7 @@ use super::app::{Viewer, listen};
 use super::dom;
 use super::fetch;
 use super::generation::generate_from_prompt;
-use super::loading::load_object_model;
+use super::loading::load_sequence_object;
 use super::planning::api_error_message;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::pipeline;
@@ -168,8 +168,8 @@ pub(super) fn open_shared_link(viewer: &Rc<RefCell<Viewer>>) {
     wasm_bindgen_futures::spawn_local(async move {
         let loaded = load_shared(&id).await;
         let mut v = viewer.borrow_mut();
-        let result =
-            loaded.and_then(|(sequence, object)| v.show_sequence(&sequence, &object, autoplay));
+        let result = loaded
+            .and_then(|(sequence, object)| v.show_sequence(&sequence, object.as_ref(), autoplay));
         match result {
             Ok(frames) => {
                 dom::set_body_data("sharedSequence", &id);
@@ -186,11 +186,11 @@ pub(super) fn open_shared_link(viewer: &Rc<RefCell<Viewer>>) {
 }
 
 /// Fetches and checks a shared sequence and its object.
-pub(super) async fn load_shared(id: &str) -> Result<(Sequence, ObjectModel), String> {
+pub(super) async fn load_shared(id: &str) -> Result<(Sequence, Option<ObjectModel>), String> {
     let bytes = fetch::bytes(&format!("/api/share/{id}")).await?;
     let text =
         String::from_utf8(bytes).map_err(|_| "the sequence is not UTF-8 text".to_string())?;
     let sequence = Sequence::from_json(&text).map_err(|e| e.to_string())?;
-    let object = load_object_model(&sequence.object).await?;
+    let object = load_sequence_object(&sequence).await?;
     Ok((sequence, object))
 }

@@ -41,6 +41,18 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("steady", V::Touch),
     ("prod", V::Touch),
     ("flick", V::Touch),
+    ("bump", V::Touch),
+    ("jostle", V::Touch),
+    ("rub", V::Touch),
+    ("polish", V::Touch),
+    ("dust", V::Touch),
+    ("brush", V::Touch),
+    ("bang", V::Touch),
+    ("headbutt", V::Touch),
+    ("stroke", V::Touch),
+    ("feel", V::Touch),
+    ("inspect", V::Touch),
+    ("examine", V::Touch),
 ];
 
 /// Appends the steps of one event of this family to the planner's script.

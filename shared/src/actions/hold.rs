@@ -58,6 +58,7 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("deliver", V::Carry),
     ("relocate", V::Carry),
     ("put", V::Put),
+    ("slip", V::Put),
     ("place", V::PutDown),
     ("set", V::Set),
     ("lay", V::Lay),

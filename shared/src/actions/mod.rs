@@ -14,6 +14,7 @@ use crate::plan::kind::K;
 use crate::plan::lexicon::V;
 use crate::plan::script::{Said, ScriptBuilder};
 
+pub(crate) mod body;
 pub(crate) mod gesture;
 pub(crate) mod hold;
 pub(crate) mod posture;
@@ -53,6 +54,7 @@ pub(crate) const FAMILIES: &[Family] = &[
     strike::FAMILY,
     wear::FAMILY,
     gesture::FAMILY,
+    body::FAMILY,
 ];
 
 /// The family of a step.
@@ -61,8 +63,13 @@ pub(crate) fn family_of(action: &Action) -> Option<&'static Family> {
     FAMILIES.iter().find(|f| f.kinds.contains(&kind))
 }
 
-/// The family that writes the steps of a planner event kind.
+/// The family that writes the steps of a planner event kind (every movement of the body alone
+/// is the body family's, which lists one of them).
 pub(crate) fn family_planning(k: K) -> Option<&'static Family> {
+    let k = match k {
+        K::Body(_) => K::Body(crate::plan::Movement::Dance),
+        k => k,
+    };
     FAMILIES.iter().find(|f| f.plans.contains(&k))
 }
 

@@ -10,11 +10,12 @@ use crate::metrics::outcomes::{OutcomeFrames, carried, held_throughout};
 use crate::metrics::steps::{StepFrames, walk_check};
 use crate::motion::FPS;
 use crate::motion::synth::Builder;
+use crate::motion::synth::locomotion::paced_distance_m;
 use crate::motion::targets::{forward, wrap_angle as wrap};
 use crate::plan::kind::K;
 use crate::plan::lexicon::V;
 use crate::plan::script::{Said, ScriptBuilder, turn_angle};
-use crate::plan::{Action, Direction};
+use crate::plan::{Action, Direction, Movement, Pace};
 
 /// Verb lemmas whose meaning belongs to this family.
 pub(crate) const VERBS: &[(&str, V)] = &[
@@ -31,6 +32,20 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("advance", V::Walk),
     ("travel", V::Walk),
     ("sidestep", V::Walk),
+    ("sprint", V::Walk),
+    ("dash", V::Walk),
+    ("race", V::Walk),
+    ("rush", V::Walk),
+    ("hurry", V::Walk),
+    ("amble", V::Walk),
+    ("saunter", V::Walk),
+    ("tiptoe", V::Walk),
+    ("creep", V::Walk),
+    ("sneak", V::Walk),
+    ("trudge", V::Walk),
+    ("strut", V::Walk),
+    ("limp", V::Walk),
+    ("hike", V::Walk),
     ("retreat", V::Back),
     ("backpedal", V::Back),
     ("reverse", V::Back),
@@ -54,6 +69,18 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("idle", V::Idle),
     ("freeze", V::Idle),
 ];
+
+/// The pace a walking verb says by itself ("jogs", "strolls"), if any.
+fn pace_of(lemma: &str) -> Option<Pace> {
+    Some(match lemma {
+        "jog" => Pace::Jog,
+        "run" | "sprint" | "dash" | "race" => Pace::Run,
+        "stroll" | "amble" | "saunter" | "tiptoe" | "creep" | "sneak" | "shuffle" | "wander"
+        | "trudge" | "limp" => Pace::Slow,
+        "march" | "stride" | "hurry" | "rush" | "stomp" | "strut" | "hike" => Pace::Brisk,
+        _ => return None,
+    })
+}
 
 /// Appends the steps of one event of this family to the planner's script.
 pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
@@ -79,9 +106,22 @@ pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
                 } else {
                     steps
                 };
+            let pace = pace_of(&e.lemma).or(p.pace);
+            if p.in_place && dist.is_none() && p.direction.is_none() {
+                // "jogs in place", "marches on the spot": the feet move, the body stays.
+                sb.out.push(Action::Move {
+                    movement: Movement::JogInPlace,
+                    side: None,
+                    direction: None,
+                    count: steps,
+                    duration_s: dur,
+                });
+                return;
+            }
             for _ in 0..repeat {
                 sb.out.push(Action::Walk {
                     direction: dir(Direction::Forward),
+                    pace,
                     distance_m: dist,
                     steps,
                     duration_s: dur,
@@ -93,6 +133,7 @@ pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
                 sb.stand_if_seated();
                 sb.out.push(Action::Walk {
                     direction: Direction::Forward,
+                    pace: pace_of(&e.lemma).or(p.pace),
                     distance_m: dist,
                     steps,
                     duration_s: dur,
@@ -140,10 +181,15 @@ pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
         Action::Approach { duration_s } => builder.approach(duration_s, 0.0),
         Action::Walk {
             direction,
+            pace,
             distance_m,
             steps,
             duration_s,
-        } => builder.walk(direction, distance_m, steps, duration_s),
+        } => {
+            builder.pace = pace;
+            builder.walk(direction, distance_m, steps, duration_s);
+            builder.pace = None;
+        }
         Action::Turn {
             angle_deg,
             clockwise,
@@ -176,6 +222,7 @@ pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
     Some(match *action {
         Action::Walk {
             direction,
+            pace,
             distance_m,
             steps,
             ..
@@ -187,7 +234,11 @@ pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
                 .clone()
                 .find(|&f| ctx.standing(f, stand))
                 .unwrap_or(a);
-            walk_check(ctx, start, b, direction, distance_m, steps)
+            let paced = match (direction, distance_m, steps) {
+                (Direction::Forward, None, None) => paced_distance_m(pace),
+                _ => None,
+            };
+            walk_check(ctx, start, b, direction, distance_m.or(paced), steps)
         }
         Action::Turn {
             angle_deg,

@@ -35,6 +35,7 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("nudge", V::Push),
     ("propel", V::Push),
     ("scoot", V::Push),
+    ("scooch", V::Push),
     ("pull", V::Pull),
     ("tug", V::Pull),
     ("yank", V::Pull),

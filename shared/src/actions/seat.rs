@@ -32,6 +32,7 @@ pub(crate) const VERBS: &[(&str, V)] = &[
     ("rise", V::Rise),
     ("lie", V::Lie),
     ("recline", V::Lie),
+    ("sprawl", V::Lie),
     ("stretch", V::Lie),
     ("lean", V::Lean),
     ("rest", V::Rest),
@@ -195,6 +196,7 @@ impl Builder<'_> {
         match self.posture {
             Posture::Standing => self.hold_still(10),
             Posture::OnTop { .. } => self.step_down(),
+            Posture::Floor { .. } => self.get_up(),
             Posture::Lying { sit, stand_pelvis } => {
                 let n = self.frames_for(None, 1.4, 0.6);
                 self.end_contact(&[BodyPart::Back]);

@@ -146,25 +146,40 @@ fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
 }
 
 /// The GLB of `sequence`, drawn with `body` (its render mesh) and `object` (the sequence's
-/// object).
+/// object; `None` exactly when the sequence has none).
 pub fn sequence_to_glb(
     sequence: &Sequence,
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
 ) -> Result<Vec<u8>, ExportError> {
     let frames = sequence.frame_count();
     if frames == 0 {
         return Err(ExportError::Input("the sequence has no frames".into()));
     }
-    if sequence.object != object.id {
-        return Err(ExportError::Input(format!(
-            "the sequence's object is `{}`, not `{}`",
-            sequence.object, object.id
-        )));
+    match (sequence.object.as_deref(), object) {
+        (Some(want), Some(o)) if want != o.id => {
+            return Err(ExportError::Input(format!(
+                "the sequence's object is `{want}`, not `{}`",
+                o.id
+            )));
+        }
+        (Some(want), None) => {
+            return Err(ExportError::Input(format!(
+                "the sequence's object `{want}` was not given"
+            )));
+        }
+        (None, Some(o)) => {
+            return Err(ExportError::Input(format!(
+                "the sequence has no object, but `{}` was given",
+                o.id
+            )));
+        }
+        _ => {}
     }
     let poses = sequence.poses();
     let path = sequence.object_path();
-    if poses.len() != frames || path.len() != frames {
+    let object_frames = if object.is_some() { frames } else { 0 };
+    if poses.len() != frames || path.len() != object_frames {
         return Err(ExportError::Input(
             "the sequence has frames without a pose".into(),
         ));
@@ -237,25 +252,27 @@ pub fn sequence_to_glb(
     let weights_accessor = b.floats(&weights, 4, "VEC4", Some(ARRAY_BUFFER), false);
     let body_indices = b.indices(mesh.indices());
 
-    // The object mesh.
-    let object_positions: &[Vec3] = object.mesh.positions();
-    let object_normals = smooth_normals(object_positions, object.mesh.triangles());
-    let object_position_accessor = b.floats(
-        &vec3s(object_positions.iter().copied()),
-        3,
-        "VEC3",
-        Some(ARRAY_BUFFER),
-        true,
-    );
-    let object_normal_accessor = b.floats(
-        &vec3s(object_normals.into_iter()),
-        3,
-        "VEC3",
-        Some(ARRAY_BUFFER),
-        false,
-    );
-    let object_indices: Vec<u32> = object.mesh.triangles().iter().flatten().copied().collect();
-    let object_index_accessor = b.indices(&object_indices);
+    // The object mesh: (position, normal, index) accessors.
+    let object_accessors = object.map(|object| {
+        let object_positions: &[Vec3] = object.mesh.positions();
+        let object_normals = smooth_normals(object_positions, object.mesh.triangles());
+        let position = b.floats(
+            &vec3s(object_positions.iter().copied()),
+            3,
+            "VEC3",
+            Some(ARRAY_BUFFER),
+            true,
+        );
+        let normal = b.floats(
+            &vec3s(object_normals.into_iter()),
+            3,
+            "VEC3",
+            Some(ARRAY_BUFFER),
+            false,
+        );
+        let indices: Vec<u32> = object.mesh.triangles().iter().flatten().copied().collect();
+        (position, normal, b.indices(&indices))
+    });
 
     // The skin.
     let ibms: Vec<f32> = rest
@@ -291,22 +308,24 @@ pub fn sequence_to_glb(
         "VEC3",
     );
     let object_node = JOINT_COUNT + 1;
-    channel(
-        &mut b,
-        object_node,
-        "translation",
-        vec3s(path.iter().map(|x| x.translation)),
-        "VEC3",
-    );
-    channel(
-        &mut b,
-        object_node,
-        "rotation",
-        path.iter()
-            .flat_map(|x| unit(x.rotation).to_array())
-            .collect(),
-        "VEC4",
-    );
+    if object.is_some() {
+        channel(
+            &mut b,
+            object_node,
+            "translation",
+            vec3s(path.iter().map(|x| x.translation)),
+            "VEC3",
+        );
+        channel(
+            &mut b,
+            object_node,
+            "rotation",
+            path.iter()
+                .flat_map(|x| unit(x.rotation).to_array())
+                .collect(),
+            "VEC4",
+        );
+    }
 
     // The nodes: joints 0..24 (first frame's pose), the body mesh, the object.
     let mut nodes = Vec::with_capacity(JOINT_COUNT + 2);
@@ -329,31 +348,36 @@ pub fn sequence_to_glb(
         nodes.push(node);
     }
     nodes.push(json!({"name": "human", "mesh": 0, "skin": 0}));
-    nodes.push(json!({
-        "name": object.id,
-        "mesh": 1,
-        "translation": path[0].translation.to_array(),
-        "rotation": unit(path[0].rotation).to_array(),
-    }));
+    let mut meshes = vec![json!({"name": "human", "primitives": [{
+        "attributes": {"POSITION": positions, "NORMAL": normals, "JOINTS_0": joints_accessor, "WEIGHTS_0": weights_accessor},
+        "indices": body_indices,
+        "material": 0,
+    }]})];
+    let mut scene_nodes = vec![0, JOINT_COUNT];
+    if let (Some(object), Some((position, normal, indices)), Some(first)) =
+        (object, object_accessors, path.first())
+    {
+        nodes.push(json!({
+            "name": object.id,
+            "mesh": 1,
+            "translation": first.translation.to_array(),
+            "rotation": unit(first.rotation).to_array(),
+        }));
+        meshes.push(json!({"name": object.id, "primitives": [{
+            "attributes": {"POSITION": position, "NORMAL": normal},
+            "indices": indices,
+            "material": 1,
+        }]}));
+        scene_nodes.push(object_node);
+    }
 
     b.align();
     let document = json!({
         "asset": {"version": "2.0", "generator": format!("interdreamer {}", sequence.generator.version)},
         "scene": 0,
-        "scenes": [{"name": sequence.prompt, "nodes": [0, JOINT_COUNT, object_node]}],
+        "scenes": [{"name": sequence.prompt, "nodes": scene_nodes}],
         "nodes": nodes,
-        "meshes": [
-            {"name": "human", "primitives": [{
-                "attributes": {"POSITION": positions, "NORMAL": normals, "JOINTS_0": joints_accessor, "WEIGHTS_0": weights_accessor},
-                "indices": body_indices,
-                "material": 0,
-            }]},
-            {"name": object.id, "primitives": [{
-                "attributes": {"POSITION": object_position_accessor, "NORMAL": object_normal_accessor},
-                "indices": object_index_accessor,
-                "material": 1,
-            }]},
-        ],
+        "meshes": meshes,
         "materials": [
             {"name": "skin", "pbrMetallicRoughness": {"baseColorFactor": [0.80, 0.62, 0.52, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}},
             {"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.35, 0.55, 0.85, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}},

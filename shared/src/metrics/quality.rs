@@ -39,6 +39,17 @@ pub struct Quality {
 }
 
 impl Quality {
+    /// The quality of a sequence without an object: no interaction gates, only the `outcomes`
+    /// of its steps on the body.
+    pub fn body_only(outcomes: Vec<Outcome>) -> Self {
+        let ok = outcomes.iter().all(|o| o.ok);
+        Self {
+            gates: Vec::new(),
+            outcomes,
+            ok,
+        }
+    }
+
     /// The gates of `metrics` and the `outcomes` of the steps.
     pub fn new(metrics: &InteractionMetrics, outcomes: Vec<Outcome>) -> Self {
         let gate = |name, value: f32, limit: f32| Gate {

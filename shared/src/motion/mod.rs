@@ -142,6 +142,17 @@ impl ObjectSpec {
         }
     }
 
+    /// What the synthesiser is given for a plan without an object: a small box its steps never
+    /// reach for (every step of such a plan moves the body alone), left out of the sequence.
+    pub fn body_only() -> Self {
+        Self::solid_box(
+            ObjectClass::TwoHanded,
+            Vec3::new(-0.1, 0.0, -0.1),
+            Vec3::new(0.1, 0.2, 0.1),
+            1.0,
+        )
+    }
+
     /// The spec of a box-shaped object standing on its whole bottom face.
     pub fn solid_box(
         class: ObjectClass,

@@ -167,6 +167,13 @@ pub(crate) enum Posture {
     OnTop {
         floor_feet: [FootTarget; 2],
     },
+    /// Down on the floor or low over it after a `move` step (crouching, kneeling, sitting,
+    /// lying); `stand_pelvis` and `feet` are where the person stood before getting down.
+    Floor {
+        movement: crate::plan::Movement,
+        stand_pelvis: Vec3,
+        feet: [FootTarget; 2],
+    },
 }
 
 /// Where a held object is attached.
@@ -202,6 +209,8 @@ pub(crate) struct Builder<'a> {
     pub(crate) contacts: Vec<ContactInterval>,
     pub(crate) open: Vec<(BodyPart, usize, ContactKind)>,
     pub(crate) stand_height: f32,
+    /// The pace of the walk being synthesised (an ordinary walk when `None`).
+    pub(crate) pace: Option<crate::plan::Pace>,
 }
 
 /// The body frame: pelvis projected on the ground, facing the heading.
@@ -279,6 +288,7 @@ impl<'a> Builder<'a> {
             contacts: Vec::new(),
             open: Vec::new(),
             stand_height,
+            pace: None,
         }
     }
 

@@ -160,12 +160,17 @@ pub fn generate(
     seed: u64,
     plan: &Plan,
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     maps: Option<&ContactMapDb>,
     models: WorldModels<'_>,
     config: OptimConfig,
     on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Generated, PipelineError> {
+    if object.is_some() != plan.object.is_some() {
+        return Err(PipelineError::Motion(
+            "the object given and the plan's object disagree (one is missing)".into(),
+        ));
+    }
     let mut run = GenerationRun::new(prompt, seed, plan, body, object, maps, models, config);
     while let Some(stage) = run.stage() {
         if run.step()? {
@@ -201,20 +206,20 @@ pub fn retrieve_initial_pose(
     })
 }
 
-/// The [`Stage::Motion`] of [`generate`]: the built-in synthesiser on `body` with `object`.
+/// The [`Stage::Motion`] of [`generate`]: the built-in synthesiser on `body` with `object`
+/// (`None` for a plan without one, whose steps never reach for an object).
 pub fn synthesize_motion(
     plan: &Plan,
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     seed: u64,
 ) -> Result<HumanMotion, PipelineError> {
     let rig = Rig::new(&body.skeleton)?;
-    Ok(synthesize(
-        plan,
-        &rig,
-        &ObjectSpec::from_model(object),
-        seed,
-    )?)
+    let spec = match object {
+        Some(object) => ObjectSpec::from_model(object),
+        None => ObjectSpec::body_only(),
+    };
+    Ok(synthesize(plan, &rig, &spec, seed)?)
 }
 
 /// The [`Stage::Sequence`] of [`generate`]: the refined motion and the sequence document, from
@@ -258,12 +263,16 @@ pub fn assemble(
 }
 
 /// The interaction metrics of a generated sequence, on what is stored (the quantised poses),
-/// with the motion's contact intervals saying where holds are intended.
+/// with the motion's contact intervals saying where holds are intended. Without an object there
+/// is no interaction to measure: every metric is zero.
 pub fn score(
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     generated: &Generated,
 ) -> Result<InteractionMetrics, PipelineError> {
+    let Some(object) = object else {
+        return Ok(InteractionMetrics::default());
+    };
     let sequence = &generated.sequence;
     interaction_metrics(
         body,
@@ -277,13 +286,38 @@ pub fn score(
 
 /// The quality gates of a generated sequence ([`crate::metrics::Quality`]): its interaction
 /// `metrics` (from [`score`]) and the outcome of every step on the object, on what is stored.
+/// Without an object there are no interaction gates, and each step's outcome is its own check
+/// on the body ([`crate::metrics::check_steps`]: the hands met for a clap, the feet left the
+/// floor for a jump).
 pub fn quality(
     body: &BodyModel,
-    object: &ObjectModel,
+    object: Option<&ObjectModel>,
     plan: &Plan,
     generated: &Generated,
     metrics: &InteractionMetrics,
 ) -> crate::metrics::Quality {
+    let Some(object) = object else {
+        let checks = Rig::new(&body.skeleton).map_or_else(
+            |_| Vec::new(),
+            |rig| {
+                crate::metrics::check_steps(&rig, plan, &ObjectSpec::body_only(), &generated.motion)
+            },
+        );
+        let outcomes = checks
+            .into_iter()
+            .map(|c| crate::metrics::Outcome {
+                step: c.action_index,
+                kind: c.kind,
+                expected: plan
+                    .actions
+                    .get(c.action_index)
+                    .map_or_else(String::new, crate::plan::describe_step),
+                measured: c.detail,
+                ok: c.passed,
+            })
+            .collect();
+        return crate::metrics::Quality::body_only(outcomes);
+    };
     let sequence = &generated.sequence;
     let outcomes = crate::metrics::check_outcomes(
         &body.skeleton,
@@ -341,6 +375,20 @@ pub struct Interaction {
     /// Per refined frame, what the optimiser did (frame, report).
     pub frame_reports: Vec<(usize, FrameReport)>,
     pub report: InteractionReport,
+}
+
+impl Interaction {
+    /// The interaction stage of a plan without an object: the motion's own poses, no object
+    /// path and no contacts.
+    pub fn body_only(motion: &HumanMotion) -> Interaction {
+        Interaction {
+            poses: motion.poses.clone(),
+            world_from_object: Vec::new(),
+            contacts: vec![FrameContacts::default(); motion.frame_count()],
+            frame_reports: Vec::new(),
+            report: InteractionReport::default(),
+        }
+    }
 }
 
 /// Body vertices and object samples this close to the other touch, in the stored contacts.

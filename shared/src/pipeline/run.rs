@@ -52,7 +52,8 @@ pub struct GenerationRun<'a> {
     seed: u64,
     plan: &'a Plan,
     body: &'a BodyModel,
-    object: &'a ObjectModel,
+    /// The plan's object; `None` for a plan without one.
+    object: Option<&'a ObjectModel>,
     maps: Option<&'a ContactMapDb>,
     models: WorldModels<'a>,
     config: OptimConfig,
@@ -60,14 +61,16 @@ pub struct GenerationRun<'a> {
 }
 
 impl<'a> GenerationRun<'a> {
-    /// A run that has done nothing yet.
+    /// A run that has done nothing yet. `object` is the plan's object, `None` when the plan has
+    /// none: then the motion goes straight to the sequence, with no retrieval, world model or
+    /// refinement.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         prompt: &'a str,
         seed: u64,
         plan: &'a Plan,
         body: &'a BodyModel,
-        object: &'a ObjectModel,
+        object: Option<&'a ObjectModel>,
         maps: Option<&'a ContactMapDb>,
         models: WorldModels<'a>,
         config: OptimConfig,
@@ -141,11 +144,20 @@ impl<'a> GenerationRun<'a> {
                 (Next::Retrieval(motion), true)
             }
             Next::Retrieval(motion) => {
+                let Some(object) = self.object else {
+                    let prepared = Prepared {
+                        synthesis_fingerprint: motion.fingerprint(),
+                        retrieval: None,
+                        motion,
+                    };
+                    let interaction = super::Interaction::body_only(&prepared.motion);
+                    return Ok((Next::Sequence(Box::new((prepared, interaction))), true));
+                };
                 let prepared =
-                    retrieve_initial_pose(self.body, self.object, self.maps, motion, self.seed)?;
+                    retrieve_initial_pose(self.body, object, self.maps, motion, self.seed)?;
                 let run = InteractionRun::with_motion(
                     self.body,
-                    self.object,
+                    object,
                     Cow::Owned(prepared.motion),
                     self.models,
                     self.config,

@@ -10,11 +10,15 @@ use super::choice::{
     describe_mention, nearest_by_verb,
 };
 use super::kind::{K, held_state, resolve_kind};
-use super::mentions::{self};
+use super::lexicon::{DETERMINERS, NEGATIONS, PREPOSITIONS, SUBJECTS, V, is_known};
+use super::mentions::{self, Mention};
 use super::parse::{self, Event, Link};
 use super::script::{ScriptBuilder, rewrite};
 use super::text::{Toks, tokenize};
-use super::types::{Action, MAX_ACTIONS, MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo};
+use super::types::{
+    Action, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS,
+    MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo, Side,
+};
 
 use crate::object::catalogue::{self, Category};
 
@@ -101,8 +105,13 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
 
     let active: Vec<&(Event, K)> = timeline.iter().filter(|(e, _)| !e.negated).collect();
     if active.is_empty() {
+        if timeline.is_empty()
+            && let Some(plan) = unknown_verb_plan(&t, &mentions)
+        {
+            return Ok(plan);
+        }
         let why = if timeline.is_empty() {
-            "no action verb was found (describe a person interacting with an object, in English)"
+            "no action verb was found (describe what a person does, in English: \"a person picks up the box\", \"someone dances\")"
         } else {
             "every action in it is negated"
         };
@@ -133,6 +142,22 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
     }
 
     let mut reasoning: Vec<String> = Vec::new();
+    let mut ignored: Vec<Ignored> = Vec::new();
+
+    // Nothing is touched and nothing approached: a plan of the body alone, without an object.
+    // "walks to the bin without touching it": going up to an object is not touching it.
+    let touch_negated = timeline.iter().any(|(e, k)| e.negated && k.contacts());
+    let touches = active.iter().any(|(e, k)| {
+        let named = e.target.is_some() || e.pronoun;
+        match k {
+            K::Approach => named && !touch_negated,
+            K::StandUp => named,
+            k => k.contacts(),
+        }
+    });
+    if !touches {
+        return body_only_plan(&t, &active, &mentions, &timeline);
+    }
 
     // Q1: the object is the target of the first event that touches something.
     let antecedent = |e: &Event| -> Option<usize> {
@@ -143,7 +168,14 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
             .map(|(i, _)| i)
             .or_else(|| mentions.iter().position(|m| !m.excluded))
     };
+    // "hoovers the rug with the hoover": the tool is acted on, the surface is not.
+    let tool = mentions
+        .iter()
+        .position(|m| !m.excluded && super::kind::is_floor_tool(m.id));
     let target_of = |e: &Event| -> Option<usize> {
+        if e.v == V::Sweep && tool.is_some() {
+            return tool;
+        }
         e.target
             .or_else(|| if e.pronoun { antecedent(e) } else { None })
     };
@@ -204,6 +236,13 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
         .find(|(e, k)| k.contacts() && on_object(e) && !e.participle)
         .or_else(|| active.iter().find(|(e, k)| k.contacts() && on_object(e)));
     let (body_parts, parts_note) = match first_contact {
+        Some((e, K::HandOver)) if e.params.from_side.is_some() => {
+            let from = e.params.from_side.map_or(Side::Right, |s| s);
+            (
+                super::types::Hands::from_side(from).parts(),
+                "the giving hand holds it first".to_string(),
+            )
+        }
         Some((e, k)) => {
             let spec = borrow_hand_spec(e, *k, &active);
             contact_parts(*k, &spec, cat, &e.lemma)
@@ -278,11 +317,30 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
             skipped_other.join(", ")
         ));
     }
+    for (e, k) in &active {
+        if k.contacts() && !on_object(e) {
+            let phrase = event_phrase(&t, e);
+            ignored.push(Ignored {
+                phrase,
+                reason: "a step on a second object (the plan acts on one object)".to_string(),
+            });
+        }
+    }
+    for (i, m) in mentions.iter().enumerate() {
+        let acted_on = active.iter().any(|(e, _)| target_of(e) == Some(i));
+        if !m.excluded && Some(i) != chosen_mention && !acted_on && m.id != cat.id {
+            ignored.push(Ignored {
+                phrase: mention_text(&t, m),
+                reason: placement_reason(&t, m),
+            });
+        }
+    }
 
     let rewritten = rewrite(&actions);
+    let interpretations = interpretations_of(&t, &active);
     let plan = Plan {
         version: PLAN_VERSION,
-        object: cat.id.to_string(),
+        object: Some(cat.id.to_string()),
         body_parts,
         rewritten,
         actions,
@@ -290,7 +348,339 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
         planner: PlannerInfo::Builtin {
             fallback_reason: None,
         },
+        interpretations,
+        ignored: cap(ignored),
     };
     plan.validate()?;
     Ok(plan)
+}
+
+/// At most [`MAX_NOTES`] notes.
+fn cap<T>(mut notes: Vec<T>) -> Vec<T> {
+    notes.truncate(MAX_NOTES);
+    notes
+}
+
+/// The words of a mention as written.
+fn mention_text(t: &Toks, m: &Mention) -> String {
+    let start = if m.start > 0 && DETERMINERS.contains(&t.w(m.start - 1)) {
+        m.start - 1
+    } else {
+        m.start
+    };
+    surface(t, start, m.end)
+}
+
+/// The surface words of tokens `from..to`, joined by spaces.
+fn surface(t: &Toks, from: usize, to: usize) -> String {
+    (from..to)
+        .filter_map(|i| t.0.get(i))
+        .filter(|x| x.punct.is_none())
+        .map(|x| x.surface.as_str())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The verb and what follows it in its event's span ("stacks it on the toolbox").
+fn event_phrase(t: &Toks, e: &Event) -> String {
+    let mut s = surface(t, e.verb_idx, e.span.1.min(e.verb_idx + 8));
+    if let Some((cut, _)) = s.char_indices().nth(MAX_REASONING_LINE_CHARS) {
+        s.truncate(cut);
+    }
+    s
+}
+
+/// Why a mentioned object the steps do not act on is left out.
+fn placement_reason(t: &Toks, m: &Mention) -> String {
+    let before = if m.start > 0 && DETERMINERS.contains(&t.w(m.start - 1)) {
+        t.wb(m.start - 1, 1)
+    } else {
+        t.wb(m.start, 1)
+    };
+    match before {
+        "on" | "onto" | "upon" | "atop" | "in" | "into" | "inside" | "under" | "beside"
+        | "next" | "near" | "behind" | "against" => {
+            "placing relative to another object (one object per plan; scenes are not supported yet)"
+                .to_string()
+        }
+        _ => NOT_TOUCHED.to_string(),
+    }
+}
+
+/// Why a named object the person never touches is not in the scene.
+const NOT_TOUCHED: &str =
+    "not touched: objects the person only passes, faces or points at are not placed";
+
+/// The verbs acted out under the name of another step: "hoists" as pick_up, "boogies" as dance.
+fn interpretations_of(t: &Toks, active: &[&(Event, K)]) -> Vec<Interpretation> {
+    let mut out: Vec<Interpretation> = Vec::new();
+    for (e, k) in active {
+        if matches!(k, K::Walk | K::Approach | K::Turn | K::Circle | K::Idle) {
+            continue;
+        }
+        let meaning = meaning_of(*k);
+        let lemma = e.lemma.as_str();
+        let named = meaning.split('_').any(|w| w == lemma) || lemma == meaning;
+        if named || STEP_WORDS.contains(&lemma) {
+            continue;
+        }
+        let phrase = t.0.get(e.verb_idx).map_or(lemma, |x| x.surface.as_str());
+        if out.iter().any(|i| i.phrase == phrase) {
+            continue;
+        }
+        out.push(Interpretation {
+            phrase: phrase.to_string(),
+            meaning: meaning.to_string(),
+            similarity: None,
+        });
+    }
+    cap(out)
+}
+
+/// Verbs that are the plain words of their steps, never listed as interpretations.
+const STEP_WORDS: &[&str] = &[
+    "walk", "go", "come", "step", "move", "take", "get", "put", "set", "stand", "sit", "lie",
+    "turn", "hold", "carry", "pick", "lift", "push", "pull", "drag", "kick", "throw", "catch",
+    "roll", "shake", "touch", "wear", "wait", "approach", "rotate", "bounce", "sweep", "lean",
+    "pass", "hand", "place", "grab", "drop", "raise", "remove", "balance", "climb", "back",
+];
+
+/// The step type (or movement) an event kind is acted out as, for interpretations.
+fn meaning_of(k: K) -> &'static str {
+    match k {
+        K::PickUp => "pick_up",
+        K::Hug | K::Hold => "hold",
+        K::Carry => "carry",
+        K::PutDown => "put_down",
+        K::Walk => "walk",
+        K::Approach => "approach",
+        K::Turn => "turn",
+        K::Circle => "walk_circle",
+        K::Sit => "sit_on",
+        K::StandUp => "stand_up",
+        K::Lie => "lie_on",
+        K::StandOn | K::StepOn => "stand_on",
+        K::Lean => "lean_on",
+        K::Kick => "kick",
+        K::Push => "push",
+        K::Pull => "pull",
+        K::Drag => "drag",
+        K::Roll => "roll",
+        K::Throw => "throw",
+        K::Catch => "catch",
+        K::HandOver => "hand_over",
+        K::Rotate => "rotate",
+        K::Shake => "shake",
+        K::Bounce => "bounce",
+        K::Touch => "touch",
+        K::Wear => "wear",
+        K::TakeOff => "take_off",
+        K::Shoulder => "put_on_shoulder",
+        K::HeadBalance => "balance_on_head",
+        K::LiftOverhead => "lift_overhead",
+        K::Sweep => "sweep",
+        K::Idle => "idle",
+        K::Move => "push",
+        K::Body(m) => m.id(),
+    }
+}
+
+/// The plan of a description in which the person touches nothing: its steps move the body alone,
+/// walk or turn, and every object it names is listed as ignored.
+fn body_only_plan(
+    t: &Toks,
+    active: &[&(Event, K)],
+    mentions: &[Mention],
+    timeline: &[(Event, K)],
+) -> Result<Plan, PlanError> {
+    let mut reasoning = vec!["No object is touched: the body moves alone.".to_string()];
+    // The script builder needs a category for hand defaults, which no step here uses.
+    let cat = catalogue::CATEGORIES
+        .first()
+        .ok_or_else(|| PlanError::UnknownCategory(String::new()))?;
+    let mut b = ScriptBuilder::new(cat);
+    for (e, k) in active {
+        let spec = borrow_hand_spec(e, *k, active);
+        // A named object here is a landmark: walk towards it, never up to it.
+        b.add(e, *k, &spec, e.target.is_some());
+    }
+    let mut actions: Vec<Action> = b
+        .finish()
+        .into_iter()
+        .filter(|a| !a.needs_object())
+        .collect();
+    if actions.is_empty() {
+        actions.push(Action::Idle { duration_s: 2.0 });
+    }
+    actions.truncate(MAX_ACTIONS);
+    reasoning.push(format!(
+        "Steps in time order: {}.",
+        actions.iter().map(step_name).collect::<Vec<_>>().join(", ")
+    ));
+    let negated: Vec<String> = timeline
+        .iter()
+        .filter(|(e, _)| e.negated)
+        .map(|(e, _)| e.lemma.clone())
+        .collect();
+    if !negated.is_empty() {
+        reasoning.push(format!("Negated, so left out: {}.", negated.join(", ")));
+    }
+    let ignored: Vec<Ignored> = mentions
+        .iter()
+        .filter(|m| !m.excluded)
+        .map(|m| Ignored {
+            phrase: mention_text(t, m),
+            reason: NOT_TOUCHED.to_string(),
+        })
+        .collect();
+    let plan = Plan {
+        version: PLAN_VERSION,
+        object: None,
+        body_parts: Vec::new(),
+        rewritten: rewrite(&actions),
+        actions,
+        reasoning,
+        planner: PlannerInfo::Builtin {
+            fallback_reason: None,
+        },
+        interpretations: interpretations_of(t, active),
+        ignored: cap(ignored),
+    };
+    plan.validate()?;
+    Ok(plan)
+}
+
+/// Words between a subject and its verb that are not the verb.
+const AUXILIARIES: &[&str] = &[
+    "be",
+    "is",
+    "are",
+    "was",
+    "do",
+    "does",
+    "did",
+    "just",
+    "then",
+    "slowly",
+    "quickly",
+    "carefully",
+    "gently",
+    "now",
+    "also",
+    "first",
+];
+
+/// A word of English the planner knows: a lexicon lemma or a function word.
+fn is_english(w: &str) -> bool {
+    is_known(w)
+        || DETERMINERS.contains(&w)
+        || PREPOSITIONS.contains(&w)
+        || NEGATIONS.contains(&w)
+        || AUXILIARIES.contains(&w)
+        || matches!(
+            w,
+            "and"
+                | "it"
+                | "them"
+                | "him"
+                | "her"
+                | "while"
+                | "after"
+                | "before"
+                | "again"
+                | "as"
+                | "if"
+                | "like"
+                | "so"
+                | "very"
+                | "too"
+                | "own"
+                | "or"
+                | "but"
+        )
+}
+
+/// A step's name in the reasoning: its type, or its movement for a `move`.
+fn step_name(a: &Action) -> &'static str {
+    match a {
+        Action::Move { movement, .. } => movement.id(),
+        a => a.kind(),
+    }
+}
+
+/// The plan of a description whose verb the planner does not know ("a person hurdles the box"):
+/// the person goes up to the object it names, or stands still without one, and the plan says the
+/// verb was not acted out. `None` when the text names no person acting (gibberish, another
+/// language).
+fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
+    // At least a third English words: another language naming a "person" is not a description
+    // here.
+    let words: Vec<&str> = (0..t.len())
+        .filter(|&i| {
+            t.0.get(i)
+                .is_some_and(|x| x.punct.is_none() && x.num.is_none())
+        })
+        .map(|i| t.w(i))
+        .collect();
+    let english = words.iter().filter(|w| is_english(w)).count();
+    if 3 * english < words.len() {
+        return None;
+    }
+    let subject = (0..t.len()).find(|&i| SUBJECTS.contains(&t.w(i)))?;
+    let verb = (subject + 1..t.len()).find(|&i| {
+        let x = t.0.get(i);
+        x.is_some_and(|x| x.punct.is_none() && x.num.is_none()) && !AUXILIARIES.contains(&t.w(i))
+    })?;
+    // "the person does not move": a negated action is no action to stand in for.
+    if NEGATIONS.contains(&t.w(verb)) {
+        return None;
+    }
+    let word = t.0.get(verb).map_or("", |x| x.surface.as_str()).to_string();
+    if word.is_empty()
+        || !word
+            .chars()
+            .all(|c| c.is_alphabetic() || c == '-' || c == '\'')
+    {
+        return None;
+    }
+    let ignored = vec![Ignored {
+        phrase: word.clone(),
+        reason: "an unknown verb: it is not acted out".to_string(),
+    }];
+    let target = mentions.iter().find(|m| !m.excluded);
+    let (object, body_parts, actions, note) = match target.and_then(|m| catalogue::by_id(m.id)) {
+        Some(cat) => (
+            Some(cat.id.to_string()),
+            class_default_parts(cat),
+            vec![
+                Action::Approach { duration_s: None },
+                Action::Idle { duration_s: 1.5 },
+            ],
+            format!(
+                "\"{word}\" is not a verb the planner knows; the person walks up to the {} and waits.",
+                cat.display_name.to_lowercase()
+            ),
+        ),
+        None => (
+            None,
+            Vec::new(),
+            vec![Action::Idle { duration_s: 2.0 }],
+            format!("\"{word}\" is not a verb the planner knows; the person stands still."),
+        ),
+    };
+    let plan = Plan {
+        version: PLAN_VERSION,
+        object,
+        body_parts,
+        rewritten: rewrite(&actions),
+        actions,
+        reasoning: vec![note],
+        planner: PlannerInfo::Builtin {
+            fallback_reason: None,
+        },
+        interpretations: Vec::new(),
+        ignored,
+    };
+    plan.validate().ok()?;
+    Some(plan)
 }

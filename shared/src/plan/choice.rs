@@ -105,7 +105,9 @@ pub(crate) fn nearest_by_verb(kind: Option<K>, active: &[&(Event, K)]) -> (&'sta
 /// ("picks up the box and carries it with both hands").
 pub(crate) fn borrow_hand_spec(e: &Event, k: K, active: &[&(Event, K)]) -> PartSpec {
     let mut spec = e.parts.clone();
-    if spec.hands.is_none() && hand_kind(k) {
+    // A part the event names itself (a shoulder, the hip, a foot) is its own first contact.
+    let own_part = spec.shoulder.is_some() || spec.pelvis || spec.feet.is_some();
+    if spec.hands.is_none() && hand_kind(k) && !own_part {
         let later = active
             .iter()
             .filter(|(o, _)| o.verb_idx > e.verb_idx)
@@ -230,15 +232,35 @@ pub(crate) fn contact_parts(
 ) -> (Vec<BodyPart>, String) {
     let feet_all = spec.hands_excluded == [true, true];
     let (parts, why): (Vec<BodyPart>, String) = match k {
-        K::HeadBalance => (vec![BodyPart::Head], "the object goes on the head".into()),
-        K::Shoulder => {
-            let side = spec.shoulder.unwrap_or(Side::Right);
-            let p = if side == Side::Left {
+        // Where the object ends up (the head, a shoulder, the back) is not what grabs it first:
+        // the hands lift it there.
+        K::HeadBalance | K::Shoulder | K::Wear => {
+            let h = match spec.hands {
+                Some(HandSpec::Left) => Hands::Left,
+                Some(HandSpec::Right) => Hands::Right,
+                _ => Hands::Both,
+            };
+            let place = match k {
+                K::HeadBalance => "onto the head",
+                K::Shoulder => "onto the shoulder",
+                _ => "onto the back",
+            };
+            (h.parts(), format!("the hands lift it {place}"))
+        }
+        K::Touch | K::Push if lemma == "headbutt" => (
+            vec![BodyPart::Head],
+            "a headbutt touches it with the head".into(),
+        ),
+        K::Touch | K::Push if spec.hands.is_none() && spec.shoulder.is_some() => {
+            let p = if spec.shoulder == Some(Side::Left) {
                 BodyPart::LeftShoulder
             } else {
                 BodyPart::RightShoulder
             };
-            (vec![p], "the object is carried on the shoulder".into())
+            (vec![p], "the shoulder named touches it".into())
+        }
+        K::Touch | K::Push if spec.hands.is_none() && spec.pelvis => {
+            (vec![BodyPart::Pelvis], "the hip named touches it".into())
         }
         K::Sit | K::Lie | K::StandUp => (
             vec![BodyPart::Pelvis],
@@ -247,7 +269,6 @@ pub(crate) fn contact_parts(
         K::Lean if spec.hands.is_none() => {
             (vec![BodyPart::Back], "leaning rests the back on it".into())
         }
-        K::Wear => (vec![BodyPart::Back], "worn on the back".into()),
         K::StandOn => match spec.feet {
             Some(_) => {
                 let (p, w) = foot_for(spec);

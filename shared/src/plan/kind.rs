@@ -45,12 +45,17 @@ pub(crate) enum K {
     Sweep,
     Idle,
     Move,
+    /// A movement of the body alone, touching nothing.
+    Body(crate::plan::Movement),
 }
 
 impl K {
     /// Touches the object (as opposed to walking, turning or waiting).
     pub(crate) fn contacts(self) -> bool {
-        !matches!(self, K::Walk | K::Approach | K::Turn | K::Circle | K::Idle)
+        !matches!(
+            self,
+            K::Walk | K::Approach | K::Turn | K::Circle | K::Idle | K::Body(_)
+        )
     }
 }
 
@@ -80,7 +85,87 @@ pub(crate) fn target_class(e: &Event, mentions: &[Mention]) -> Option<ObjectClas
         .map(|c| c.class)
 }
 
+/// The movement of the body alone that an event is when it touches nothing: a verb of the body
+/// family, a jump or kneel with nothing to land on, sitting or lying on the floor, punching or
+/// kicking the air, waving at someone.
+fn body_alone(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<crate::plan::Movement> {
+    use crate::plan::Movement;
+    let has_obj = e.target.is_some() || e.pronoun;
+    let on_floor = span_has(t, e, "floor") || span_has(t, e, "ground");
+    let in_air = span_has(t, e, "air");
+    let m = crate::actions::body::alone(e.v, &e.lemma)?;
+    let alone = match e.v {
+        V::Body(_) => true,
+        V::Climb => !has_obj || e.target_prep.as_deref() == Some("over") || e.target_prep.is_none(),
+        // "sits down" alone still finds a seat; "lies down" alone lies on the floor.
+        V::Sit | V::Rest => on_floor && e.target.is_none(),
+        V::Lie | V::Lay => (on_floor && e.target.is_none()) || (!has_obj && mentions.is_empty()),
+        // "kicks" alone still finds a ball; "kicks the air" does not.
+        V::Touch | V::Kick => !has_obj && in_air,
+        V::Shake => e.target.is_none() && !e.pronoun || e.target_prep.is_some(),
+        _ => false,
+    };
+    if !alone {
+        return None;
+    }
+    // "does jumping jacks".
+    if m == Movement::Jump && t.w(e.verb_idx + 1).starts_with("jack") {
+        return Some(Movement::JumpingJacks);
+    }
+    Some(m)
+}
+
+/// The words after the verb name a part of the person's own body before anything else
+/// ("raises both hands", "rolls their shoulders", "touches her toes").
+fn acts_on_own_body(t: &Toks, e: &Event) -> bool {
+    for i in e.verb_idx + 1..e.span.1.min(e.verb_idx + 5) {
+        let w = t.w(i);
+        if super::lexicon::OWN_BODY.contains(&w) {
+            return true;
+        }
+        let skip = super::lexicon::DETERMINERS.contains(&w)
+            || super::lexicon::POSSESSIVES.contains(&w)
+            || matches!(w, "both" | "one" | "left" | "right" | "up" | "out" | "own");
+        if !skip {
+            return false;
+        }
+    }
+    false
+}
+
+/// What a verb on the person's own body does: raising the arms is a stretch, touching the toes a
+/// bow, rolling the shoulders a shrug; others (swinging the arms while walking) add no step.
+fn own_body_movement(lemma: &str) -> Option<crate::plan::Movement> {
+    use crate::plan::Movement;
+    Some(match lemma {
+        "raise" | "lift" | "stretch" | "throw" | "put" | "extend" | "reach" => Movement::Stretch,
+        "touch" | "grab" | "tap" => Movement::Bow,
+        "roll" | "shrug" | "rotate" | "circle" => Movement::Shrug,
+        "wave" | "shake" => Movement::Wave,
+        "clap" => Movement::Clap,
+        _ => return None,
+    })
+}
+
 pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
+    if let Some(m) = body_alone(t, e, mentions) {
+        return Some(K::Body(m));
+    }
+    if e.target.is_none() && !e.pronoun && acts_on_own_body(t, e) {
+        return own_body_movement(&e.lemma).map(K::Body);
+    }
+    // "a man wearing a blue shirt": clothing describes the person.
+    let target_start = e
+        .target
+        .and_then(|i| mentions.get(i))
+        .map_or(usize::MAX, |m| m.start);
+    if matches!(e.v, V::Wear | V::Remove | V::Put)
+        && !e.pronoun
+        && (e.verb_idx + 1..(e.verb_idx + 5).min(target_start))
+            .any(|i| super::lexicon::CLOTHES.contains(&t.w(i)))
+    {
+        return None;
+    }
     let has_obj = e.target.is_some() || e.pronoun;
     let direct = has_obj && e.target_prep.is_none();
     let p = &e.parts;
@@ -298,7 +383,15 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
                 K::Hold
             }
         }
-        V::Sweep => K::Sweep,
+        // "scrubs the table": the hands work on a surface that is not a floor tool.
+        V::Sweep => {
+            let target = e.target.and_then(|i| mentions.get(i)).map(|m| m.id);
+            let tool_named = mentions.iter().any(|m| is_floor_tool(m.id));
+            match target {
+                Some(id) if direct && !is_floor_tool(id) && !tool_named => K::Touch,
+                _ => K::Sweep,
+            }
+        }
         V::Idle => {
             if e.lemma == "stop" && has_obj {
                 return None;
@@ -330,6 +423,7 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
                 return None;
             }
         }
+        V::Body(m) => K::Body(m),
         V::Get => {
             if has_particle(e, "up") && !has_obj || has_particle(e, "off") {
                 K::StandUp
@@ -346,6 +440,11 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
         }
     };
     Some(k)
+}
+
+/// A tool that works on the floor: held and swept, never the surface it works on.
+pub(crate) fn is_floor_tool(id: &str) -> bool {
+    matches!(id, "mop" | "vacuum")
 }
 
 /// "puts his hands on the table": the verb's direct object is a body part.

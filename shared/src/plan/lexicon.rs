@@ -55,6 +55,8 @@ pub(crate) enum V {
     Get,
     Set,
     Drop,
+    /// A movement of the body alone (dance, clap, bow).
+    Body(crate::plan::Movement),
 }
 
 /// The meaning of a verb lemma, if it is a motion verb (each action family lists its verbs).
@@ -588,12 +590,31 @@ pub(crate) fn vocab() -> &'static [&'static str] {
         v.extend(crate::actions::verbs().map(|(w, _)| w));
         v.extend(WORDS.iter().copied());
         v.extend(SUBJECTS.iter().copied());
+        v.extend(OWN_BODY.iter().copied());
+        v.extend(CLOTHES.iter().copied());
         for (p, _) in PHRASES {
             v.extend(p.split(' '));
         }
         for (_, m, _) in MODIFIERS {
             v.push(m);
         }
+        for c in CATEGORIES.iter() {
+            v.push(c.id);
+            for s in c.synonyms {
+                v.extend(s.split([' ', '-']));
+            }
+        }
+        v.sort_unstable();
+        v.dedup();
+        v
+    })
+}
+
+/// The words of the catalogue's names and synonyms (what a misspelt object noun is matched to).
+pub(crate) fn object_words() -> &'static [&'static str] {
+    static WORDS: OnceLock<Vec<&'static str>> = OnceLock::new();
+    WORDS.get_or_init(|| {
+        let mut v: Vec<&'static str> = Vec::with_capacity(256);
         for c in CATEGORIES.iter() {
             v.push(c.id);
             for s in c.synonyms {
@@ -640,6 +661,46 @@ pub(crate) const SUBJECTS: &[&str] = &[
     "adult",
     "character",
     "people",
+    "boxer",
+    "dancer",
+    "runner",
+    "jogger",
+    "gymnast",
+    "teenager",
+    "toddler",
+    "friend",
+    "mother",
+    "father",
+    "mom",
+    "dad",
+    "grandma",
+    "grandpa",
+    "sister",
+    "brother",
+    "teacher",
+    "soldier",
+    "actor",
+    "performer",
+    "chef",
+    "nurse",
+    "gentleman",
+    "dude",
+    "baby",
+    "skater",
+    "hiker",
+];
+
+/// Parts of one's own body: a verb acting on one of these moves the body, not an object.
+pub(crate) const OWN_BODY: &[&str] = &[
+    "hand", "arm", "palm", "fist", "finger", "foot", "leg", "toe", "heel", "shoulder", "knee",
+    "elbow", "shin", "neck", "head", "hip", "torso", "chest", "waist", "wrist", "body", "thumb",
+];
+
+/// Clothes: wearing one of these says what the person looks like, not what they do.
+pub(crate) const CLOTHES: &[&str] = &[
+    "shirt", "t-shirt", "tshirt", "jacket", "coat", "hat", "cap", "sneaker", "shoe", "boot",
+    "dress", "jean", "glasses", "sweater", "hoodie", "glove", "scarf", "uniform", "suit", "skirt",
+    "pant", "trouser", "helmet", "sock", "short", "top", "vest", "apron", "mask", "costume",
 ];
 
 pub(crate) const DETERMINERS: &[&str] = &[
@@ -680,7 +741,8 @@ pub(crate) const HOMOGRAPHS: &[&str] = &[
     "tip", "lower", "release", "press", "tap", "pat", "close", "open", "switch", "shift", "stop",
     "pass", "mop", "vacuum", "hoover", "clean", "dribble", "shoot", "launch", "reach", "near",
     "hit", "punch", "fold", "steady", "head", "sling", "don", "settle", "trail", "march", "run",
-    "hand", "stretch",
+    "hand", "stretch", "dance", "point", "bow", "squat", "look", "duck", "scan", "cheer", "nod",
+    "exercise", "jab", "skip", "gesture",
 ];
 
 pub(crate) const PARTICLES: &[&str] = &[

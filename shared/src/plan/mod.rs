@@ -26,6 +26,11 @@ mod text;
 mod types;
 
 pub use builtin::{check_text, plan_builtin};
+
+/// One step in plain motion language ("waves with the left hand", "walks forward 2 metres").
+pub fn describe_step(action: &Action) -> String {
+    script::rewrite(std::slice::from_ref(action))
+}
 pub use error::PlanError;
 pub use llm::{ChatMessage, MAX_RESPONSE_BYTES, Role, build_llm_prompt, parse_llm_response};
 pub use score::{
@@ -33,7 +38,7 @@ pub use score::{
     parse_eval_jsonl, scores_of,
 };
 pub use types::{
-    Action, Axis, BodyPart, Direction, Hands, MAX_ACTIONS, MAX_REASONING_LINE_CHARS,
-    MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo,
-    Side,
+    Action, Axis, BodyPart, Direction, Hands, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES,
+    MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, Movement,
+    OLDEST_PLAN_VERSION, PLAN_VERSION, Pace, Plan, PlannerInfo, Side,
 };

@@ -230,6 +230,14 @@ pub(crate) fn read_params(t: &Toks, from: usize, to: usize) -> Params {
                 p.duration_s = Some(if w == "moment" { 1.0 } else { 3.0 })
             }
             "briefly" => p.duration_s = Some(1.0),
+            "slowly" | "leisurely" | "gently" | "carefully" | "lazily" | "unhurriedly" => {
+                p.pace = Some(crate::plan::Pace::Slow)
+            }
+            "quickly" | "briskly" | "fast" | "rapidly" | "hurriedly" | "swiftly" | "speedily" => {
+                p.pace = Some(crate::plan::Pace::Brisk)
+            }
+            "place" if t.wb(i, 1) == "in" => p.in_place = true,
+            "spot" if t.wb(i, 1) == "the" && t.wb(i, 2) == "on" => p.in_place = true,
             _ => {}
         }
         i += 1;
@@ -503,4 +511,8 @@ pub(crate) struct Params {
     /// "from the left hand to the right hand": (from, to).
     pub from_side: Option<Side>,
     pub to_side: Option<Side>,
+    /// "slowly", "briskly": how fast a walk goes.
+    pub pace: Option<crate::plan::Pace>,
+    /// "in place", "on the spot": the movement does not travel.
+    pub in_place: bool,
 }

@@ -3,7 +3,8 @@
 //!
 //! Line format (JSON Lines): `{"text": "...", "object": ["boxsmall","smallbox"],
 //! "parts": [["right_hand"]], "ambiguous": false}`; `object` lists the category ids that count as
-//! correct and `parts` the first-contact part sets that count (each compared as a set).
+//! correct and `parts` the first-contact part sets that count (each compared as a set). A line
+//! about the body alone, touching nothing, has `"object": [null]` and `"parts": [[]]`.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,8 +16,8 @@ use super::types::{BodyPart, Plan};
 #[serde(deny_unknown_fields)]
 pub struct EvalLine {
     pub text: String,
-    /// Category ids that count as correct.
-    pub object: Vec<String>,
+    /// Category ids that count as correct; `null` is "no object".
+    pub object: Vec<Option<String>>,
     /// Part sets that count as correct.
     pub parts: Vec<Vec<BodyPart>>,
     /// The text itself leaves the answer open.
@@ -41,6 +42,14 @@ pub fn parse_eval_jsonl(data: &str) -> Result<Vec<EvalLine>, PlanError> {
                 reason: "object and parts must list at least one answer".to_string(),
             });
         }
+        let no_object = e.object.iter().any(Option::is_none);
+        let no_parts = e.parts.iter().any(Vec::is_empty);
+        if no_object != no_parts {
+            return Err(PlanError::EvalData {
+                line: n + 1,
+                reason: "an empty part set goes with the object null, and only with it".to_string(),
+            });
+        }
         out.push(e);
     }
     Ok(out)
@@ -55,6 +64,9 @@ pub struct EvalScores {
     pub q1_acc_star: f64,
     pub q2_acc: f64,
     pub q2_acc_star: f64,
+    /// Lines the planner answered with an error instead of a plan.
+    #[serde(default)]
+    pub hard_errors: usize,
 }
 
 /// How one line was answered.
@@ -82,9 +94,10 @@ fn same_set(a: &[BodyPart], b: &[BodyPart]) -> bool {
 }
 
 /// Whether a predicted object and part set answer `line` correctly: (Q1, Q2).
-pub fn judge(line: &EvalLine, object: &str, parts: &[BodyPart]) -> (bool, bool) {
-    let q1 = line.object.iter().any(|o| o == object);
-    let q2 = !parts.is_empty() && line.parts.iter().any(|set| same_set(set, parts));
+/// Whether a plan's object (`None`: no object) and first-contact parts are right for `line`.
+pub fn judge(line: &EvalLine, object: Option<&str>, parts: &[BodyPart]) -> (bool, bool) {
+    let q1 = line.object.iter().any(|o| o.as_deref() == object);
+    let q2 = line.parts.iter().any(|set| same_set(set, parts));
     (q1, q2)
 }
 
@@ -97,10 +110,10 @@ where
     for line in lines {
         let r = match planner(&line.text) {
             Ok(plan) => {
-                let (q1, q2) = judge(line, &plan.object, &plan.body_parts);
+                let (q1, q2) = judge(line, plan.object.as_deref(), &plan.body_parts);
                 LineResult {
                     text: line.text.clone(),
-                    predicted_object: Some(plan.object),
+                    predicted_object: plan.object,
                     predicted_parts: plan.body_parts,
                     q1_ok: q1,
                     q2_ok: q2,
@@ -144,6 +157,7 @@ pub fn scores_of(results: &[LineResult]) -> EvalScores {
         q1_acc_star: frac(unamb.iter().filter(|r| r.q1_ok).count(), unamb.len()),
         q2_acc: frac(results.iter().filter(|r| r.q2_ok).count(), n),
         q2_acc_star: frac(unamb.iter().filter(|r| r.q2_ok).count(), unamb.len()),
+        hard_errors: results.iter().filter(|r| r.error.is_some()).count(),
     }
 }
 

@@ -6,7 +6,7 @@ use super::kind::K;
 use super::lexicon::V;
 use super::params::PartSpec;
 use super::parse::Event;
-use super::types::{Action, Direction, Hands, Side};
+use super::types::{Action, Direction, Hands, Movement, Pace, Side};
 
 use crate::object::catalogue::Category;
 
@@ -149,6 +149,56 @@ pub(crate) fn turn_angle(e: &Event) -> (f32, bool) {
     (angle.clamp(0.0, 3600.0), clockwise)
 }
 
+/// A `move` step in plain motion language: "waves with the left hand three times".
+pub(crate) fn movement_words(
+    m: Movement,
+    side: Option<Side>,
+    direction: Option<Direction>,
+    count: Option<u32>,
+) -> String {
+    let hand = side.map_or(String::new(), |s| {
+        format!(" with the {} hand", side_word(s))
+    });
+    let foot = side.map_or(String::new(), |s| {
+        format!(" with the {} foot", side_word(s))
+    });
+    let mut s = match m {
+        Movement::Dance => "dances".to_string(),
+        Movement::Jump => "jumps".to_string(),
+        Movement::Hop => format!(
+            "hops on {} foot",
+            side.map_or("one".to_string(), |s| format!("the {}", side_word(s)))
+        ),
+        Movement::JumpingJacks => "does jumping jacks".to_string(),
+        Movement::Wave => format!("waves{hand}"),
+        Movement::Clap => "claps".to_string(),
+        Movement::Point => format!("points forward{hand}"),
+        Movement::Salute => format!("salutes{hand}"),
+        Movement::Stretch => "stretches the arms overhead".to_string(),
+        Movement::Bow => "bows".to_string(),
+        Movement::Squat => "squats down and stands up".to_string(),
+        Movement::JogInPlace => "jogs in place".to_string(),
+        Movement::LookAround => "looks around".to_string(),
+        Movement::Punch => format!("punches the air{hand}"),
+        Movement::Kick => format!("kicks the air{foot}"),
+        Movement::Shrug => "shrugs".to_string(),
+        Movement::SitOnFloor => "sits down on the floor".to_string(),
+        Movement::LieOnFloor => "lies down on the floor".to_string(),
+        Movement::Crouch => "crouches down".to_string(),
+        Movement::Kneel => "kneels down".to_string(),
+    };
+    if let Some(d) = direction {
+        s.push(' ');
+        s.push_str(dir_words(d));
+    }
+    match count {
+        Some(2) => s.push_str(" twice"),
+        Some(c) if c > 2 => s.push_str(&format!(" {c} times")),
+        _ => {}
+    }
+    s
+}
+
 pub(crate) fn hands_words(h: Hands) -> &'static str {
     match h {
         Hands::Left => "with the left hand",
@@ -243,16 +293,31 @@ pub(crate) fn rewrite(actions: &[Action]) -> String {
             }
             Action::Walk {
                 direction,
+                pace,
                 distance_m,
                 steps,
                 ..
             } => {
+                let verb = match pace {
+                    None => "walks",
+                    Some(Pace::Slow) => "walks slowly",
+                    Some(Pace::Brisk) => "walks briskly",
+                    Some(Pace::Jog) => "jogs",
+                    Some(Pace::Run) => "runs",
+                };
                 format!(
-                    "walks {}{}",
+                    "{verb} {}{}",
                     dir_words(*direction),
                     amount(*distance_m, *steps)
                 )
             }
+            Action::Move {
+                movement,
+                side,
+                direction,
+                count,
+                ..
+            } => movement_words(*movement, *side, *direction, *count),
             Action::Turn {
                 angle_deg,
                 clockwise,

@@ -221,7 +221,45 @@ pub(crate) fn lemma(word: &str) -> (String, bool, bool) {
             return (c, plural, ing);
         }
     }
+    if let Some(fixed) = nearest_spelling(word) {
+        return lemma(fixed);
+    }
     (word.to_string(), false, ing)
+}
+
+/// An object noun one typing slip away from `word` (a letter dropped, added, changed or two
+/// swapped, the first letter kept), for unknown words of five letters or more: "sutcase" is
+/// "suitcase".
+fn nearest_spelling(word: &str) -> Option<&'static str> {
+    let w: Vec<char> = word.chars().collect();
+    if w.len() < 5 || !w.iter().all(|c| c.is_ascii_lowercase()) {
+        return None;
+    }
+    lexicon::object_words().iter().copied().find(|known| {
+        let k: Vec<char> = known.chars().collect();
+        k.len() >= 5 && k.first() == w.first() && one_slip(&w, &k)
+    })
+}
+
+/// Whether `a` and `b` differ by one insertion, deletion, substitution or swap of neighbours.
+fn one_slip(a: &[char], b: &[char]) -> bool {
+    let (la, lb) = (a.len(), b.len());
+    if la.abs_diff(lb) > 1 || a == b {
+        return false;
+    }
+    let prefix = a.iter().zip(b).take_while(|(x, y)| x == y).count();
+    let (ra, rb) = (&a[prefix..], &b[prefix..]);
+    match la.cmp(&lb) {
+        core::cmp::Ordering::Equal => {
+            ra.get(1..) == rb.get(1..)
+                || (ra.len() >= 2
+                    && ra.first() == rb.get(1)
+                    && ra.get(1) == rb.first()
+                    && ra.get(2..) == rb.get(2..))
+        }
+        core::cmp::Ordering::Less => ra == &rb[1..],
+        core::cmp::Ordering::Greater => &ra[1..] == rb,
+    }
 }
 
 fn undouble(stem: &str) -> Option<String> {

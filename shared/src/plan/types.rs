@@ -10,7 +10,10 @@ use super::PlanError;
 use crate::object::catalogue;
 
 /// The version of the `Plan` JSON schema written by this build.
-pub const PLAN_VERSION: u32 = 1;
+pub const PLAN_VERSION: u32 = 2;
+
+/// The oldest `Plan` version this build still reads (version 1 always names an object).
+pub const OLDEST_PLAN_VERSION: u32 = 1;
 
 /// The longest input text the planners accept, in characters (Unicode scalar values).
 pub const MAX_TEXT_CHARS: usize = 2000;
@@ -144,9 +147,12 @@ pub enum Action {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         duration_s: Option<f32>,
     },
-    /// Walk (keeping hold of a held object). At most one of `distance_m` and `steps` is set.
+    /// Walk (keeping hold of a held object). At most one of `distance_m` and `steps` is set;
+    /// `pace` is an ordinary walk when absent.
     Walk {
         direction: Direction,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pace: Option<Pace>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         distance_m: Option<f32>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -324,9 +330,147 @@ pub enum Action {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         duration_s: Option<f32>,
     },
+    /// A movement of the body alone, touching no object (dance, jump, wave, sit on the floor).
+    /// `side` is the hand or foot that leads (the style's own when absent), `direction` where a
+    /// jump or hop goes (on the spot when absent), `count` how many times it is done.
+    Move {
+        #[serde(rename = "move")]
+        movement: Movement,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        side: Option<Side>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<Direction>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        count: Option<u32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
     /// Stand (or sit) still for `duration_s`.
     Idle { duration_s: f32 },
 }
+
+/// How fast a walk goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pace {
+    Slow,
+    Brisk,
+    Jog,
+    Run,
+}
+
+/// The movements of the body alone that a `move` step performs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Movement {
+    Dance,
+    Jump,
+    Hop,
+    JumpingJacks,
+    Wave,
+    Clap,
+    Point,
+    Salute,
+    Stretch,
+    Bow,
+    Squat,
+    JogInPlace,
+    LookAround,
+    Punch,
+    Kick,
+    Shrug,
+    SitOnFloor,
+    LieOnFloor,
+    Crouch,
+    Kneel,
+}
+
+impl Movement {
+    /// Every movement, in schema order.
+    pub const ALL: [Movement; 20] = [
+        Movement::Dance,
+        Movement::Jump,
+        Movement::Hop,
+        Movement::JumpingJacks,
+        Movement::Wave,
+        Movement::Clap,
+        Movement::Point,
+        Movement::Salute,
+        Movement::Stretch,
+        Movement::Bow,
+        Movement::Squat,
+        Movement::JogInPlace,
+        Movement::LookAround,
+        Movement::Punch,
+        Movement::Kick,
+        Movement::Shrug,
+        Movement::SitOnFloor,
+        Movement::LieOnFloor,
+        Movement::Crouch,
+        Movement::Kneel,
+    ];
+
+    /// The id in JSON (`jumping_jacks`).
+    pub fn id(self) -> &'static str {
+        match self {
+            Movement::Dance => "dance",
+            Movement::Jump => "jump",
+            Movement::Hop => "hop",
+            Movement::JumpingJacks => "jumping_jacks",
+            Movement::Wave => "wave",
+            Movement::Clap => "clap",
+            Movement::Point => "point",
+            Movement::Salute => "salute",
+            Movement::Stretch => "stretch",
+            Movement::Bow => "bow",
+            Movement::Squat => "squat",
+            Movement::JogInPlace => "jog_in_place",
+            Movement::LookAround => "look_around",
+            Movement::Punch => "punch",
+            Movement::Kick => "kick",
+            Movement::Shrug => "shrug",
+            Movement::SitOnFloor => "sit_on_floor",
+            Movement::LieOnFloor => "lie_on_floor",
+            Movement::Crouch => "crouch",
+            Movement::Kneel => "kneel",
+        }
+    }
+
+    /// Whether the body ends lower than standing (on the floor, crouched), so that a later step
+    /// stands up first.
+    pub fn ends_down(self) -> bool {
+        matches!(
+            self,
+            Movement::SitOnFloor | Movement::LieOnFloor | Movement::Crouch | Movement::Kneel
+        )
+    }
+}
+
+/// A phrase the planner did not know word for word, and what it took it to mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Interpretation {
+    /// The words as written ("hoists").
+    pub phrase: String,
+    /// What they were taken as: a step type or movement ("pick_up", "wave").
+    pub meaning: String,
+    /// How close the meaning is, in [0, 1], when the planner measured it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub similarity: Option<f32>,
+}
+
+/// A phrase the plan does not act out, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ignored {
+    /// The words as written ("on the toolbox").
+    pub phrase: String,
+    /// Why they are not acted out ("placing on another object").
+    pub reason: String,
+}
+
+/// Most interpretations and ignored phrases a plan lists, and the longest phrase or reason.
+pub const MAX_NOTES: usize = 32;
 
 impl Action {
     /// The `"type"` tag of this step, e.g. `"pick_up"`.
@@ -363,6 +507,7 @@ impl Action {
             Action::PutOnShoulder { .. } => "put_on_shoulder",
             Action::BalanceOnHead { .. } => "balance_on_head",
             Action::Sweep { .. } => "sweep",
+            Action::Move { .. } => "move",
             Action::Idle { .. } => "idle",
         }
     }
@@ -401,8 +546,23 @@ impl Action {
             | Action::TakeOff { duration_s }
             | Action::PutOnShoulder { duration_s, .. }
             | Action::BalanceOnHead { duration_s }
-            | Action::Sweep { duration_s, .. } => *duration_s,
+            | Action::Sweep { duration_s, .. }
+            | Action::Move { duration_s, .. } => *duration_s,
         }
+    }
+
+    /// Whether the step acts on the plan's object; the others (walking, turning, waiting, moving
+    /// the body alone, getting up) need none.
+    pub fn needs_object(&self) -> bool {
+        !matches!(
+            self,
+            Action::Walk { .. }
+                | Action::Turn { .. }
+                | Action::WalkCircle { .. }
+                | Action::StandUp { .. }
+                | Action::Move { .. }
+                | Action::Idle { .. }
+        )
     }
 
     /// Checks every number of the step against its allowed range.
@@ -461,6 +621,10 @@ impl Action {
                 }
                 opt("distance_m", *distance_m, 0.01, 100.0)
             }
+            Action::Move { count, .. } => match count {
+                Some(c) if !(1..=50).contains(c) => Err(format!("count = {c} is outside [1, 50]")),
+                _ => Ok(()),
+            },
             Action::HandOver { from, to, .. } => {
                 if from == to {
                     Err("hand_over needs two different hands".to_string())
@@ -493,9 +657,11 @@ pub enum PlannerInfo {
 pub struct Plan {
     /// Schema version; [`PLAN_VERSION`].
     pub version: u32,
-    /// Q1: the object category id from the catalogue (e.g. `boxsmall`).
-    pub object: String,
-    /// Q2: the body parts that touch the object FIRST, in canonical order, without repeats.
+    /// Q1: the object category id from the catalogue (e.g. `boxsmall`); `null` when the person
+    /// touches no object (dancing, waving, jumping in place).
+    pub object: Option<String>,
+    /// Q2: the body parts that touch the object FIRST, in canonical order, without repeats;
+    /// empty exactly when there is no object.
     pub body_parts: Vec<BodyPart>,
     /// Q3: the text rewritten in plain motion language, e.g. "a person picks up an object with both
     /// hands and walks forward".
@@ -506,6 +672,12 @@ pub struct Plan {
     pub reasoning: Vec<String>,
     /// Which planner answered.
     pub planner: PlannerInfo,
+    /// Words the planner did not know as written, and what it took them to mean.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub interpretations: Vec<Interpretation>,
+    /// Phrases the plan does not act out, and why.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ignored: Vec<Ignored>,
 }
 
 impl Plan {
@@ -515,7 +687,7 @@ impl Plan {
     pub fn scripted(object: &str, actions: Vec<Action>) -> Plan {
         Plan {
             version: PLAN_VERSION,
-            object: object.to_string(),
+            object: Some(object.to_string()),
             body_parts: Vec::new(),
             rewritten: String::new(),
             actions,
@@ -523,22 +695,73 @@ impl Plan {
             planner: PlannerInfo::Builtin {
                 fallback_reason: None,
             },
+            interpretations: Vec::new(),
+            ignored: Vec::new(),
         }
+    }
+
+    /// The plan's object id, `""` when it has none.
+    pub fn object_id(&self) -> &str {
+        self.object.as_deref().unwrap_or("")
     }
 
     /// Checks the plan against the catalogue, the part list and the action ranges.
     pub fn validate(&self) -> Result<(), PlanError> {
-        if self.version != PLAN_VERSION {
+        if !(OLDEST_PLAN_VERSION..=PLAN_VERSION).contains(&self.version) {
             return Err(PlanError::InvalidPlan(format!(
-                "version {} is not {PLAN_VERSION}",
+                "version {} is not {OLDEST_PLAN_VERSION} to {PLAN_VERSION}",
                 self.version
             )));
         }
-        if catalogue::by_id(&self.object).is_none() {
-            return Err(PlanError::UnknownCategory(self.object.clone()));
+        match &self.object {
+            Some(object) => {
+                if catalogue::by_id(object).is_none() {
+                    return Err(PlanError::UnknownCategory(object.clone()));
+                }
+                if self.body_parts.is_empty() {
+                    return Err(PlanError::InvalidPlan("body_parts is empty".to_string()));
+                }
+            }
+            None => {
+                if self.version < 2 {
+                    return Err(PlanError::InvalidPlan(
+                        "a version 1 plan must name an object".to_string(),
+                    ));
+                }
+                if !self.body_parts.is_empty() {
+                    return Err(PlanError::InvalidPlan(
+                        "a plan without an object has no first-contact body_parts".to_string(),
+                    ));
+                }
+                if let Some((index, a)) = self
+                    .actions
+                    .iter()
+                    .enumerate()
+                    .find(|(_, a)| a.needs_object())
+                {
+                    return Err(PlanError::InvalidAction {
+                        index,
+                        reason: format!("{} needs an object, and the plan has none", a.kind()),
+                    });
+                }
+            }
         }
-        if self.body_parts.is_empty() {
-            return Err(PlanError::InvalidPlan("body_parts is empty".to_string()));
+        if self.interpretations.len() > MAX_NOTES
+            || self.ignored.len() > MAX_NOTES
+            || self.interpretations.iter().any(|i| {
+                i.phrase.chars().count() > MAX_REASONING_LINE_CHARS
+                    || i.meaning.chars().count() > MAX_REASONING_LINE_CHARS
+                    || i.similarity.is_some_and(|s| !(0.0..=1.0).contains(&s))
+            })
+            || self.ignored.iter().any(|i| {
+                i.phrase.chars().count() > MAX_REASONING_LINE_CHARS
+                    || i.reason.chars().count() > MAX_REASONING_LINE_CHARS
+            })
+        {
+            return Err(PlanError::InvalidPlan(format!(
+                "interpretations and ignored allow {MAX_NOTES} entries of \
+                 {MAX_REASONING_LINE_CHARS} characters, similarities in [0, 1]"
+            )));
         }
         for (i, p) in self.body_parts.iter().enumerate() {
             if self.body_parts[..i].contains(p) {

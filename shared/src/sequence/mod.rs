@@ -14,8 +14,10 @@ use crate::geometry::RigidTransform;
 use crate::motion::{FPS, HumanMotion, MAX_FRAMES, MotionSource};
 use crate::plan::Plan;
 
-/// The schema version this build writes and reads.
-pub const SEQUENCE_VERSION: u32 = 1;
+/// The schema version this build writes.
+pub const SEQUENCE_VERSION: u32 = 2;
+/// The oldest schema version this build reads (version 1 always has an object).
+pub const OLDEST_SEQUENCE_VERSION: u32 = 1;
 /// The largest sequence document accepted, in bytes.
 pub const MAX_SEQUENCE_BYTES: usize = 4 << 20;
 /// The quantisation step of every stored number.
@@ -34,7 +36,9 @@ pub enum SequenceError {
     TooLarge(usize),
     #[error("not a sequence document: {0}")]
     Json(String),
-    #[error("sequence version {0} is not supported (this build reads {SEQUENCE_VERSION})")]
+    #[error(
+        "sequence version {0} is not supported (this build reads {OLDEST_SEQUENCE_VERSION} to {SEQUENCE_VERSION})"
+    )]
     Version(u32),
     #[error("invalid sequence: {0}")]
     Invalid(String),
@@ -102,11 +106,12 @@ pub struct Sequence {
     pub fps: u32,
     /// The body model's id (e.g. `makehuman-cc0 anny 0.6.2`).
     pub body: String,
-    /// The object category id (or a custom object's name).
-    pub object: String,
+    /// The object category id (or a custom object's name); `null` when the person touches no
+    /// object (a plan without one).
+    pub object: Option<String>,
     /// One pose per frame.
     pub human: Vec<HumanFrame>,
-    /// One object pose per frame.
+    /// One object pose per frame; empty when there is no object.
     pub object_poses: Vec<ObjectFrame>,
     /// One entry per frame (may be empty lists).
     pub contacts: Vec<FrameContacts>,
@@ -156,14 +161,17 @@ impl Sequence {
                     root_translation: q3(p.root_translation),
                 })
                 .collect(),
-            object_poses: motion
-                .intended_world_from_object
-                .iter()
-                .map(|t| ObjectFrame {
-                    rotation: q4(t.rotation),
-                    translation: q3(t.translation),
-                })
-                .collect(),
+            object_poses: match plan.object {
+                Some(_) => motion
+                    .intended_world_from_object
+                    .iter()
+                    .map(|t| ObjectFrame {
+                        rotation: q4(t.rotation),
+                        translation: q3(t.translation),
+                    })
+                    .collect(),
+                None => Vec::new(),
+            },
             contacts: vec![FrameContacts::default(); motion.poses.len()],
         };
         seq.validate()?;
@@ -249,7 +257,7 @@ impl Sequence {
         }
         let head: Head =
             serde_json::from_str(json).map_err(|e| SequenceError::Json(e.to_string()))?;
-        if head.version != SEQUENCE_VERSION {
+        if !(OLDEST_SEQUENCE_VERSION..=SEQUENCE_VERSION).contains(&head.version) {
             return Err(SequenceError::Version(head.version));
         }
         let seq: Sequence =
@@ -261,8 +269,14 @@ impl Sequence {
     /// Checks counts, numbers, limits and the plan.
     pub fn validate(&self) -> Result<(), SequenceError> {
         let bad = |m: String| Err(SequenceError::Invalid(m));
-        if self.version != SEQUENCE_VERSION {
+        if !(OLDEST_SEQUENCE_VERSION..=SEQUENCE_VERSION).contains(&self.version) {
             return Err(SequenceError::Version(self.version));
+        }
+        if self.object.is_none() && self.version < 2 {
+            return bad("a version 1 sequence must have an object".into());
+        }
+        if self.object.is_some() != self.plan.object.is_some() {
+            return bad("the sequence and its plan disagree on whether there is an object".into());
         }
         if self.fps != FPS {
             return bad(format!("fps is {}, expected {FPS}", self.fps));
@@ -273,7 +287,7 @@ impl Sequence {
         for (name, text) in [
             ("prompt", &self.prompt),
             ("body", &self.body),
-            ("object", &self.object),
+            ("object", self.object.as_ref().unwrap_or(&String::new())),
             ("generator name", &self.generator.name),
             ("generator version", &self.generator.version),
             ("generator object_motion", &self.generator.object_motion),
@@ -289,7 +303,8 @@ impl Sequence {
         if n > MAX_FRAMES {
             return bad(format!("{n} frames; the limit is {MAX_FRAMES}"));
         }
-        if self.object_poses.len() != n || self.contacts.len() != n {
+        let object_frames = if self.object.is_some() { n } else { 0 };
+        if self.object_poses.len() != object_frames || self.contacts.len() != n {
             return bad(format!(
                 "{n} human frames but {} object poses and {} contact frames",
                 self.object_poses.len(),

@@ -166,6 +166,7 @@ pub fn make(kind: ActionKind, c: &Category, rng: &mut Rng) -> (String, Vec<Actio
                 },
                 Action::Walk {
                     direction: dir,
+                    pace: None,
                     distance_m: Some(dist),
                     steps: None,
                     duration_s: None,
@@ -301,6 +302,7 @@ pub fn make(kind: ActionKind, c: &Category, rng: &mut Rng) -> (String, Vec<Actio
                 format!("a person walks {d} m {dir_text} past the {name} without touching it"),
                 vec![Action::Walk {
                     direction: dir,
+                    pace: None,
                     distance_m: Some(d),
                     steps: None,
                     duration_s: None,

@@ -24,7 +24,7 @@ use glam::Vec3;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::motion::{MotionSource, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::{CATEGORIES, ObjectClass, ObjectModel};
-use interdreamer_core::plan::{PLAN_VERSION, Plan, PlannerInfo};
+use interdreamer_core::plan::Plan;
 use interdreamer_core::rng::Rng;
 use serde::Serialize;
 
@@ -308,15 +308,8 @@ fn one(
         };
         let (prompt, actions) = make(kind, category, &mut rng);
         let plan = Plan {
-            version: PLAN_VERSION,
-            object: category.id.to_string(),
-            body_parts: Vec::new(),
             rewritten: prompt.clone(),
-            actions,
-            reasoning: Vec::new(),
-            planner: PlannerInfo::Builtin {
-                fallback_reason: None,
-            },
+            ..Plan::scripted(category.id, actions)
         };
         // Within 53 bits, so the seed survives JavaScript numbers in shared sequences.
         let motion_seed = rng.next_u64() & interdreamer_core::sequence::MAX_SEED;

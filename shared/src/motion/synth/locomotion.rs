@@ -7,9 +7,9 @@ use super::super::grasp;
 use super::super::solve::smooth;
 use super::super::targets::{forward, left, wrap_angle as wrap};
 use super::moves::Crouch;
-use super::{Builder, Posture, lerp};
+use super::{Builder, Posture, Style, lerp};
 use crate::object::ObjectClass;
-use crate::plan::Direction;
+use crate::plan::{Direction, Pace};
 
 /// The kind of stepping, which sets its shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,6 +18,16 @@ pub(crate) enum Gait {
     Backward,
     Sideways,
     TurnOnSpot,
+}
+
+/// How far a jog or a run forward goes when the text gives no distance, metres (a walk's own
+/// default is about 2 m, by the style's tempo).
+pub(crate) fn paced_distance_m(pace: Option<Pace>) -> Option<f32> {
+    match pace {
+        Some(Pace::Jog) => Some(4.0),
+        Some(Pace::Run) => Some(5.0),
+        _ => None,
+    }
 }
 
 impl Builder<'_> {
@@ -32,6 +42,7 @@ impl Builder<'_> {
             Posture::Standing => {}
             Posture::Sitting { .. } | Posture::Lying { .. } => self.stand_up(None),
             Posture::OnTop { .. } => self.step_down(),
+            Posture::Floor { .. } => self.get_up(),
         }
     }
 
@@ -44,6 +55,17 @@ impl Builder<'_> {
         let st = &self.style;
         let heavy = self.hold.is_some() && self.object.mass_kg > 2.5;
         let base = st.step_frames + usize::from(heavy) * 2;
+        let (base, clear_gain) = match self.pace {
+            None => (base, 1.0),
+            Some(Pace::Slow) => (base + base * 2 / 5, 0.85),
+            Some(Pace::Brisk) => (base * 5 / 6, 1.1),
+            Some(Pace::Jog) => (11, 1.6),
+            Some(Pace::Run) => (10, 2.0),
+        };
+        let st = &Style {
+            clearance: st.clearance * clear_gain,
+            ..*st
+        };
         let (step_frames, swing_fraction, clearance, toe_off, strike) = match gait {
             Gait::Forward => (base, 0.78, st.clearance, 0.35, -0.22),
             Gait::Backward => (base + 3, 0.72, 0.8 * st.clearance, 0.12, 0.18),
@@ -146,8 +168,15 @@ impl Builder<'_> {
             Direction::Right => (-left(h), Gait::Sideways),
         };
         let carry_scale = if self.hold.is_some() { 0.85 } else { 1.0 };
+        let pace_scale = match self.pace {
+            None => 1.0,
+            Some(Pace::Slow) => 0.8,
+            Some(Pace::Brisk) => 1.1,
+            Some(Pace::Jog) => 1.3,
+            Some(Pace::Run) => 1.6,
+        };
         let step = match gait {
-            Gait::Forward => self.style.step_length * carry_scale,
+            Gait::Forward => self.style.step_length * carry_scale * pace_scale,
             Gait::Backward => 0.42 * carry_scale,
             _ => 0.32,
         };
@@ -187,8 +216,9 @@ impl Builder<'_> {
         let distance = match (distance_m, steps) {
             (Some(d), _) => d,
             (None, Some(n)) => n as f32 * per_step,
-            (None, None) => match direction {
-                Direction::Forward => 2.0 * self.style.tempo.recip().clamp(0.8, 1.2),
+            (None, None) => match (direction, paced_distance_m(self.pace)) {
+                (Direction::Forward, Some(d)) => d,
+                (Direction::Forward, None) => 2.0 * self.style.tempo.recip().clamp(0.8, 1.2),
                 _ => 1.0,
             },
         };

@@ -1,0 +1,1102 @@
+//! Movements of the body alone, touching no object: dance, jump, hop, wave, clap, point, salute,
+//! stretch, bow, squat, jog in place, look around, punch, kick the air, shrug, sit or lie on the
+//! floor, crouch, kneel.
+//!
+//! What the planner recognises ([`VERBS`], [`script`]), how the motion is synthesised
+//! ([`synthesize`]) and how each step is checked ([`check`]). Each movement is key-posed on the
+//! same targets as the rest of the synthesiser (pelvis, feet, hands, spine), so it joins the
+//! steps before and after it without a pop.
+
+use core::f32::consts::{PI, TAU};
+
+use glam::Vec3;
+
+use crate::actions::{Family, OutcomeText};
+use crate::metrics::outcomes::OutcomeFrames;
+use crate::metrics::steps::{HEAD, PELVIS, SHOULDER, StepFrames, TOE, WRIST};
+use crate::motion::FPS;
+use crate::motion::rig::joint;
+use crate::motion::solve::smooth;
+use crate::motion::synth::{Builder, Posture, lerp, side_index};
+use crate::motion::targets::{FrameTargets, HandTarget, forward, left};
+use crate::plan::kind::K;
+use crate::plan::lexicon::V;
+use crate::plan::params::HandSpec;
+use crate::plan::script::{Said, ScriptBuilder};
+use crate::plan::{Action, Direction, Movement, Side};
+
+/// Verb lemmas whose meaning belongs to this family.
+pub(crate) const VERBS: &[(&str, V)] = &[
+    ("dance", V::Body(Movement::Dance)),
+    ("boogie", V::Body(Movement::Dance)),
+    ("groove", V::Body(Movement::Dance)),
+    ("sway", V::Body(Movement::Dance)),
+    ("leap", V::Body(Movement::Jump)),
+    ("skip", V::Body(Movement::Hop)),
+    ("clap", V::Body(Movement::Clap)),
+    ("applaud", V::Body(Movement::Clap)),
+    ("point", V::Body(Movement::Point)),
+    ("gesture", V::Body(Movement::Point)),
+    ("salute", V::Body(Movement::Salute)),
+    ("bow", V::Body(Movement::Bow)),
+    ("curtsy", V::Body(Movement::Bow)),
+    ("nod", V::Body(Movement::Bow)),
+    ("squat", V::Body(Movement::Squat)),
+    ("crouch", V::Body(Movement::Crouch)),
+    ("duck", V::Body(Movement::Crouch)),
+    ("hunker", V::Body(Movement::Crouch)),
+    ("shrug", V::Body(Movement::Shrug)),
+    ("look", V::Body(Movement::LookAround)),
+    ("glance", V::Body(Movement::LookAround)),
+    ("peek", V::Body(Movement::LookAround)),
+    ("peer", V::Body(Movement::LookAround)),
+    ("gaze", V::Body(Movement::LookAround)),
+    ("scan", V::Body(Movement::LookAround)),
+    ("spar", V::Body(Movement::Punch)),
+    ("jab", V::Body(Movement::Punch)),
+    ("exercise", V::Body(Movement::JumpingJacks)),
+    ("celebrate", V::Body(Movement::Dance)),
+    ("cheer", V::Body(Movement::Stretch)),
+    ("yawn", V::Body(Movement::Stretch)),
+];
+
+/// The movement an event of another verb becomes when it touches nothing: "punches the air",
+/// "kicks into the air", "sits on the floor", "jumps", "waves at the camera".
+pub(crate) fn alone(v: V, lemma: &str) -> Option<Movement> {
+    Some(match v {
+        V::Body(m) => m,
+        V::Touch if matches!(lemma, "punch" | "hit" | "slap") => Movement::Punch,
+        V::Kick => Movement::Kick,
+        V::Sit | V::Rest => Movement::SitOnFloor,
+        V::Lie | V::Lay if lemma == "stretch" => Movement::Stretch,
+        V::Lie | V::Lay => Movement::LieOnFloor,
+        V::Climb if lemma == "kneel" => Movement::Kneel,
+        V::Climb if lemma == "hop" => Movement::Hop,
+        V::Climb if matches!(lemma, "jump" | "leap") => Movement::Jump,
+        V::Shake if lemma == "wave" => Movement::Wave,
+        _ => return None,
+    })
+}
+
+/// The side an event names for its hand or foot.
+fn named_side(said: &Said) -> Option<Side> {
+    let from = |h: Option<HandSpec>| match h {
+        Some(HandSpec::Left) => Some(Side::Left),
+        Some(HandSpec::Right) => Some(Side::Right),
+        _ => None,
+    };
+    from(said.spec.hands)
+        .or(from(said.spec.feet))
+        .or(said.spec.bare_side)
+}
+
+/// Appends the steps of one event of this family to the planner's script.
+pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
+    let K::Body(movement) = said.k else {
+        return;
+    };
+    let p = &said.e.params;
+    let travels = matches!(movement, Movement::Jump | Movement::Hop);
+    let lifted = !movement.ends_down() && !matches!(movement, Movement::Point | Movement::Wave);
+    if lifted {
+        sb.stand_if_seated();
+    }
+    sb.out.push(Action::Move {
+        movement,
+        side: named_side(said),
+        direction: p.direction.filter(|_| travels),
+        count: p.repeat.map(|r| r.clamp(1, 50)),
+        duration_s: said.dur,
+    });
+    if movement.ends_down() {
+        sb.seated = true;
+    }
+}
+
+/// Synthesises one step of this family.
+pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
+    if let Action::Move {
+        movement,
+        side,
+        direction,
+        count,
+        duration_s,
+    } = *action
+    {
+        builder.body_move(movement, side, direction, count, duration_s);
+    }
+}
+
+/// How high the pelvis joint sits above the floor when sitting on it, metres.
+const FLOOR_SIT_PELVIS_M: f32 = 0.12;
+/// How high the pelvis joint lies above the floor, metres.
+const FLOOR_LIE_PELVIS_M: f32 = 0.1;
+/// How high a jump lifts the feet, metres (a standing jump lasts about 0.4 s in the air).
+const JUMP_RISE_M: f32 = 0.2;
+/// How far one jump or hop forward goes, metres.
+const JUMP_REACH_M: f32 = 0.6;
+
+/// The body's own frame now: the pelvis, forward and left.
+#[derive(Clone, Copy)]
+struct Frame {
+    pelvis: Vec3,
+    fwd: Vec3,
+    lft: Vec3,
+}
+
+impl Frame {
+    fn of(f: &FrameTargets) -> Frame {
+        Frame {
+            pelvis: f.pelvis,
+            fwd: forward(f.heading),
+            lft: left(f.heading),
+        }
+    }
+    /// A point `ahead` forward, `side` to the left and `up` above the pelvis.
+    fn at(&self, ahead: f32, side: f32, up: f32) -> Vec3 {
+        self.pelvis + self.fwd * ahead + self.lft * side + Vec3::Y * up
+    }
+}
+
+/// A hand target with full weight.
+fn hand(grip: Vec3, fingers: Vec3, palm: Vec3) -> HandTarget {
+    HandTarget {
+        weight: 1.0,
+        grip,
+        fingers: fingers.normalize_or(Vec3::Y),
+        palm: palm.normalize_or(Vec3::Z),
+    }
+}
+
+/// Blends a hand from `from` towards `to` by `w` (weight and position).
+fn blend_hand(from: HandTarget, to: HandTarget, w: f32) -> HandTarget {
+    let w = w.clamp(0.0, 1.0);
+    if from.weight <= 0.0 {
+        return HandTarget { weight: w, ..to };
+    }
+    HandTarget {
+        weight: lerp(from.weight, to.weight, w),
+        grip: from.grip.lerp(to.grip, w),
+        fingers: from.fingers.lerp(to.fingers, w).normalize_or(to.fingers),
+        palm: from.palm.lerp(to.palm, w).normalize_or(to.palm),
+    }
+}
+
+/// Rises over the first `a` and falls over the last `b` of `x` in [0, 1].
+fn envelope(x: f32, a: f32, b: f32) -> f32 {
+    smooth(x / a).min(smooth((1.0 - x) / b))
+}
+
+impl Builder<'_> {
+    /// The shoulder height above the pelvis and the shoulders' half width, from the rig.
+    fn shoulder(&self) -> (f32, f32) {
+        let p = self.rig.rest(joint::PELVIS);
+        let s = self.rig.rest(joint::SHOULDER[0]);
+        (s.y - p.y, s.x.abs())
+    }
+
+    /// The side a one-sided movement uses: the named one, else the style's hand.
+    fn side_or_handed(&self, side: Option<Side>) -> usize {
+        side.map_or(self.style.handed, side_index)
+    }
+
+    pub(crate) fn body_move(
+        &mut self,
+        movement: Movement,
+        side: Option<Side>,
+        direction: Option<Direction>,
+        count: Option<u32>,
+        duration_s: Option<f32>,
+    ) {
+        if !movement.ends_down() && self.posture != Posture::Standing {
+            self.stand();
+        }
+        let reps = count.map(|c| c.clamp(1, 50) as usize);
+        match movement {
+            Movement::Wave => self.wave(self.side_or_handed(side), reps.unwrap_or(3), duration_s),
+            Movement::Clap => self.clap(reps.unwrap_or(4), duration_s),
+            Movement::Point => self.point(self.side_or_handed(side), duration_s),
+            Movement::Salute => self.salute(side.map_or(1, side_index), duration_s),
+            Movement::Stretch => self.stretch(duration_s),
+            Movement::Shrug => self.shrug(reps.unwrap_or(1)),
+            Movement::Bow => self.bow(reps.unwrap_or(1), duration_s),
+            Movement::Squat => self.squat(reps.unwrap_or(1), duration_s),
+            Movement::LookAround => self.look_around(duration_s),
+            Movement::Punch => self.punch(side.map(side_index), reps.unwrap_or(3)),
+            Movement::Kick => self.kick_air(side.map_or(1, side_index), reps.unwrap_or(1)),
+            Movement::Jump => self.jumps(direction, reps.unwrap_or(1), false),
+            Movement::Hop => self.hops(side.map(side_index), direction, reps.unwrap_or(3)),
+            Movement::JumpingJacks => self.jumps(None, reps.unwrap_or(4), true),
+            Movement::JogInPlace => self.jog_in_place(reps, duration_s),
+            Movement::Dance => self.dance(duration_s),
+            Movement::Crouch => self.get_down(Movement::Crouch, duration_s),
+            Movement::Kneel => self.get_down(Movement::Kneel, duration_s),
+            Movement::SitOnFloor => self.get_down(Movement::SitOnFloor, duration_s),
+            Movement::LieOnFloor => self.get_down(Movement::LieOnFloor, duration_s),
+        }
+    }
+
+    /// Raises the hands to `to(frame, x)` over `up` frames, moves them with `to` for `n` frames,
+    /// and lets them hang again over `down` frames; `body` shapes the rest of each frame.
+    fn arms_gesture(
+        &mut self,
+        up: usize,
+        n: usize,
+        down: usize,
+        to: impl Fn(&Frame, f32) -> [Option<HandTarget>; 2],
+        body: impl Fn(&mut FrameTargets, f32),
+    ) {
+        let start = self.cur;
+        let total = up + n + down;
+        for k in 1..=total {
+            let mut f = start;
+            let x = k as f32 / total as f32;
+            body(&mut f, x);
+            let fr = Frame::of(&f);
+            let t = if k <= up {
+                0.0
+            } else {
+                ((k - up) as f32 / n.max(1) as f32).min(1.0)
+            };
+            let targets = to(&fr, t);
+            let w = if k <= up {
+                smooth(k as f32 / up.max(1) as f32)
+            } else if k > up + n {
+                1.0 - smooth((k - up - n) as f32 / down.max(1) as f32)
+            } else {
+                1.0
+            };
+            for s in 0..2 {
+                if let Some(target) = targets[s] {
+                    f.hands[s] = blend_hand(start.hands[s], target, w);
+                }
+            }
+            self.push(f);
+        }
+        for s in 0..2 {
+            self.cur.hands[s] = HandTarget::FREE;
+        }
+    }
+
+    fn wave(&mut self, s: usize, reps: usize, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        let sign = if s == 0 { 1.0 } else { -1.0 };
+        let n = self.frames_for(duration_s, 0.55 * reps as f32, 0.5);
+        let cycles = reps as f32;
+        self.arms_gesture(
+            12,
+            n,
+            12,
+            move |fr, t| {
+                let sway = 0.1 * libm::sinf(TAU * cycles * t);
+                let grip = fr.at(0.15, sign * (sw + 0.22 + sway), sh + 0.22);
+                let mut out = [None, None];
+                out[s] = Some(hand(grip, Vec3::Y + fr.lft * sign * sway, fr.fwd));
+                out
+            },
+            |_, _| {},
+        );
+    }
+
+    fn clap(&mut self, reps: usize, duration_s: Option<f32>) {
+        let (sh, _) = self.shoulder();
+        let n = self.frames_for(duration_s, 0.45 * reps as f32, 0.4);
+        let cycles = reps as f32;
+        self.arms_gesture(
+            10,
+            n,
+            10,
+            move |fr, t| {
+                // Open at the start of each beat, the palms meeting at its middle.
+                let open = 0.5 + 0.5 * libm::cosf(TAU * cycles * t);
+                let gap = 0.02 + 0.16 * open;
+                let centre = fr.at(0.32, 0.0, sh - 0.12);
+                let fingers = fr.fwd + Vec3::Y * 0.8;
+                [
+                    Some(hand(centre + fr.lft * gap, fingers, -fr.lft)),
+                    Some(hand(centre - fr.lft * gap, fingers, fr.lft)),
+                ]
+            },
+            |_, _| {},
+        );
+    }
+
+    fn point(&mut self, s: usize, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        let sign = if s == 0 { 1.0 } else { -1.0 };
+        let n = self.frames_for(duration_s, 1.2, 0.4);
+        self.arms_gesture(
+            14,
+            n,
+            14,
+            move |fr, _| {
+                let mut out = [None, None];
+                out[s] = Some(hand(
+                    fr.at(0.62, sign * (sw + 0.05), sh + 0.02),
+                    fr.fwd,
+                    Vec3::NEG_Y,
+                ));
+                out
+            },
+            |_, _| {},
+        );
+    }
+
+    fn salute(&mut self, s: usize, duration_s: Option<f32>) {
+        let head = self.rig.rest(joint::HEAD).y - self.rig.rest(joint::PELVIS).y;
+        let sign = if s == 0 { 1.0 } else { -1.0 };
+        let n = self.frames_for(duration_s, 1.2, 0.4);
+        self.arms_gesture(
+            14,
+            n,
+            14,
+            move |fr, _| {
+                let mut out = [None, None];
+                out[s] = Some(hand(
+                    fr.at(0.12, sign * 0.07, head + 0.06),
+                    -fr.lft * sign + Vec3::Y * 0.3,
+                    -fr.fwd,
+                ));
+                out
+            },
+            |_, _| {},
+        );
+    }
+
+    fn stretch(&mut self, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        let n = self.frames_for(duration_s, 1.6, 0.6);
+        let (up, down) = (20, 18);
+        let total = (up + n + down) as f32;
+        let rise = up as f32 / total;
+        self.arms_gesture(
+            up,
+            n,
+            down,
+            move |fr, _| {
+                let at = |sign: f32| fr.at(0.02, sign * (sw - 0.02), sh + 0.6);
+                [
+                    Some(hand(at(1.0), Vec3::Y, fr.fwd)),
+                    Some(hand(at(-1.0), Vec3::Y, fr.fwd)),
+                ]
+            },
+            move |f, x| {
+                let e = envelope(x, rise, 0.3);
+                f.shrug = [e; 2];
+                f.bend -= 0.15 * e;
+                f.look_down -= 0.3 * e;
+            },
+        );
+    }
+
+    fn shrug(&mut self, reps: usize) {
+        for _ in 0..reps {
+            self.animate(22, |_, x, s| {
+                let mut f = *s;
+                let e = envelope(x, 0.35, 0.45);
+                f.shrug = [e; 2];
+                f.look_down = s.look_down - 0.05 * e;
+                f
+            });
+        }
+    }
+
+    fn bow(&mut self, reps: usize, duration_s: Option<f32>) {
+        let n = self.frames_for(duration_s.map(|d| d / reps as f32), 1.8, 0.6);
+        for _ in 0..reps {
+            self.animate(n, |_, x, s| {
+                let mut f = *s;
+                let e = envelope(x, 0.4, 0.4);
+                f.bend = s.bend + 0.85 * e;
+                f.pelvis_tilt.x = s.pelvis_tilt.x + 0.25 * e;
+                f.look_down = s.look_down + 0.3 * e;
+                f
+            });
+        }
+    }
+
+    fn squat(&mut self, reps: usize, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        let n = self.frames_for(duration_s.map(|d| d / reps as f32), 1.8, 0.8);
+        for _ in 0..reps {
+            let start = self.cur;
+            self.arms_gesture(
+                n / 3,
+                n / 3,
+                n - 2 * (n / 3),
+                move |fr, _| {
+                    let at = |sign: f32| fr.at(0.5, sign * sw, sh);
+                    [
+                        Some(hand(at(1.0), fr.fwd, Vec3::NEG_Y)),
+                        Some(hand(at(-1.0), fr.fwd, Vec3::NEG_Y)),
+                    ]
+                },
+                move |f, x| {
+                    let e = envelope(x, 0.45, 0.45);
+                    let fwd = forward(start.heading);
+                    f.pelvis = start.pelvis - Vec3::Y * (0.42 * e) - fwd * (0.12 * e);
+                    f.pelvis_tilt.x = start.pelvis_tilt.x + 0.55 * e;
+                    f.bend = start.bend + 0.3 * e;
+                },
+            );
+        }
+    }
+
+    fn look_around(&mut self, duration_s: Option<f32>) {
+        let n = self.frames_for(duration_s, 3.0, 1.2);
+        let first = if self.rng.range_f32(0.0, 1.0) < 0.5 {
+            1.0
+        } else {
+            -1.0
+        };
+        self.animate(n, move |_, x, s| {
+            let mut f = *s;
+            // Left, right, back to the front.
+            let turn = first * 0.7 * libm::sinf(TAU * x) * smooth(x / 0.15);
+            f.twist = s.twist + turn;
+            f.pelvis_tilt.y = s.pelvis_tilt.y + 0.3 * turn;
+            f.look_down = s.look_down - 0.05 * libm::sinf(PI * x);
+            f
+        });
+    }
+
+    fn punch(&mut self, side: Option<usize>, reps: usize) {
+        let (sh, sw) = self.shoulder();
+        let first = side.unwrap_or(self.style.handed);
+        let alternate = side.is_none();
+        let per = 18;
+        let n = per * reps;
+        self.arms_gesture(
+            10,
+            n,
+            12,
+            move |fr, t| {
+                let beat = (t * reps as f32).min(reps as f32 - 1e-4);
+                let i = beat as usize;
+                let x = beat - i as f32;
+                let striking = if alternate && i % 2 == 1 {
+                    1 - first
+                } else {
+                    first
+                };
+                // Out fast, back slower.
+                let reach = if x < 0.4 {
+                    smooth(x / 0.4)
+                } else {
+                    1.0 - smooth((x - 0.4) / 0.6)
+                };
+                let mut out = [None, None];
+                for s in 0..2 {
+                    let sign = if s == 0 { 1.0 } else { -1.0 };
+                    let guard = fr.at(0.28, sign * (sw - 0.06), sh - 0.05);
+                    let strike = fr.at(0.68, sign * (sw - 0.12), sh);
+                    let at = if s == striking {
+                        guard.lerp(strike, reach)
+                    } else {
+                        guard
+                    };
+                    out[s] = Some(hand(at, fr.fwd, -fr.lft * sign));
+                }
+                out
+            },
+            |_, _| {},
+        );
+    }
+
+    fn kick_air(&mut self, s: usize, reps: usize) {
+        for _ in 0..reps {
+            let start = self.cur;
+            let fwd = forward(start.heading);
+            self.animate(22, move |_, x, st| {
+                let mut f = *st;
+                let e = envelope(x, 0.4, 0.6);
+                f.feet[s].ground = start.feet[s].ground + fwd * (0.45 * e) + Vec3::Y * (0.45 * e);
+                f.feet[s].pitch = -0.4 * e;
+                f.bend = start.bend - 0.12 * e;
+                f.pelvis = start.pelvis - fwd * (0.05 * e);
+                f
+            });
+        }
+    }
+
+    /// Jumps on both feet `reps` times (forward or sideways when `direction` says so); with
+    /// `jacks`, the feet land apart and the hands meet overhead on every other landing.
+    fn jumps(&mut self, direction: Option<Direction>, reps: usize, jacks: bool) {
+        let (sh, sw) = self.shoulder();
+        let reach = 0.9 * (self.rig.arm_lengths[0].0 + self.rig.arm_lengths[0].1);
+        let flight = flight_frames(JUMP_RISE_M * if jacks { 0.4 } else { 1.0 });
+        let dip = if jacks { 7 } else { 9 };
+        for r in 0..reps {
+            let start = self.cur;
+            let fwd = forward(start.heading);
+            let lft = left(start.heading);
+            let travel = match direction {
+                Some(d) => self.world_dir(d) * JUMP_REACH_M,
+                None => Vec3::ZERO,
+            };
+            let apart = if jacks && r % 2 == 0 { 0.22 } else { 0.0 };
+            let rise = JUMP_RISE_M * if jacks { 0.4 } else { 1.0 };
+            let total = dip + flight + dip;
+            let mut feet_to = start.feet;
+            let mid = 0.5 * (start.feet[0].ground + start.feet[1].ground);
+            for s in 0..2 {
+                let sign = if s == 0 { 1.0 } else { -1.0 };
+                let half = self.rig.stance_half_width + apart;
+                let rel = (start.feet[s].ground - mid).dot(fwd);
+                feet_to[s].ground = mid + travel + lft * (sign * half) + fwd * rel;
+                feet_to[s].ground.y = 0.0;
+            }
+            for k in 1..=total {
+                let mut f = start;
+                let crouch = jump_crouch(k, dip, flight);
+                let air = if k > dip && k <= dip + flight {
+                    let t = (k - dip) as f32 / flight as f32;
+                    4.0 * t * (1.0 - t)
+                } else {
+                    0.0
+                };
+                let along = smooth(((k as f32 - dip as f32) / flight as f32).clamp(0.0, 1.0));
+                for s in 0..2 {
+                    f.feet[s].ground = start.feet[s].ground.lerp(feet_to[s].ground, along)
+                        + Vec3::Y * (rise * air);
+                    f.feet[s].pitch = 0.25 * air;
+                }
+                f.pelvis = start.pelvis + travel * along + Vec3::Y * (rise * air - 0.16 * crouch);
+                f.bend = start.bend + 0.25 * crouch;
+                f.pelvis_tilt.x = start.pelvis_tilt.x + 0.2 * crouch;
+                if jacks {
+                    // The straight arms swing up sideways on an arc to overhead and back down.
+                    let arms = smooth(k as f32 / total as f32);
+                    let overhead = if r % 2 == 0 { arms } else { 1.0 - arms };
+                    let angle = 0.25 + 2.6 * overhead;
+                    let fr = Frame::of(&f);
+                    for s in 0..2 {
+                        let sign = if s == 0 { 1.0 } else { -1.0 };
+                        let out = fr.lft * sign;
+                        let at = fr.at(0.05, sign * sw, sh)
+                            + (out * libm::sinf(angle) - Vec3::Y * libm::cosf(angle)) * reach;
+                        let target = hand(
+                            at,
+                            out * libm::sinf(angle) - Vec3::Y * libm::cosf(angle),
+                            fr.fwd,
+                        );
+                        let w = if r == 0 { smooth(k as f32 / 6.0) } else { 1.0 };
+                        let last = r + 1 == reps;
+                        let w = if last {
+                            w.min(1.0 - smooth((k as f32 - (total - 6) as f32) / 6.0))
+                        } else {
+                            w
+                        };
+                        f.hands[s] = blend_hand(HandTarget::FREE, target, w);
+                    }
+                }
+                self.push(f);
+            }
+        }
+        if jacks {
+            self.cur.hands = [HandTarget::FREE; 2];
+        }
+    }
+
+    /// Hops on one foot (`stand`, else the style's), the other held up behind.
+    fn hops(&mut self, stand: Option<usize>, direction: Option<Direction>, reps: usize) {
+        let s = stand.unwrap_or(1 - self.style.handed);
+        let lifted = 1 - s;
+        let start = self.cur;
+        let fwd = forward(start.heading);
+        let travel = match direction {
+            Some(d) => self.world_dir(d) * (0.5 * JUMP_REACH_M),
+            None => Vec3::ZERO,
+        };
+        let rise = 0.1;
+        let flight = flight_frames(rise);
+        let dip = 6;
+        // Lift the free foot behind, knee bent.
+        self.animate(10, move |_, x, st| {
+            let mut f = *st;
+            let e = smooth(x);
+            f.feet[lifted].ground =
+                start.feet[lifted].ground - fwd * (0.12 * e) + Vec3::Y * (0.28 * e);
+            f.feet[lifted].pitch = 0.5 * e;
+            f
+        });
+        for _ in 0..reps {
+            let from = self.cur;
+            let total = dip + flight + dip;
+            for k in 1..=total {
+                let mut f = from;
+                let crouch = jump_crouch(k, dip, flight);
+                let air = if k > dip && k <= dip + flight {
+                    let t = (k - dip) as f32 / flight as f32;
+                    4.0 * t * (1.0 - t)
+                } else {
+                    0.0
+                };
+                let along = smooth(((k as f32 - dip as f32) / flight as f32).clamp(0.0, 1.0));
+                let lift = Vec3::Y * (rise * air);
+                f.feet[s].ground = from.feet[s].ground + travel * along + lift;
+                f.feet[lifted].ground = from.feet[lifted].ground + travel * along + lift;
+                f.pelvis = from.pelvis + travel * along + lift - Vec3::Y * (0.08 * crouch);
+                self.push(f);
+            }
+        }
+        let end = self.cur;
+        let mut down = end.feet[lifted];
+        down.ground = end.feet[s].ground + (start.feet[lifted].ground - start.feet[s].ground);
+        down.ground.y = 0.0;
+        down.pitch = 0.0;
+        self.animate(10, move |_, x, st| {
+            let mut f = *st;
+            let e = smooth(x);
+            f.feet[lifted].ground = end.feet[lifted].ground.lerp(down.ground, e);
+            f.feet[lifted].pitch = lerp(end.feet[lifted].pitch, 0.0, e);
+            f
+        });
+    }
+
+    fn jog_in_place(&mut self, steps: Option<usize>, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        let per = 10;
+        let steps = match (steps, duration_s) {
+            (Some(n), _) => n,
+            (None, Some(d)) => ((d * FPS as f32) / per as f32).round().max(2.0) as usize,
+            (None, None) => 10,
+        };
+        let start = self.cur;
+        let n = per * steps;
+        self.arms_gesture(
+            8,
+            n,
+            8,
+            move |fr, t| {
+                let phase = PI * steps as f32 * t;
+                let mut out = [None, None];
+                for s in 0..2 {
+                    let sign = if s == 0 { 1.0 } else { -1.0 };
+                    let swing = 0.12 * libm::sinf(phase + if s == 0 { 0.0 } else { PI });
+                    let at = fr.at(0.12 + swing, sign * (sw + 0.02), sh - 0.3);
+                    out[s] = Some(hand(at, fr.fwd + Vec3::Y, -fr.lft * sign));
+                }
+                out
+            },
+            move |f, x| {
+                let k = x * (n + 16) as f32 - 8.0;
+                if k <= 0.0 || k >= n as f32 {
+                    return;
+                }
+                let step = (k / per as f32) as usize;
+                let u = k / per as f32 - step as f32;
+                let s = (step + start.feet.len()) % 2;
+                let lift = libm::sinf(PI * u);
+                f.feet[s].ground = start.feet[s].ground + Vec3::Y * (0.14 * lift);
+                f.feet[s].pitch = 0.3 * lift;
+                f.pelvis = start.pelvis + Vec3::Y * (0.025 * libm::sinf(PI * u));
+                f.bend = start.bend + 0.06;
+            },
+        );
+    }
+
+    fn dance(&mut self, duration_s: Option<f32>) {
+        let (sh, sw) = self.shoulder();
+        // Beats of about 0.5 s (110 to 125 per minute, by the seed), a step-touch to each side.
+        let beat = (FPS as f32 * 60.0 / self.rng.range_f32(110.0, 125.0)).round() as usize;
+        let n = self.frames_for(duration_s, 4.0, 1.0);
+        let beats = (n / beat).max(2);
+        let arms_high = self.rng.range_f32(0.0, 1.0) < 0.5;
+        let start = self.cur;
+        let lft = left(start.heading);
+        let fwd = forward(start.heading);
+        let width = 0.22;
+        self.arms_gesture(
+            beat,
+            beats * beat,
+            beat,
+            move |fr, t| {
+                let b = t * beats as f32;
+                let swing = libm::sinf(PI * b);
+                let mut out = [None, None];
+                for s in 0..2 {
+                    let sign = if s == 0 { 1.0 } else { -1.0 };
+                    let up = if arms_high {
+                        sh + 0.25 + 0.2 * sign * swing
+                    } else {
+                        sh - 0.15 + 0.12 * sign * swing
+                    };
+                    let at = fr.at(0.25, sign * (sw + 0.15 + 0.05 * swing), up);
+                    out[s] = Some(hand(at, Vec3::Y + fr.fwd * 0.3, fr.fwd));
+                }
+                out
+            },
+            move |f, x| {
+                let k = x * ((beats + 2) * beat) as f32 - beat as f32;
+                if k <= 0.0 || k >= (beats * beat) as f32 {
+                    return;
+                }
+                let b = k / beat as f32;
+                let i = b as usize;
+                let u = b - i as f32;
+                // Even beats step out to the left and back, odd beats to the right.
+                let s = i % 2;
+                let sign = if s == 0 { 1.0 } else { -1.0 };
+                let out = libm::sinf(PI * u);
+                f.feet[s].ground = start.feet[s].ground
+                    + lft * (sign * width * out)
+                    + Vec3::Y * (0.06 * libm::sinf(TAU * u).max(0.0));
+                f.pelvis = start.pelvis + lft * (sign * 0.5 * width * out)
+                    - Vec3::Y * (0.04 * libm::sinf(TAU * b).abs())
+                    + fwd * 0.0;
+                f.side_bend = start.side_bend - sign * 0.08 * out;
+                f.twist = start.twist + 0.2 * libm::sinf(PI * b);
+                f.pelvis_tilt.z = start.pelvis_tilt.z + sign * 0.06 * out;
+            },
+        );
+    }
+
+    /// Gets down to crouching, kneeling, sitting or lying on the floor, and stays there.
+    fn get_down(&mut self, movement: Movement, duration_s: Option<f32>) {
+        if let Posture::Floor { movement: now, .. } = self.posture {
+            if now == movement {
+                self.hold_still(self.frames_for(duration_s, 1.0, 0.3));
+                return;
+            }
+            if movement != Movement::LieOnFloor || now != Movement::SitOnFloor {
+                self.stand();
+            }
+        } else if self.posture != Posture::Standing {
+            self.stand();
+        }
+        let start = self.cur;
+        let stand_pelvis = match self.posture {
+            Posture::Floor { stand_pelvis, .. } => stand_pelvis,
+            _ => start.pelvis,
+        };
+        let fr = Frame::of(&start);
+        let (leg_upper, leg_lower) = self.rig.leg_lengths[0];
+        let leg = leg_upper + leg_lower;
+        let n = self.frames_for(duration_s, 1.8, 0.8);
+        let front = self.style.handed;
+        // Sitting and lying, the heels rest on the floor with the toes up.
+        let (pelvis, tilt, bend, feet_ahead, back_foot) = match movement {
+            Movement::Crouch => (fr.at(-0.1, 0.0, -0.52), 0.7, 0.55, 0.0, None),
+            Movement::Kneel => (fr.at(-0.05, 0.0, -0.42), 0.1, 0.1, 0.0, Some(0.42)),
+            Movement::SitOnFloor => (
+                Vec3::new(fr.pelvis.x, FLOOR_SIT_PELVIS_M, fr.pelvis.z) - fr.fwd * 0.3,
+                -0.1,
+                0.25,
+                0.75 * leg - 0.3,
+                None,
+            ),
+            _ => (
+                Vec3::new(fr.pelvis.x, FLOOR_LIE_PELVIS_M, fr.pelvis.z) - fr.fwd * 0.3,
+                -1.45,
+                -0.05,
+                0.95 * leg - 0.3,
+                None,
+            ),
+        };
+        let mut feet = start.feet;
+        for s in 0..2 {
+            feet[s].ground += fr.fwd * feet_ahead;
+            feet[s].ground.y = 0.0;
+            if let Some(back) = back_foot
+                && s != front
+            {
+                feet[s].ground -= fr.fwd * back;
+                feet[s].pitch = 0.9;
+            }
+            if feet_ahead > 0.0 {
+                feet[s].pitch = -0.5;
+            }
+        }
+        // Down through a squat over the feet; to the floor, the legs then slide forward as the
+        // pelvis goes down behind them, so that they always reach the feet.
+        let squat = start.pelvis - Vec3::Y * 0.4 - fr.fwd * 0.12;
+        let to_floor = feet_ahead > 0.0;
+        self.animate(n, move |_, x, s| {
+            let mut f = *s;
+            let travel = if to_floor {
+                smooth(((x - 0.45) / 0.55).clamp(0.0, 1.0))
+            } else {
+                smooth(((x - 0.3) / 0.7).clamp(0.0, 1.0))
+            };
+            if to_floor {
+                let down = smooth((x / 0.45).min(1.0));
+                f.pelvis = start.pelvis.lerp(squat, down).lerp(pelvis, travel);
+            } else {
+                let drop = smooth((x / 0.7).min(1.0));
+                let mut p = start.pelvis.lerp(pelvis, travel);
+                p.y = lerp(start.pelvis.y, pelvis.y, drop);
+                f.pelvis = p;
+            }
+            for k in 0..2 {
+                f.feet[k].ground = start.feet[k].ground.lerp(feet[k].ground, travel);
+                f.feet[k].pitch = lerp(start.feet[k].pitch, feet[k].pitch, travel);
+            }
+            let lie = if movement == Movement::LieOnFloor {
+                smooth(((x - 0.5) / 0.5).clamp(0.0, 1.0))
+            } else {
+                1.0
+            };
+            f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, tilt, lie * travel);
+            f.bend = lerp(start.bend, bend, travel) + 0.35 * libm::sinf(PI * x);
+            f.look_down = lerp(start.look_down, if lie > 0.5 { 0.5 } else { 0.25 }, travel);
+            f
+        });
+        self.posture = Posture::Floor {
+            movement,
+            stand_pelvis: Vec3::new(stand_pelvis.x, self.stand_height, stand_pelvis.z),
+            feet: start.feet,
+        };
+    }
+
+    /// Gets up from the floor to standing where the person got down.
+    pub(crate) fn get_up(&mut self) {
+        let Posture::Floor {
+            movement,
+            stand_pelvis,
+            feet,
+        } = self.posture
+        else {
+            return;
+        };
+        let start = self.cur;
+        let n = if matches!(movement, Movement::LieOnFloor | Movement::SitOnFloor) {
+            self.frames_for(None, 2.0, 1.0)
+        } else {
+            self.frames_for(None, 1.0, 0.5)
+        };
+        // From the floor: sit up, draw the feet in and come forward into a squat over them, then
+        // rise (getting down, reversed).
+        let from_floor = matches!(movement, Movement::LieOnFloor | Movement::SitOnFloor);
+        let fwd = forward(start.heading);
+        let squat = stand_pelvis - Vec3::Y * 0.4 - fwd * 0.12;
+        self.animate(n, move |_, x, s| {
+            let mut f = *s;
+            let sit_up = smooth((x / 0.4).min(1.0));
+            let (travel, p) = if from_floor {
+                let tuck = smooth((x / 0.55).min(1.0));
+                let rise = smooth(((x - 0.55) / 0.45).clamp(0.0, 1.0));
+                (
+                    tuck,
+                    start.pelvis.lerp(squat, tuck).lerp(stand_pelvis, rise),
+                )
+            } else {
+                let travel = smooth((x / 0.7).min(1.0));
+                let rise = smooth(((x - 0.3) / 0.7).clamp(0.0, 1.0));
+                let mut p = start.pelvis.lerp(stand_pelvis, travel);
+                p.y = lerp(start.pelvis.y, stand_pelvis.y, rise);
+                (travel, p)
+            };
+            f.pelvis = p;
+            for k in 0..2 {
+                f.feet[k].ground = start.feet[k].ground.lerp(feet[k].ground, travel);
+                f.feet[k].pitch = lerp(start.feet[k].pitch, feet[k].pitch, travel);
+            }
+            f.pelvis_tilt.x = lerp(start.pelvis_tilt.x, 0.0, sit_up);
+            f.bend = lerp(start.bend, 0.04, x) + 0.4 * libm::sinf(PI * x);
+            f.look_down = lerp(start.look_down, 0.1, x);
+            f
+        });
+        self.posture = Posture::Standing;
+    }
+}
+
+/// How deep the knees bend at frame `k` (from 1) of a jump: down over `dip` frames, extending
+/// through the first part of the `flight` frames, bending again for the landing and rising over
+/// the last `dip` frames, without a jump between frames.
+fn jump_crouch(k: usize, dip: usize, flight: usize) -> f32 {
+    let k = k as f32;
+    let (dip, flight) = (dip.max(1) as f32, flight.max(1) as f32);
+    if k <= dip {
+        smooth(k / dip)
+    } else if k <= dip + flight {
+        let t = (k - dip) / flight;
+        (1.0 - smooth(t / 0.4)).max(0.6 * smooth((t - 0.6) / 0.4))
+    } else {
+        let j = ((k - dip - flight) / dip).min(1.0);
+        0.6 * (1.0 - j) + 0.4 * libm::sinf(PI * j)
+    }
+}
+
+/// Frames in the air for a jump that lifts the feet `rise` metres: up and down under gravity.
+fn flight_frames(rise: f32) -> usize {
+    let t = 2.0 * libm::sqrtf(2.0 * rise / crate::motion::synth::moves::GRAVITY);
+    ((t * FPS as f32).round() as usize).max(4)
+}
+
+/// Checks one step of this family on the motion.
+pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
+    let Action::Move {
+        movement,
+        side,
+        direction,
+        ..
+    } = *action
+    else {
+        return None;
+    };
+    let ctx = s.ctx;
+    let j = |f: usize, joint: usize| ctx.joint(f, joint);
+    let start_head = j(s.a, HEAD).y;
+    let sides: Vec<usize> = match side {
+        Some(side) => vec![side_index(side)],
+        None => vec![0, 1],
+    };
+    let any_side = |test: &dyn Fn(usize) -> f32| -> f32 {
+        sides
+            .iter()
+            .map(|&h| test(h))
+            .fold(f32::NEG_INFINITY, f32::max)
+    };
+    let ahead_of_shoulder = |f: usize, h: usize| {
+        let fwd = forward(ctx.heading(f));
+        (j(f, WRIST[h]) - j(f, SHOULDER[h])).dot(fwd)
+    };
+    Some(match movement {
+        Movement::Wave => {
+            let above = any_side(&|h| s.max_over(&|f| j(f, WRIST[h]).y - j(f, SHOULDER[h]).y));
+            (
+                above >= 0.1,
+                format!("a hand rose {above:.2} m above its shoulder"),
+            )
+        }
+        Movement::Clap => {
+            let gap = |f: usize| j(f, WRIST[0]).distance(j(f, WRIST[1]));
+            let (near, far) = (s.min_over(&gap), s.max_over(&gap));
+            (
+                near <= 0.14 && far >= 0.2,
+                format!("the wrists came {near:.2} m apart and opened to {far:.2} m"),
+            )
+        }
+        Movement::Point | Movement::Punch => {
+            let reach = any_side(&|h| s.max_over(&|f| ahead_of_shoulder(f, h)));
+            (
+                reach >= 0.4,
+                format!("a hand reached {reach:.2} m ahead of its shoulder"),
+            )
+        }
+        Movement::Salute => {
+            let near = s.min_over(&|f| {
+                let h = sides.last().copied().unwrap_or(1);
+                j(f, WRIST[h]).distance(j(f, HEAD))
+            });
+            (
+                near <= 0.22,
+                format!("the hand came {near:.2} m from the head"),
+            )
+        }
+        Movement::Stretch | Movement::JumpingJacks => {
+            let over = s.max_over(&|f| j(f, WRIST[0]).y.min(j(f, WRIST[1]).y) - j(f, HEAD).y);
+            let lifted = s.max_over(&|f| j(f, TOE[0]).y.min(j(f, TOE[1]).y));
+            let ok = over >= 0.05 && (movement == Movement::Stretch || lifted >= 0.03);
+            (
+                ok,
+                format!(
+                    "both hands rose {over:.2} m above the head; both feet left the floor by {lifted:.2} m"
+                ),
+            )
+        }
+        Movement::Shrug => {
+            let rise = s.max_over(&|f| {
+                0.5 * (j(f, SHOULDER[0]).y + j(f, SHOULDER[1]).y
+                    - j(s.a, SHOULDER[0]).y
+                    - j(s.a, SHOULDER[1]).y)
+            });
+            (rise >= 0.015, format!("the shoulders rose {rise:.3} m"))
+        }
+        Movement::Bow => {
+            let drop = start_head - s.min_over(&|f| j(f, HEAD).y);
+            (drop >= 0.15, format!("the head dipped {drop:.2} m"))
+        }
+        Movement::Squat | Movement::Crouch | Movement::Kneel => {
+            let low = s.stand - s.min_over(&|f| j(f, PELVIS).y);
+            (
+                low >= 0.25,
+                format!("the pelvis went {low:.2} m below standing"),
+            )
+        }
+        Movement::SitOnFloor | Movement::LieOnFloor => {
+            let pelvis = j(s.b, PELVIS).y;
+            let head = j(s.b, HEAD).y;
+            let ok = pelvis <= 0.3 && (movement == Movement::SitOnFloor || head <= 0.45);
+            (
+                ok,
+                format!(
+                    "ended with the pelvis {pelvis:.2} m and the head {head:.2} m above the floor"
+                ),
+            )
+        }
+        Movement::Jump | Movement::Hop => {
+            let both = s.max_over(&|f| j(f, TOE[0]).y.min(j(f, TOE[1]).y));
+            let moved = match direction {
+                Some(d) => (ctx.ground(s.b) - ctx.ground(s.a))
+                    .dot(crate::metrics::steps::dir_vec(d, ctx.heading(s.a))),
+                None => 0.0,
+            };
+            let ok = both >= 0.04 && (direction.is_none() || moved >= 0.2);
+            (
+                ok,
+                format!("both feet left the floor by {both:.2} m; moved {moved:.2} m"),
+            )
+        }
+        Movement::JogInPlace => {
+            let lifts = [0, 1].map(|t| s.max_over(&|f| j(f, TOE[t]).y));
+            let moved = ctx.ground(s.b).distance(ctx.ground(s.a));
+            (
+                lifts[0] >= 0.06 && lifts[1] >= 0.06 && moved <= 0.3,
+                format!(
+                    "the feet rose {:.2} and {:.2} m; the body moved {moved:.2} m",
+                    lifts[0], lifts[1]
+                ),
+            )
+        }
+        Movement::Kick => {
+            let high = any_side(&|h| s.max_over(&|f| j(f, TOE[h]).y));
+            (high >= 0.3, format!("a foot rose {high:.2} m"))
+        }
+        Movement::LookAround => {
+            let yaw = |f: usize| {
+                let sh = j(f, SHOULDER[0]) - j(f, SHOULDER[1]);
+                let hip = j(f, joint::HIP[0]) - j(f, joint::HIP[1]);
+                let a = libm::atan2f(sh.x, sh.z) - libm::atan2f(hip.x, hip.z);
+                crate::motion::targets::wrap_angle(a)
+            };
+            let (lo, hi) = (s.min_over(&yaw), s.max_over(&yaw));
+            (
+                lo <= -0.2 && hi >= 0.2,
+                format!("the chest turned {lo:.2} to {hi:.2} rad against the hips"),
+            )
+        }
+        Movement::Dance => {
+            let base = ctx.ground(s.a);
+            let lft = left(ctx.heading(s.a));
+            let sway = |f: usize| (ctx.ground(f) - base).dot(lft);
+            let (lo, hi) = (s.min_over(&sway), s.max_over(&sway));
+            let moved = [0, 1].map(|t| s.max_over(&|f| j(f, TOE[t]).y));
+            (
+                hi - lo >= 0.08 && moved[0].max(moved[1]) >= 0.03,
+                format!(
+                    "the hips swayed {:.2} m side to side; the feet rose {:.2} m",
+                    hi - lo,
+                    moved[0].max(moved[1])
+                ),
+            )
+        }
+    })
+}
+
+/// Movements of the body alone do nothing to an object.
+pub(crate) fn outcome(_: &OutcomeFrames, _: &Action) -> Option<OutcomeText> {
+    None
+}
+
+/// This family in the action table.
+pub(crate) const FAMILY: Family = Family {
+    kinds: &["move"],
+    plans: &[K::Body(Movement::Dance)],
+    verbs: VERBS,
+    script,
+    synthesize,
+    check,
+    outcome,
+};
