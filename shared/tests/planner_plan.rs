@@ -77,7 +77,7 @@ fn validate_catches_bad_plans() {
         Err(PlanError::UnknownCategory("spaceship".into()))
     );
     let mut p = good.clone();
-    p.version = 2;
+    p.version = PLAN_VERSION + 1;
     assert!(matches!(p.validate(), Err(PlanError::InvalidPlan(_))));
     let mut p = good.clone();
     p.body_parts = vec![BodyPart::Head, BodyPart::Head];

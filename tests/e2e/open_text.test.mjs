@@ -8,7 +8,8 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
 import { startServer, launchBrowser, openPage, waitForFrame, captureCanvas } from './harness.mjs';
 
 let server;
@@ -16,7 +17,9 @@ let browser;
 before(async () => { server = await startServer(); browser = await launchBrowser('webgl2'); });
 after(async () => { await browser?.close(); await server?.stop(); });
 
-const WIDE = new URL('../../shared/src/plan/eval_wide.jsonl', import.meta.url);
+// The core crate's wide set, inside this repository (tests/e2e is two folders below its root).
+const REPO = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
+const WIDE = join(REPO, 'shared', 'src', 'plan', 'eval_wide.jsonl');
 const lines = readFileSync(WIDE, 'utf8').split('\n').filter((l) => l.trim()).map((l) => JSON.parse(l));
 // Every 37th line: a spread over the set's sections, the same lines on every run.
 const SAMPLE = lines.filter((_, i) => i % 37 === 0);

@@ -705,7 +705,6 @@ impl Builder<'_> {
         let arms_high = self.rng.range_f32(0.0, 1.0) < 0.5;
         let start = self.cur;
         let lft = left(start.heading);
-        let fwd = forward(start.heading);
         let width = 0.22;
         self.arms_gesture(
             beat,
@@ -743,8 +742,7 @@ impl Builder<'_> {
                     + lft * (sign * width * out)
                     + Vec3::Y * (0.06 * libm::sinf(TAU * u).max(0.0));
                 f.pelvis = start.pelvis + lft * (sign * 0.5 * width * out)
-                    - Vec3::Y * (0.04 * libm::sinf(TAU * b).abs())
-                    + fwd * 0.0;
+                    - Vec3::Y * (0.04 * libm::sinf(TAU * b).abs());
                 f.side_bend = start.side_bend - sign * 0.08 * out;
                 f.twist = start.twist + 0.2 * libm::sinf(PI * b);
                 f.pelvis_tilt.z = start.pelvis_tilt.z + sign * 0.06 * out;

@@ -237,7 +237,7 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
         .or_else(|| active.iter().find(|(e, k)| k.contacts() && on_object(e)));
     let (body_parts, parts_note) = match first_contact {
         Some((e, K::HandOver)) if e.params.from_side.is_some() => {
-            let from = e.params.from_side.map_or(Side::Right, |s| s);
+            let from = e.params.from_side.unwrap_or(Side::Right);
             (
                 super::types::Hands::from_side(from).parts(),
                 "the giving hand holds it first".to_string(),
