@@ -195,3 +195,41 @@ fn planned_sentences_of_the_body_alone_synthesise_deterministically() {
         assert!(checks.iter().all(|c| c.passed), "{text}: {checks:?}");
     }
 }
+
+#[test]
+fn arm_movements_are_done_where_the_person_is_sitting() {
+    let rig = rig();
+    let plan = plan_builtin("a person sits on the wooden chair and then waves with the right hand")
+        .expect("plans");
+    assert_eq!(plan.object.as_deref(), Some("chairwood"));
+    assert!(
+        plan.actions.iter().all(|a| a.kind() != "stand_up"),
+        "{:?}",
+        plan.actions
+    );
+    let spec = ObjectSpec::from_category(
+        interdreamer_core::object::by_id("chairwood").expect("catalogue"),
+    );
+    let motion = synthesize(&plan, &rig, &spec, 2).expect("synthesises");
+    let wave = motion
+        .steps
+        .iter()
+        .find(|s| s.kind == "move")
+        .expect("a wave step");
+    let body = BodyModel::from_bytes(ASSET).expect("body asset");
+    let pelvis = |f: usize| {
+        body.skeleton
+            .forward_kinematics(&motion.poses[f])
+            .world_positions[0]
+            .y
+    };
+    let standing = pelvis(0);
+    for f in wave.start_frame..wave.end_frame {
+        assert!(
+            pelvis(f) < standing - 0.2,
+            "frame {f}: the person stood up to wave"
+        );
+    }
+    let checks = check_steps(&rig, &plan, &spec, &motion);
+    assert!(checks.iter().all(|c| c.passed), "{checks:?}");
+}

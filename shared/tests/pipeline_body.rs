@@ -71,6 +71,8 @@ fn a_plan_without_an_object_makes_a_sequence_without_one() {
     assert_eq!(seq.version, SEQUENCE_VERSION);
     assert_eq!(seq.object, None);
     assert!(seq.object_poses.is_empty());
+    assert_eq!(seq.generator.object_motion, "none");
+    assert_eq!(seq.generator.initial_object_pose, None);
     assert_eq!(seq.contacts.len(), seq.frame_count());
     assert!(seq.contacts.iter().all(|c| c.human_vertices.is_empty()));
     assert!(seq.frame_count() > 150, "{} frames", seq.frame_count());

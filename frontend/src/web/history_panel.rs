@@ -65,10 +65,15 @@ pub fn show(entries: &[HistorySummary], now_ms: f64) -> Result<(), String> {
         set(&prompt, "title", &entry.prompt)?;
         append(&item, &prompt)?;
         let meta = element(&doc, "div", "meta")?;
+        // An entry of a plan without an object stores an empty object id.
+        let object = if entry.object.is_empty() {
+            "no object"
+        } else {
+            entry.object.as_str()
+        };
         meta.set_text_content(Some(&format!(
-            "seed {} · {} · {:.1} s · {}",
+            "seed {} · {object} · {:.1} s · {}",
             entry.seed,
-            entry.object,
             f64::from(entry.frames) / f64::from(interdreamer_core::motion::FPS),
             history_policy::describe_age(entry.created_ms, now_ms)
         )));

@@ -97,8 +97,7 @@ pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
     };
     let p = &said.e.params;
     let travels = matches!(movement, Movement::Jump | Movement::Hop);
-    let lifted = !movement.ends_down() && !matches!(movement, Movement::Point | Movement::Wave);
-    if lifted {
+    if !movement.ends_down() && !movement.arms_only() {
         sb.stand_if_seated();
     }
     sb.out.push(Action::Move {
@@ -208,7 +207,7 @@ impl Builder<'_> {
         count: Option<u32>,
         duration_s: Option<f32>,
     ) {
-        if !movement.ends_down() && self.posture != Posture::Standing {
+        if !movement.ends_down() && !movement.arms_only() && self.posture != Posture::Standing {
             self.stand();
         }
         let reps = count.map(|c| c.clamp(1, 50) as usize);

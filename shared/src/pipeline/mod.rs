@@ -141,6 +141,16 @@ pub fn generator(models: &WorldModels<'_>, retrieval: Option<&Retrieved>) -> Gen
     }
 }
 
+/// The generator of a sequence without an object: no object motion, no first-contact pose.
+pub fn body_only_generator() -> Generator {
+    Generator {
+        name: "interdreamer".into(),
+        version: MODEL_VERSION.into(),
+        object_motion: "none".into(),
+        initial_object_pose: None,
+    }
+}
+
 /// What `generator.initial_object_pose` says for a retrieval's outcome:
 /// `retrieval:<record>[ transferred]`, or `intended` without one.
 pub fn initial_object_pose_label(retrieval: Option<&Retrieved>) -> String {
@@ -249,7 +259,10 @@ pub fn assemble(
         plan,
         &refined,
         &body.name,
-        generator(models, retrieval.as_ref()),
+        match plan.object {
+            Some(_) => generator(models, retrieval.as_ref()),
+            None => body_only_generator(),
+        },
     )?;
     sequence.contacts.clone_from(&interaction.contacts);
     sequence.validate()?;

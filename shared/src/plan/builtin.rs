@@ -643,9 +643,25 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
     {
         return None;
     }
+    // "does a cartwheel": the action is the noun after "does a"; "stands on one leg": a known
+    // verb that has no step here.
+    let (phrase, reason) = if DETERMINERS.contains(&t.w(verb)) {
+        let from = if verb > subject + 1 { verb - 1 } else { verb };
+        (
+            surface(t, from, (verb + 2).min(t.len())),
+            "an action with no step: it is not acted out",
+        )
+    } else if super::lexicon::verb(t.w(verb)).is_some() {
+        (
+            word.clone(),
+            "a verb with no step here: it is not acted out",
+        )
+    } else {
+        (word.clone(), "an unknown verb: it is not acted out")
+    };
     let ignored = vec![Ignored {
-        phrase: word.clone(),
-        reason: "an unknown verb: it is not acted out".to_string(),
+        phrase: phrase.clone(),
+        reason: reason.to_string(),
     }];
     let target = mentions.iter().find(|m| !m.excluded);
     let (object, body_parts, actions, note) = match target.and_then(|m| catalogue::by_id(m.id)) {
@@ -657,7 +673,7 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
                 Action::Idle { duration_s: 1.5 },
             ],
             format!(
-                "\"{word}\" is not a verb the planner knows; the person walks up to the {} and waits.",
+                "\"{phrase}\" is not an action the planner can act out; the person walks up to the {} and waits.",
                 cat.display_name.to_lowercase()
             ),
         ),
@@ -665,7 +681,9 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
             None,
             Vec::new(),
             vec![Action::Idle { duration_s: 2.0 }],
-            format!("\"{word}\" is not a verb the planner knows; the person stands still."),
+            format!(
+                "\"{phrase}\" is not an action the planner can act out; the person stands still."
+            ),
         ),
     };
     let plan = Plan {

@@ -436,6 +436,22 @@ impl Movement {
         }
     }
 
+    /// Whether only the arms, shoulders or head move, so that it is done sitting or lying as
+    /// well as standing (waving from a chair).
+    pub fn arms_only(self) -> bool {
+        matches!(
+            self,
+            Movement::Wave
+                | Movement::Clap
+                | Movement::Point
+                | Movement::Salute
+                | Movement::Stretch
+                | Movement::LookAround
+                | Movement::Punch
+                | Movement::Shrug
+        )
+    }
+
     /// Whether the body ends lower than standing (on the floor, crouched), so that a later step
     /// stands up first.
     pub fn ends_down(self) -> bool {
