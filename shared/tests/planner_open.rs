@@ -256,6 +256,23 @@ fn clothes_and_own_body_parts_are_not_objects() {
 }
 
 #[test]
+fn walking_with_an_object_carries_it() {
+    let plan =
+        plan_builtin("the person walks to the front door with the backpack in the left hand")
+            .expect("plans");
+    assert_eq!(plan.object.as_deref(), Some("backpack"));
+    assert_eq!(plan.body_parts, vec![BodyPart::LeftHand]);
+    assert!(
+        plan.actions.iter().any(|a| a.kind() == "carry"),
+        "{:?}",
+        plan.actions
+    );
+    // Walking past it is not carrying it.
+    let plan = plan_builtin("a person walks past the backpack").expect("plans");
+    assert_eq!(plan.object, None);
+}
+
+#[test]
 fn a_misspelt_object_is_still_found() {
     let plan = plan_builtin("the man lugs the sutcase with his left hand").expect("plans");
     assert_eq!(plan.object.as_deref(), Some("suitcase"));

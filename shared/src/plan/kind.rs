@@ -197,6 +197,9 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
             K::Approach
         } else if e.target.is_some() && e.target_prep.as_deref() == Some("around") {
             K::Circle
+        } else if walks_with_object(t, e, mentions) {
+            // "walks to the door with the backpack in the left hand": it goes along, held.
+            K::Carry
         } else {
             K::Walk
         }
@@ -440,6 +443,18 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
         }
     };
     Some(k)
+}
+
+/// "walks forward with the small box": an object named after "with" in a walk's span goes along.
+fn walks_with_object(t: &Toks, e: &Event, mentions: &[Mention]) -> bool {
+    mentions.iter().any(|m| {
+        !m.excluded
+            && m.start > e.verb_idx
+            && m.start < e.span.1
+            && (t.wb(m.start, 1) == "with"
+                || (t.wb(m.start, 2) == "with"
+                    && super::lexicon::DETERMINERS.contains(&t.wb(m.start, 1))))
+    })
 }
 
 /// A tool that works on the floor: held and swept, never the surface it works on.
