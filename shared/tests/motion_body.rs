@@ -38,6 +38,21 @@ fn motion(rig: &Rig, plan: &Plan, seed: u64) -> HumanMotion {
     synthesize(plan, rig, &ObjectSpec::body_only(), seed).expect("synthesises")
 }
 
+/// The feet stay at most 2 cm under the floor and no joint turns faster than a pop.
+fn on_the_floor_without_pops(rig: &Rig, motion: &HumanMotion, m: Movement) {
+    let metrics = motion_metrics(rig, None, motion);
+    assert!(
+        metrics.max_foot_penetration_m <= 0.02,
+        "{m:?}: a foot {:.3} m under the floor",
+        metrics.max_foot_penetration_m
+    );
+    assert!(
+        metrics.max_joint_turn_rad_per_s < MAX_JOINT_TURN_RAD_PER_S,
+        "{m:?}: a joint turns at {:.1} rad/s (a pop)",
+        metrics.max_joint_turn_rad_per_s
+    );
+}
+
 #[test]
 fn every_movement_does_what_it_says_and_stays_on_the_floor() {
     let rig = rig();
@@ -49,17 +64,7 @@ fn every_movement_does_what_it_says_and_stays_on_the_floor() {
             let checks = check_steps(&rig, &plan, &ObjectSpec::body_only(), &motion);
             assert_eq!(checks.len(), 1, "{m:?}");
             assert!(checks[0].passed, "{m:?} seed {seed}: {}", checks[0].detail);
-            let metrics = motion_metrics(&rig, None, &motion);
-            assert!(
-                metrics.max_foot_penetration_m <= 0.02,
-                "{m:?}: a foot {:.3} m under the floor",
-                metrics.max_foot_penetration_m
-            );
-            assert!(
-                metrics.max_joint_turn_rad_per_s < MAX_JOINT_TURN_RAD_PER_S,
-                "{m:?}: a joint turns at {:.1} rad/s (a pop)",
-                metrics.max_joint_turn_rad_per_s
-            );
+            on_the_floor_without_pops(&rig, &motion, m);
         }
     }
 }
@@ -140,17 +145,7 @@ fn getting_down_to_the_floor_and_up_again_ends_standing() {
         let motion = motion(&rig, &plan, 4);
         let checks = check_steps(&rig, &plan, &ObjectSpec::body_only(), &motion);
         assert!(checks.iter().all(|c| c.passed), "{m:?}: {checks:?}");
-        let metrics = motion_metrics(&rig, None, &motion);
-        assert!(
-            metrics.max_foot_penetration_m <= 0.02,
-            "{m:?}: a foot {:.3} m under the floor",
-            metrics.max_foot_penetration_m
-        );
-        assert!(
-            metrics.max_joint_turn_rad_per_s < MAX_JOINT_TURN_RAD_PER_S,
-            "{m:?}: a joint turns at {:.1} rad/s (a pop)",
-            metrics.max_joint_turn_rad_per_s
-        );
+        on_the_floor_without_pops(&rig, &motion, m);
     }
 }
 

@@ -223,23 +223,18 @@ pub(super) async fn generate_in_slices(
     let t = dom::now_s();
     let maps = match &object {
         None => Err("the plan has no object".to_string()),
-        Some(object) => match viewer.borrow().contact_maps.cached(&object.id) {
-            Some(maps) => Ok(maps),
-            None => Err(String::new()),
-        },
-    };
-    let maps = match (maps, &object) {
-        (Err(e), Some(object)) if e.is_empty() => match fetch_maps(&object.id).await {
-            Ok(maps) => {
-                viewer
-                    .borrow_mut()
-                    .contact_maps
-                    .insert(&object.id, maps.clone());
-                Ok(maps)
+        Some(object) => {
+            let cached = viewer.borrow().contact_maps.cached(&object.id);
+            match cached {
+                Some(maps) => Ok(maps),
+                None => fetch_maps(&object.id).await.inspect(|maps| {
+                    viewer
+                        .borrow_mut()
+                        .contact_maps
+                        .insert(&object.id, maps.clone());
+                }),
             }
-            Err(e) => Err(e),
-        },
-        (maps, _) => maps,
+        }
     };
     let maps_fetch_s = dom::now_s() - t;
     if !current(viewer) {

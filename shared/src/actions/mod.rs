@@ -63,14 +63,18 @@ pub(crate) fn family_of(action: &Action) -> Option<&'static Family> {
     FAMILIES.iter().find(|f| f.kinds.contains(&kind))
 }
 
-/// The family that writes the steps of a planner event kind (every movement of the body alone
-/// is the body family's, which lists one of them).
+/// The family that writes the steps of a planner event kind. Kinds are matched by variant, so a
+/// family that lists `K::Body(_)` with any movement plans every movement.
 pub(crate) fn family_planning(k: K) -> Option<&'static Family> {
-    let k = match k {
-        K::Body(_) => K::Body(crate::plan::Movement::Dance),
-        k => k,
-    };
-    FAMILIES.iter().find(|f| f.plans.contains(&k))
+    FAMILIES.iter().find(|f| plans(f, k))
+}
+
+/// Whether `family` writes the steps of kind `k` (by variant, whatever its payload).
+fn plans(family: &Family, k: K) -> bool {
+    family
+        .plans
+        .iter()
+        .any(|p| core::mem::discriminant(p) == core::mem::discriminant(&k))
 }
 
 /// Every verb lemma of every family, with its meaning.
@@ -128,7 +132,7 @@ mod tests {
         }
         for f in FAMILIES {
             for k in f.plans {
-                let owners = FAMILIES.iter().filter(|g| g.plans.contains(k)).count();
+                let owners = FAMILIES.iter().filter(|g| plans(g, *k)).count();
                 assert_eq!(owners, 1, "{k:?} is planned by {owners} families");
             }
         }

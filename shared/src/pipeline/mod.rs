@@ -176,11 +176,6 @@ pub fn generate(
     config: OptimConfig,
     on_stage: &mut dyn FnMut(Stage),
 ) -> Result<Generated, PipelineError> {
-    if object.is_some() != plan.object.is_some() {
-        return Err(PipelineError::Motion(
-            "the object given and the plan's object disagree (one is missing)".into(),
-        ));
-    }
     let mut run = GenerationRun::new(prompt, seed, plan, body, object, maps, models, config);
     while let Some(stage) = run.stage() {
         if run.step()? {

@@ -140,6 +140,11 @@ impl<'a> GenerationRun<'a> {
     fn advance(&self, next: Next<'a>) -> Result<(Next<'a>, bool), PipelineError> {
         Ok(match next {
             Next::Motion => {
+                if self.object.is_some() != self.plan.object.is_some() {
+                    return Err(PipelineError::Motion(
+                        "the object given and the plan's object disagree (one is missing)".into(),
+                    ));
+                }
                 let motion = synthesize_motion(self.plan, self.body, self.object, self.seed)?;
                 (Next::Retrieval(motion), true)
             }

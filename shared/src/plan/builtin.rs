@@ -268,6 +268,8 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
 
     // The action script.
     let mut b = ScriptBuilder::new(cat);
+    // Each event with the name of the last step it wrote, for the interpretations.
+    let mut acted: Vec<(&Event, Option<&'static str>)> = Vec::new();
     let negated: Vec<String> = timeline
         .iter()
         .filter(|(e, _)| e.negated)
@@ -282,7 +284,12 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
         }
         let landmark = target_of(e).is_some() && !on_object(e);
         let spec = borrow_hand_spec(e, *k, &active);
+        let before = b.out.len();
         b.add(e, *k, &spec, landmark);
+        acted.push((
+            e,
+            b.out.last().filter(|_| b.out.len() > before).map(step_name),
+        ));
     }
     let mut actions = b.finish();
     if actions.is_empty() {
@@ -337,7 +344,7 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
     }
 
     let rewritten = rewrite(&actions);
-    let interpretations = interpretations_of(&t, &active);
+    let interpretations = interpretations_of(&t, &acted);
     let plan = Plan {
         version: PLAN_VERSION,
         object: Some(cat.id.to_string()),
@@ -412,16 +419,21 @@ const NOT_TOUCHED: &str =
     "not touched: objects the person only passes, faces or points at are not placed";
 
 /// The verbs acted out under the name of another step: "hoists" as pick_up, "boogies" as dance.
-fn interpretations_of(t: &Toks, active: &[&(Event, K)]) -> Vec<Interpretation> {
+/// `acted` holds each event with the name of the last step it wrote (none when it wrote none).
+fn interpretations_of(t: &Toks, acted: &[(&Event, Option<&'static str>)]) -> Vec<Interpretation> {
     let mut out: Vec<Interpretation> = Vec::new();
-    for (e, k) in active {
-        if matches!(k, K::Walk | K::Approach | K::Turn | K::Circle | K::Idle) {
+    for (e, meaning) in acted {
+        let Some(meaning) = *meaning else {
             continue;
-        }
-        let meaning = meaning_of(*k);
+        };
         let lemma = e.lemma.as_str();
+        // Walking, turning and waiting verbs all name the step they write.
+        let locomotion = matches!(
+            meaning,
+            "walk" | "approach" | "turn" | "walk_circle" | "idle"
+        );
         let named = meaning.split('_').any(|w| w == lemma) || lemma == meaning;
-        if named || STEP_WORDS.contains(&lemma) {
+        if locomotion || named || STEP_WORDS.contains(&lemma) {
             continue;
         }
         let phrase = t.0.get(e.verb_idx).map_or(lemma, |x| x.surface.as_str());
@@ -445,46 +457,6 @@ const STEP_WORDS: &[&str] = &[
     "pass", "hand", "place", "grab", "drop", "raise", "remove", "balance", "climb", "back",
 ];
 
-/// The step type (or movement) an event kind is acted out as, for interpretations.
-fn meaning_of(k: K) -> &'static str {
-    match k {
-        K::PickUp => "pick_up",
-        K::Hug | K::Hold => "hold",
-        K::Carry => "carry",
-        K::PutDown => "put_down",
-        K::Walk => "walk",
-        K::Approach => "approach",
-        K::Turn => "turn",
-        K::Circle => "walk_circle",
-        K::Sit => "sit_on",
-        K::StandUp => "stand_up",
-        K::Lie => "lie_on",
-        K::StandOn | K::StepOn => "stand_on",
-        K::Lean => "lean_on",
-        K::Kick => "kick",
-        K::Push => "push",
-        K::Pull => "pull",
-        K::Drag => "drag",
-        K::Roll => "roll",
-        K::Throw => "throw",
-        K::Catch => "catch",
-        K::HandOver => "hand_over",
-        K::Rotate => "rotate",
-        K::Shake => "shake",
-        K::Bounce => "bounce",
-        K::Touch => "touch",
-        K::Wear => "wear",
-        K::TakeOff => "take_off",
-        K::Shoulder => "put_on_shoulder",
-        K::HeadBalance => "balance_on_head",
-        K::LiftOverhead => "lift_overhead",
-        K::Sweep => "sweep",
-        K::Idle => "idle",
-        K::Move => "push",
-        K::Body(m) => m.id(),
-    }
-}
-
 /// The plan of a description in which the person touches nothing: its steps move the body alone,
 /// walk or turn, and every object it names is listed as ignored.
 fn body_only_plan(
@@ -499,10 +471,16 @@ fn body_only_plan(
         .first()
         .ok_or_else(|| PlanError::UnknownCategory(String::new()))?;
     let mut b = ScriptBuilder::new(cat);
+    let mut acted: Vec<(&Event, Option<&'static str>)> = Vec::new();
     for (e, k) in active {
         let spec = borrow_hand_spec(e, *k, active);
         // A named object here is a landmark: walk towards it, never up to it.
+        let before = b.out.len();
         b.add(e, *k, &spec, e.target.is_some());
+        acted.push((
+            e,
+            b.out.last().filter(|_| b.out.len() > before).map(step_name),
+        ));
     }
     let mut actions: Vec<Action> = b
         .finish()
@@ -543,7 +521,7 @@ fn body_only_plan(
         planner: PlannerInfo::Builtin {
             fallback_reason: None,
         },
-        interpretations: interpretations_of(t, active),
+        interpretations: interpretations_of(t, &acted),
         ignored: cap(ignored),
     };
     plan.validate()?;

@@ -598,12 +598,7 @@ pub(crate) fn vocab() -> &'static [&'static str] {
         for (_, m, _) in MODIFIERS {
             v.push(m);
         }
-        for c in CATEGORIES.iter() {
-            v.push(c.id);
-            for s in c.synonyms {
-                v.extend(s.split([' ', '-']));
-            }
-        }
+        v.extend(object_words().iter().copied());
         v.sort_unstable();
         v.dedup();
         v

@@ -156,12 +156,12 @@ pub(crate) fn movement_words(
     direction: Option<Direction>,
     count: Option<u32>,
 ) -> String {
-    let hand = side.map_or(String::new(), |s| {
-        format!(" with the {} hand", side_word(s))
-    });
-    let foot = side.map_or(String::new(), |s| {
-        format!(" with the {} foot", side_word(s))
-    });
+    let with = |limb: &str| {
+        side.map_or(String::new(), |s| {
+            format!(" with the {} {limb}", side_word(s))
+        })
+    };
+    let (hand, foot) = (with("hand"), with("foot"));
     let mut s = match m {
         Movement::Dance => "dances".to_string(),
         Movement::Jump => "jumps".to_string(),

@@ -1,130 +1,16 @@
-//! Movements of the body alone, touching no object: dance, jump, hop, wave, clap, point, salute,
-//! stretch, bow, squat, jog in place, look around, punch, kick the air, shrug, sit or lie on the
-//! floor, crouch, kneel.
-//!
-//! What the planner recognises ([`VERBS`], [`script`]), how the motion is synthesised
-//! ([`synthesize`]) and how each step is checked ([`check`]). Each movement is key-posed on the
-//! same targets as the rest of the synthesiser (pelvis, feet, hands, spine), so it joins the
-//! steps before and after it without a pop.
+//! How the movements of the body alone are synthesised: key poses on the synthesiser's targets
+//! (pelvis, feet, hands, spine) in the body's own frame, each starting where the last step ended.
 
 use core::f32::consts::{PI, TAU};
 
 use glam::Vec3;
 
-use crate::actions::{Family, OutcomeText};
-use crate::metrics::outcomes::OutcomeFrames;
-use crate::metrics::steps::{HEAD, PELVIS, SHOULDER, StepFrames, TOE, WRIST};
 use crate::motion::FPS;
 use crate::motion::rig::joint;
 use crate::motion::solve::smooth;
 use crate::motion::synth::{Builder, Posture, lerp, side_index};
 use crate::motion::targets::{FrameTargets, HandTarget, forward, left};
-use crate::plan::kind::K;
-use crate::plan::lexicon::V;
-use crate::plan::params::HandSpec;
-use crate::plan::script::{Said, ScriptBuilder};
-use crate::plan::{Action, Direction, Movement, Side};
-
-/// Verb lemmas whose meaning belongs to this family.
-pub(crate) const VERBS: &[(&str, V)] = &[
-    ("dance", V::Body(Movement::Dance)),
-    ("boogie", V::Body(Movement::Dance)),
-    ("groove", V::Body(Movement::Dance)),
-    ("sway", V::Body(Movement::Dance)),
-    ("leap", V::Body(Movement::Jump)),
-    ("skip", V::Body(Movement::Hop)),
-    ("clap", V::Body(Movement::Clap)),
-    ("applaud", V::Body(Movement::Clap)),
-    ("point", V::Body(Movement::Point)),
-    ("gesture", V::Body(Movement::Point)),
-    ("salute", V::Body(Movement::Salute)),
-    ("bow", V::Body(Movement::Bow)),
-    ("curtsy", V::Body(Movement::Bow)),
-    ("nod", V::Body(Movement::Bow)),
-    ("squat", V::Body(Movement::Squat)),
-    ("crouch", V::Body(Movement::Crouch)),
-    ("duck", V::Body(Movement::Crouch)),
-    ("hunker", V::Body(Movement::Crouch)),
-    ("shrug", V::Body(Movement::Shrug)),
-    ("look", V::Body(Movement::LookAround)),
-    ("glance", V::Body(Movement::LookAround)),
-    ("peek", V::Body(Movement::LookAround)),
-    ("peer", V::Body(Movement::LookAround)),
-    ("gaze", V::Body(Movement::LookAround)),
-    ("scan", V::Body(Movement::LookAround)),
-    ("spar", V::Body(Movement::Punch)),
-    ("jab", V::Body(Movement::Punch)),
-    ("exercise", V::Body(Movement::JumpingJacks)),
-    ("celebrate", V::Body(Movement::Dance)),
-    ("cheer", V::Body(Movement::Stretch)),
-    ("yawn", V::Body(Movement::Stretch)),
-];
-
-/// The movement an event of another verb becomes when it touches nothing: "punches the air",
-/// "kicks into the air", "sits on the floor", "jumps", "waves at the camera".
-pub(crate) fn alone(v: V, lemma: &str) -> Option<Movement> {
-    Some(match v {
-        V::Body(m) => m,
-        V::Touch if matches!(lemma, "punch" | "hit" | "slap") => Movement::Punch,
-        V::Kick => Movement::Kick,
-        V::Sit | V::Rest => Movement::SitOnFloor,
-        V::Lie | V::Lay if lemma == "stretch" => Movement::Stretch,
-        V::Lie | V::Lay => Movement::LieOnFloor,
-        V::Climb if lemma == "kneel" => Movement::Kneel,
-        V::Climb if lemma == "hop" => Movement::Hop,
-        V::Climb if matches!(lemma, "jump" | "leap") => Movement::Jump,
-        V::Shake if lemma == "wave" => Movement::Wave,
-        _ => return None,
-    })
-}
-
-/// The side an event names for its hand or foot.
-fn named_side(said: &Said) -> Option<Side> {
-    let from = |h: Option<HandSpec>| match h {
-        Some(HandSpec::Left) => Some(Side::Left),
-        Some(HandSpec::Right) => Some(Side::Right),
-        _ => None,
-    };
-    from(said.spec.hands)
-        .or(from(said.spec.feet))
-        .or(said.spec.bare_side)
-}
-
-/// Appends the steps of one event of this family to the planner's script.
-pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
-    let K::Body(movement) = said.k else {
-        return;
-    };
-    let p = &said.e.params;
-    let travels = matches!(movement, Movement::Jump | Movement::Hop);
-    if !movement.ends_down() && !movement.arms_only() {
-        sb.stand_if_seated();
-    }
-    sb.out.push(Action::Move {
-        movement,
-        side: named_side(said),
-        direction: p.direction.filter(|_| travels),
-        count: p.repeat.map(|r| r.clamp(1, 50)),
-        duration_s: said.dur,
-    });
-    if movement.ends_down() {
-        sb.seated = true;
-    }
-}
-
-/// Synthesises one step of this family.
-pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
-    if let Action::Move {
-        movement,
-        side,
-        direction,
-        count,
-        duration_s,
-    } = *action
-    {
-        builder.body_move(movement, side, direction, count, duration_s);
-    }
-}
+use crate::plan::{Direction, Movement, Side};
 
 /// How high the pelvis joint sits above the floor when sitting on it, metres.
 const FLOOR_SIT_PELVIS_M: f32 = 0.12;
@@ -547,14 +433,7 @@ impl Builder<'_> {
             }
             for k in 1..=total {
                 let mut f = start;
-                let crouch = jump_crouch(k, dip, flight);
-                let air = if k > dip && k <= dip + flight {
-                    let t = (k - dip) as f32 / flight as f32;
-                    4.0 * t * (1.0 - t)
-                } else {
-                    0.0
-                };
-                let along = smooth(((k as f32 - dip as f32) / flight as f32).clamp(0.0, 1.0));
+                let (crouch, air, along) = jump_phase(k, dip, flight);
                 for s in 0..2 {
                     f.feet[s].ground = start.feet[s].ground.lerp(feet_to[s].ground, along)
                         + Vec3::Y * (rise * air);
@@ -624,14 +503,7 @@ impl Builder<'_> {
             let total = dip + flight + dip;
             for k in 1..=total {
                 let mut f = from;
-                let crouch = jump_crouch(k, dip, flight);
-                let air = if k > dip && k <= dip + flight {
-                    let t = (k - dip) as f32 / flight as f32;
-                    4.0 * t * (1.0 - t)
-                } else {
-                    0.0
-                };
-                let along = smooth(((k as f32 - dip as f32) / flight as f32).clamp(0.0, 1.0));
+                let (crouch, air, along) = jump_phase(k, dip, flight);
                 let lift = Vec3::Y * (rise * air);
                 f.feet[s].ground = from.feet[s].ground + travel * along + lift;
                 f.feet[lifted].ground = from.feet[lifted].ground + travel * along + lift;
@@ -898,21 +770,28 @@ impl Builder<'_> {
     }
 }
 
-/// How deep the knees bend at frame `k` (from 1) of a jump: down over `dip` frames, extending
-/// through the first part of the `flight` frames, bending again for the landing and rising over
-/// the last `dip` frames, without a jump between frames.
-fn jump_crouch(k: usize, dip: usize, flight: usize) -> f32 {
+/// Frame `k` (from 1) of a jump of `dip` frames down, `flight` frames in the air and `dip` frames
+/// of landing: how deep the knees bend (down, extending through the first part of the flight,
+/// bending again for the landing, rising; no jump between frames), how high the feet are as a
+/// fraction of the rise, and how far along its travel the jump is.
+fn jump_phase(k: usize, dip: usize, flight: usize) -> (f32, f32, f32) {
     let k = k as f32;
     let (dip, flight) = (dip.max(1) as f32, flight.max(1) as f32);
-    if k <= dip {
+    let t = (k - dip) / flight;
+    let crouch = if k <= dip {
         smooth(k / dip)
     } else if k <= dip + flight {
-        let t = (k - dip) / flight;
         (1.0 - smooth(t / 0.4)).max(0.6 * smooth((t - 0.6) / 0.4))
     } else {
         let j = ((k - dip - flight) / dip).min(1.0);
         0.6 * (1.0 - j) + 0.4 * libm::sinf(PI * j)
-    }
+    };
+    let air = if k > dip && k <= dip + flight {
+        4.0 * t * (1.0 - t)
+    } else {
+        0.0
+    };
+    (crouch, air, smooth(t.clamp(0.0, 1.0)))
 }
 
 /// Frames in the air for a jump that lifts the feet `rise` metres: up and down under gravity.
@@ -920,180 +799,3 @@ fn flight_frames(rise: f32) -> usize {
     let t = 2.0 * libm::sqrtf(2.0 * rise / crate::motion::synth::moves::GRAVITY);
     ((t * FPS as f32).round() as usize).max(4)
 }
-
-/// Checks one step of this family on the motion.
-pub(crate) fn check(s: &StepFrames, action: &Action) -> Option<(bool, String)> {
-    let Action::Move {
-        movement,
-        side,
-        direction,
-        ..
-    } = *action
-    else {
-        return None;
-    };
-    let ctx = s.ctx;
-    let j = |f: usize, joint: usize| ctx.joint(f, joint);
-    let start_head = j(s.a, HEAD).y;
-    let sides: Vec<usize> = match side {
-        Some(side) => vec![side_index(side)],
-        None => vec![0, 1],
-    };
-    let any_side = |test: &dyn Fn(usize) -> f32| -> f32 {
-        sides
-            .iter()
-            .map(|&h| test(h))
-            .fold(f32::NEG_INFINITY, f32::max)
-    };
-    let ahead_of_shoulder = |f: usize, h: usize| {
-        let fwd = forward(ctx.heading(f));
-        (j(f, WRIST[h]) - j(f, SHOULDER[h])).dot(fwd)
-    };
-    Some(match movement {
-        Movement::Wave => {
-            let above = any_side(&|h| s.max_over(&|f| j(f, WRIST[h]).y - j(f, SHOULDER[h]).y));
-            (
-                above >= 0.1,
-                format!("a hand rose {above:.2} m above its shoulder"),
-            )
-        }
-        Movement::Clap => {
-            let gap = |f: usize| j(f, WRIST[0]).distance(j(f, WRIST[1]));
-            let (near, far) = (s.min_over(&gap), s.max_over(&gap));
-            (
-                near <= 0.14 && far >= 0.2,
-                format!("the wrists came {near:.2} m apart and opened to {far:.2} m"),
-            )
-        }
-        Movement::Point | Movement::Punch => {
-            let reach = any_side(&|h| s.max_over(&|f| ahead_of_shoulder(f, h)));
-            (
-                reach >= 0.4,
-                format!("a hand reached {reach:.2} m ahead of its shoulder"),
-            )
-        }
-        Movement::Salute => {
-            let near = s.min_over(&|f| {
-                let h = sides.last().copied().unwrap_or(1);
-                j(f, WRIST[h]).distance(j(f, HEAD))
-            });
-            (
-                near <= 0.22,
-                format!("the hand came {near:.2} m from the head"),
-            )
-        }
-        Movement::Stretch | Movement::JumpingJacks => {
-            let over = s.max_over(&|f| j(f, WRIST[0]).y.min(j(f, WRIST[1]).y) - j(f, HEAD).y);
-            let lifted = s.max_over(&|f| j(f, TOE[0]).y.min(j(f, TOE[1]).y));
-            let ok = over >= 0.05 && (movement == Movement::Stretch || lifted >= 0.03);
-            (
-                ok,
-                format!(
-                    "both hands rose {over:.2} m above the head; both feet left the floor by {lifted:.2} m"
-                ),
-            )
-        }
-        Movement::Shrug => {
-            let rise = s.max_over(&|f| {
-                0.5 * (j(f, SHOULDER[0]).y + j(f, SHOULDER[1]).y
-                    - j(s.a, SHOULDER[0]).y
-                    - j(s.a, SHOULDER[1]).y)
-            });
-            (rise >= 0.015, format!("the shoulders rose {rise:.3} m"))
-        }
-        Movement::Bow => {
-            let drop = start_head - s.min_over(&|f| j(f, HEAD).y);
-            (drop >= 0.15, format!("the head dipped {drop:.2} m"))
-        }
-        Movement::Squat | Movement::Crouch | Movement::Kneel => {
-            let low = s.stand - s.min_over(&|f| j(f, PELVIS).y);
-            (
-                low >= 0.25,
-                format!("the pelvis went {low:.2} m below standing"),
-            )
-        }
-        Movement::SitOnFloor | Movement::LieOnFloor => {
-            let pelvis = j(s.b, PELVIS).y;
-            let head = j(s.b, HEAD).y;
-            let ok = pelvis <= 0.3 && (movement == Movement::SitOnFloor || head <= 0.45);
-            (
-                ok,
-                format!(
-                    "ended with the pelvis {pelvis:.2} m and the head {head:.2} m above the floor"
-                ),
-            )
-        }
-        Movement::Jump | Movement::Hop => {
-            let both = s.max_over(&|f| j(f, TOE[0]).y.min(j(f, TOE[1]).y));
-            let moved = match direction {
-                Some(d) => (ctx.ground(s.b) - ctx.ground(s.a))
-                    .dot(crate::metrics::steps::dir_vec(d, ctx.heading(s.a))),
-                None => 0.0,
-            };
-            let ok = both >= 0.04 && (direction.is_none() || moved >= 0.2);
-            (
-                ok,
-                format!("both feet left the floor by {both:.2} m; moved {moved:.2} m"),
-            )
-        }
-        Movement::JogInPlace => {
-            let lifts = [0, 1].map(|t| s.max_over(&|f| j(f, TOE[t]).y));
-            let moved = ctx.ground(s.b).distance(ctx.ground(s.a));
-            (
-                lifts[0] >= 0.06 && lifts[1] >= 0.06 && moved <= 0.3,
-                format!(
-                    "the feet rose {:.2} and {:.2} m; the body moved {moved:.2} m",
-                    lifts[0], lifts[1]
-                ),
-            )
-        }
-        Movement::Kick => {
-            let high = any_side(&|h| s.max_over(&|f| j(f, TOE[h]).y));
-            (high >= 0.3, format!("a foot rose {high:.2} m"))
-        }
-        Movement::LookAround => {
-            let yaw = |f: usize| {
-                let sh = j(f, SHOULDER[0]) - j(f, SHOULDER[1]);
-                let hip = j(f, joint::HIP[0]) - j(f, joint::HIP[1]);
-                let a = libm::atan2f(sh.x, sh.z) - libm::atan2f(hip.x, hip.z);
-                crate::motion::targets::wrap_angle(a)
-            };
-            let (lo, hi) = (s.min_over(&yaw), s.max_over(&yaw));
-            (
-                lo <= -0.2 && hi >= 0.2,
-                format!("the chest turned {lo:.2} to {hi:.2} rad against the hips"),
-            )
-        }
-        Movement::Dance => {
-            let base = ctx.ground(s.a);
-            let lft = left(ctx.heading(s.a));
-            let sway = |f: usize| (ctx.ground(f) - base).dot(lft);
-            let (lo, hi) = (s.min_over(&sway), s.max_over(&sway));
-            let moved = [0, 1].map(|t| s.max_over(&|f| j(f, TOE[t]).y));
-            (
-                hi - lo >= 0.08 && moved[0].max(moved[1]) >= 0.03,
-                format!(
-                    "the hips swayed {:.2} m side to side; the feet rose {:.2} m",
-                    hi - lo,
-                    moved[0].max(moved[1])
-                ),
-            )
-        }
-    })
-}
-
-/// Movements of the body alone do nothing to an object.
-pub(crate) fn outcome(_: &OutcomeFrames, _: &Action) -> Option<OutcomeText> {
-    None
-}
-
-/// This family in the action table.
-pub(crate) const FAMILY: Family = Family {
-    kinds: &["move"],
-    plans: &[K::Body(Movement::Dance)],
-    verbs: VERBS,
-    script,
-    synthesize,
-    check,
-    outcome,
-};
