@@ -6,6 +6,7 @@
 
 pub(crate) mod actions;
 pub mod body;
+pub mod contact;
 pub mod dataset;
 pub mod export;
 pub mod geometry;

@@ -19,9 +19,9 @@ use std::path::Path;
 
 use glam::Vec3;
 use interdreamer_core::body::{JOINT_COUNT, Pose};
+use interdreamer_core::contact::CONTACT_RADIUS_M;
 use interdreamer_core::geometry::RigidTransform;
 
-use crate::labels::CONTACT_THRESHOLD_M;
 use crate::npz::{NpyArray, Npz};
 use crate::sequence::{FORMAT, HoiSequence, SequenceInfo, Source, from_axis_angle};
 
@@ -207,7 +207,7 @@ pub fn load_sequence_with(dir: &Path, options: &BehaveOptions) -> Result<HoiSequ
             fps: 30,
             frames: t,
             source: Source::Behave,
-            contact_threshold_m: CONTACT_THRESHOLD_M,
+            contact_threshold_m: CONTACT_RADIUS_M,
         },
         poses: out_poses,
         world_from_object: out_object,

@@ -1,6 +1,6 @@
 //! InterDreamer training data: physics-simulated human-object interactions ([`sim`], rapier3d),
-//! the dataset generator ([`generate`]) and its per-sequence format ([`sequence`]), per-frame contact
-//! labels ([`labels`]), a BEHAVE loader ([`behave`]), a text viewer ([`view`]) and the export to the
+//! the dataset generator ([`generate`], with the core's contact labels) and its per-sequence format
+//! ([`sequence`]), a BEHAVE loader ([`behave`]), a text viewer ([`view`]) and the export to the
 //! core's `Sequence` document ([`export`]), which the web app plays at a share link.
 //!
 //! This crate is a shell: it reads and writes files and uses threads, and its physics dependency
@@ -12,7 +12,6 @@ pub mod eval_subset;
 pub mod export;
 pub mod generate;
 pub mod interaction_reference;
-pub mod labels;
 pub mod npz;
 pub mod retrieval_db;
 pub mod sequence;

@@ -16,6 +16,7 @@
 use glam::Vec3;
 
 use crate::body::{BodyError, BodyModel, BodyPart, BodySdf, Pose};
+use crate::contact::{ContactLabeller, touches};
 use crate::geometry::RigidTransform;
 use crate::motion::{ContactInterval, ContactKind, FPS};
 use crate::object::ObjectModel;
@@ -233,7 +234,8 @@ pub fn interaction_metrics(
             metrics.max_floor_penetration_m = metrics.max_floor_penetration_m.max(-lowest);
         }
         heights.push((lowest, pose.translation.y));
-        touched.push(near_body && (0..skinned.len()).any(|v| distance(v) < SUPPORT_RADIUS_M));
+        touched
+            .push(near_body && (0..skinned.len()).any(|v| touches(distance(v), SUPPORT_RADIUS_M)));
     }
     if frames > 0 {
         metrics.penetration_pct = penetration_sum / frames as f32;
@@ -281,26 +283,18 @@ pub fn part_contact_fractions(
 ) -> Result<[f32; crate::body::JOINT_COUNT], BodyError> {
     let frames = poses.len().min(world_from_object.len());
     let labels = body.contact.part_labels();
-    let aabb = object.mesh.aabb();
-    let lo = aabb.min - Vec3::splat(CMD_CONTACT_M);
-    let hi = aabb.max + Vec3::splat(CMD_CONTACT_M);
-    let mut skinned = vec![Vec3::ZERO; body.contact.vertex_count()];
+    let mut labeller = ContactLabeller::with_radius(body, object, CMD_CONTACT_M);
     let mut counts = [0usize; crate::body::JOINT_COUNT];
     for f in 0..frames {
-        let joints = body.forward_kinematics(&poses[f]);
-        body.contact.skin_positions_into(&joints, &mut skinned)?;
+        labeller.skin(&poses[f])?;
         let object_from_world = world_from_object[f].inverse();
         let mut touching = [false; crate::body::JOINT_COUNT];
-        for (p, &label) in skinned.iter().zip(labels) {
+        for (p, &label) in labeller.skinned().iter().zip(labels) {
             let part = usize::from(label);
             if part >= touching.len() || touching[part] {
                 continue;
             }
-            let q = object_from_world.transform_point(*p);
-            if q.cmplt(lo).any() || q.cmpgt(hi).any() {
-                continue;
-            }
-            if object.signed_distance(q) <= CMD_CONTACT_M {
+            if labeller.point_touches(*p, &object_from_world) {
                 touching[part] = true;
             }
         }

@@ -17,6 +17,7 @@ use std::borrow::Cow;
 use glam::Vec3;
 
 use crate::body::{BodyModel, BodyPart, Pose};
+use crate::contact::ContactLabeller;
 use crate::geometry::RigidTransform;
 use crate::metrics::{InteractionMetrics, interaction_metrics};
 use crate::motion::{ContactKind, HumanMotion, MotionError, ObjectSpec, Rig, synthesize};
@@ -378,7 +379,7 @@ pub struct Interaction {
     /// The object's pose per frame.
     pub world_from_object: Vec<RigidTransform>,
     /// What touches per frame (contact-mesh vertices, object surface samples within
-    /// [`CONTACT_LABEL_RADIUS_M`]).
+    /// [`crate::contact::CONTACT_RADIUS_M`], by [`ContactLabeller`]).
     pub contacts: Vec<FrameContacts>,
     /// Per refined frame, what the optimiser did (frame, report).
     pub frame_reports: Vec<(usize, FrameReport)>,
@@ -398,9 +399,6 @@ impl Interaction {
         }
     }
 }
-
-/// Body vertices and object samples this close to the other touch, in the stored contacts.
-pub const CONTACT_LABEL_RADIUS_M: f32 = 0.02;
 
 /// The contact-mesh vertices of each [`BodyPart`], in [`BodyPart::ALL`] order.
 fn part_vertices(body: &BodyModel) -> Vec<Vec<u32>> {
@@ -788,13 +786,12 @@ impl<'a> InteractionRun<'a> {
 
     /// [`Self::finish`], handing back the motion the stage ran on.
     pub(crate) fn finish_with_motion(self) -> (Interaction, HumanMotion) {
+        let mut labeller = ContactLabeller::new(self.body, self.object);
         let contacts = self
             .poses
             .iter()
             .zip(&self.world_from_object)
-            .map(|(pose, pose_of_object)| {
-                frame_contacts(self.body, self.object, pose, pose_of_object)
-            })
+            .map(|(pose, pose_of_object)| labeller.label(pose, pose_of_object))
             .collect();
         let interaction = Interaction {
             poses: self.poses,
@@ -804,49 +801,5 @@ impl<'a> InteractionRun<'a> {
             report: self.report,
         };
         (interaction, self.motion.into_owned())
-    }
-}
-
-/// The contact labels of one frame: contact-mesh vertices within [`CONTACT_LABEL_RADIUS_M`] of
-/// the object's surface, and object surface samples within that distance of one of them.
-pub fn frame_contacts(
-    body: &BodyModel,
-    object: &ObjectModel,
-    pose: &Pose,
-    world_from_object: &RigidTransform,
-) -> FrameContacts {
-    let joints = body.forward_kinematics(pose);
-    let object_from_world = world_from_object.inverse();
-    let aabb = object.mesh.aabb();
-    let centre = world_from_object.transform_point(aabb.center());
-    let reach = aabb.size().length() * 0.5 + CONTACT_LABEL_RADIUS_M;
-    let mut human_vertices = Vec::new();
-    let mut touching_in_object = Vec::new();
-    for v in 0..body.contact.vertex_count() {
-        let Some(p) = body.contact.skin_vertex(&joints, v) else {
-            continue;
-        };
-        if p.distance_squared(centre) > reach * reach {
-            continue;
-        }
-        let p_in_object = object_from_world.transform_point(p);
-        if object.signed_distance(p_in_object) < CONTACT_LABEL_RADIUS_M {
-            human_vertices.push(v as u32);
-            touching_in_object.push(p_in_object);
-        }
-    }
-    let r2 = CONTACT_LABEL_RADIUS_M * CONTACT_LABEL_RADIUS_M;
-    let object_points = (0u32..)
-        .zip(&object.surface_samples)
-        .filter(|(_, s)| {
-            touching_in_object
-                .iter()
-                .any(|p| p.distance_squared(s.point) < r2)
-        })
-        .map(|(i, _)| i)
-        .collect();
-    FrameContacts {
-        human_vertices,
-        object_points,
     }
 }

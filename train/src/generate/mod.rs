@@ -22,13 +22,13 @@ use std::time::Instant;
 use anyhow::Context;
 use glam::Vec3;
 use interdreamer_core::body::BodyModel;
+use interdreamer_core::contact::{CONTACT_RADIUS_M, ContactLabeller};
 use interdreamer_core::motion::{MotionSource, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::{CATEGORIES, ObjectClass, ObjectModel};
 use interdreamer_core::plan::Plan;
 use interdreamer_core::rng::Rng;
 use serde::Serialize;
 
-use crate::labels::{CONTACT_THRESHOLD_M, Labeller};
 use crate::sequence::{FORMAT, HoiSequence, SequenceDir, SequenceInfo, Source};
 use crate::sim::{BodyColliders, ObjectPhysics, SimConfig, simulate};
 use grammar::{ActionKind, combos, make};
@@ -342,13 +342,13 @@ fn one(
                 continue;
             }
         };
-        let mut labeller = Labeller::new(shared.body, model);
+        let mut labeller = ContactLabeller::new(shared.body, model);
         let mut human_contacts = Vec::with_capacity(motion.poses.len());
         let mut object_contacts = Vec::with_capacity(motion.poses.len());
         for (pose, w) in motion.poses.iter().zip(&out.world_from_object) {
-            let (h, o) = labeller.label_frame(pose, w);
-            human_contacts.push(h);
-            object_contacts.push(o);
+            let labels = labeller.label(pose, w);
+            human_contacts.push(labels.human_vertices);
+            object_contacts.push(labels.object_points);
         }
         let (split, holdout) = split_of(category.id, kind.id(), cfg.seed, index);
         let id = format!("{index:06}");
@@ -409,7 +409,7 @@ fn one(
                 fps: 30,
                 frames,
                 source: Source::Simulated,
-                contact_threshold_m: CONTACT_THRESHOLD_M,
+                contact_threshold_m: CONTACT_RADIUS_M,
             },
             poses: motion.poses,
             world_from_object: out.world_from_object,

@@ -191,7 +191,13 @@ impl<'a> Grips<'a> {
             let Some(pose) = self.motion.poses.get(frame) else {
                 break 'grip;
             };
-            if !crate::labels::skin_contact_mesh(self.body, pose, &mut self.skinned) {
+            let joints = self.body.forward_kinematics(pose);
+            if self
+                .body
+                .contact
+                .skin_positions_into(&joints, &mut self.skinned)
+                .is_err()
+            {
                 break 'grip;
             }
             let object_from_world = world_from_object.inverse();
