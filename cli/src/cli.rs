@@ -1,12 +1,14 @@
 //! The command-line subcommands other than `serve`.
 
 use std::io::{BufRead, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::Context;
 use interdreamer_core::plan;
 use serde::Serialize;
 
+use interdreamer_server::meaning::EncoderMeanings;
 use interdreamer_server::planning::{LlmConfig, Planner, PlannerChoice};
 
 /// `interdreamer plan`.
@@ -17,6 +19,9 @@ pub struct PlanArgs {
     pub planner: PlannerChoice,
     #[command(flatten)]
     pub llm: LlmConfig,
+    /// The sentence encoder's folder: `auto` then reads unknown verbs with it, as `serve` does.
+    #[arg(long, env = "INTERDREAMER_ENCODER_DIR")]
+    pub encoder: Option<PathBuf>,
     /// The description to plan. Without it, prompts are read from stdin, one a line, and one
     /// JSON line is printed for each.
     pub text: Option<String>,
@@ -27,8 +32,17 @@ struct ErrorLine {
     error: String,
 }
 
+/// The planner of `llm`, with the sentence encoder in `encoder` when given.
+pub fn planner_with(llm: &LlmConfig, encoder: Option<&Path>) -> anyhow::Result<Planner> {
+    let planner = Planner::new(llm)?;
+    Ok(match encoder {
+        Some(dir) => planner.with_encoder(Arc::new(EncoderMeanings::load(dir)?)),
+        None => planner,
+    })
+}
+
 pub async fn plan(args: PlanArgs) -> anyhow::Result<()> {
-    let planner = Planner::new(&args.llm)?;
+    let planner = planner_with(&args.llm, args.encoder.as_deref())?;
     if let Some(text) = args.text {
         let plan = planner.plan(&text, args.planner).await?;
         println!("{}", plan.to_json(true));
@@ -63,6 +77,9 @@ pub struct EvalPlannerArgs {
     pub planner: PlannerChoice,
     #[command(flatten)]
     pub llm: LlmConfig,
+    /// The sentence encoder's folder: `--planner auto` then reads unknown verbs with it.
+    #[arg(long, env = "INTERDREAMER_ENCODER_DIR")]
+    pub encoder: Option<PathBuf>,
     /// Print the scores as one JSON object on the last line.
     #[arg(long)]
     pub json: bool,
@@ -86,7 +103,7 @@ pub async fn eval_planner(args: EvalPlannerArgs) -> anyhow::Result<()> {
     let data = std::fs::read_to_string(&args.data)
         .with_context(|| format!("cannot read {}", args.data.display()))?;
     let lines = plan::parse_eval_jsonl(&data)?;
-    let planner = Planner::new(&args.llm)?;
+    let planner = planner_with(&args.llm, args.encoder.as_deref())?;
     let mut plans = Vec::with_capacity(lines.len());
     for line in &lines {
         plans.push(planner.plan(&line.text, args.planner).await);

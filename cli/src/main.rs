@@ -6,10 +6,12 @@ mod eval_world;
 mod export;
 mod generate;
 mod import_body;
+mod verbs;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use interdreamer_server::config::{LogFormat, ServeConfig};
+use interdreamer_server::meaning::EncoderMeanings;
 use interdreamer_server::planning::Planner;
 use interdreamer_server::t2m::T2mService;
 use interdreamer_server::{AppState, app_with_limits};
@@ -47,6 +49,9 @@ enum Command {
     /// Benchmarks that need no browser (the browser's twins are in the e2e tests); without a
     /// subcommand, `bench generate`.
     Bench(BenchArgs),
+    /// Distil the sentence encoder into the page's verb table: every WordNet verb with the known
+    /// verb nearest to it in meaning (`cargo xtask assets verbs` fetches both and runs this).
+    DistilVerbs(verbs::DistilArgs),
     /// Convert your own SMPL or SMPL-H model (`.npz` as distributed) into a body asset.
     ImportBody {
         /// The SMPL/SMPL-H `.npz` file.
@@ -92,6 +97,8 @@ enum BenchCommand {
     /// Generate a 6 s and a 20 s sequence from fixed prompts; print the median time of each
     /// stage and end to end.
     Generate(generate::BenchGenerateArgs),
+    /// Time the sentence encoder: one verb phrase, one sentence, one plan with an unknown verb.
+    Encoder(verbs::BenchEncoderArgs),
 }
 
 fn init_logging(format: LogFormat) {
@@ -114,7 +121,17 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
             "no index.html in the web root; build the web app with `cargo xtask build-web`"
         );
     }
-    let planner = Planner::new(&config.llm)?;
+    let mut planner = Planner::new(&config.llm)?;
+    if let Some(dir) = &config.encoder {
+        let start = std::time::Instant::now();
+        let meanings = EncoderMeanings::load(dir)?;
+        tracing::info!(
+            dir = %dir.display(),
+            load_s = start.elapsed().as_secs_f64(),
+            "sentence encoder loaded"
+        );
+        planner = planner.with_encoder(std::sync::Arc::new(meanings));
+    }
     let t2m = T2mService::new(&config.t2m)?;
     let db_path = interdreamer_server::share::database_path(&config.database_url);
     let shares = interdreamer_server::share::ShareStore::open(&db_path)
@@ -129,6 +146,7 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         addr = %local,
         web_root = %config.web_root.display(),
         llm_planner = planner.llm_configured(),
+        encoder = planner.encoder_loaded(),
         t2m = t2m.is_some(),
         "serving"
     );
@@ -183,6 +201,11 @@ async fn run() -> anyhow::Result<()> {
             command: Some(BenchCommand::WorldStep(args)),
             ..
         }) => bench_world::world_step(args),
+        Command::Bench(BenchArgs {
+            command: Some(BenchCommand::Encoder(args)),
+            ..
+        }) => verbs::bench_encoder(args),
+        Command::DistilVerbs(args) => verbs::distil(args),
         Command::Bench(BenchArgs { command, generate }) => {
             let args = match command {
                 Some(BenchCommand::Generate(args)) => args,

@@ -22,6 +22,11 @@ pub struct ServeConfig {
         default_value = "sqlite://data/shares.db"
     )]
     pub database_url: String,
+    /// The sentence encoder's folder (all-MiniLM-L6-v2: `model.safetensors`, `tokenizer.json`;
+    /// `cargo xtask setup` unpacks it into `<target>/encoder/`). Unset: verbs the lexicon lacks
+    /// are read through the distilled table, as in the page.
+    #[arg(long, env = "INTERDREAMER_ENCODER_DIR")]
+    pub encoder: Option<PathBuf>,
     #[command(flatten)]
     pub llm: crate::planning::LlmConfig,
     #[command(flatten)]

@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod error;
+pub mod meaning;
 pub mod planning;
 pub mod rate_limit;
 pub mod retrieval;

@@ -1,11 +1,12 @@
-//! Planning on the server: the built-in planner, or an OpenAI-compatible LLM with a bounded,
-//! cached call that falls back to the built-in planner on any failure.
+//! Planning on the server: the built-in planner (reading unknown verbs with the live sentence
+//! encoder when loaded), or an OpenAI-compatible LLM with a bounded, cached call that falls back to
+//! the built-in planner on any failure.
 //!
 //! The prompt builder and the strict response parser live in the core (`plan::llm`); this module
 //! only does the HTTP. The API key never leaves the server.
 
 use std::collections::{HashMap, VecDeque};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use interdreamer_core::plan::{
@@ -13,6 +14,8 @@ use interdreamer_core::plan::{
     parse_llm_response,
 };
 use serde::{Deserialize, Serialize};
+
+use crate::meaning::EncoderMeanings;
 
 /// Where and how to reach the LLM.
 #[derive(Debug, Clone, clap::Args)]
@@ -67,9 +70,11 @@ impl Default for LlmConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PlannerChoice {
-    /// The LLM when one is configured, else the built-in planner.
+    /// The LLM when one is configured, else the built-in planner reading unknown verbs with the
+    /// live sentence encoder when one is loaded.
     #[default]
     Auto,
+    /// The built-in planner with the distilled verb table, as the page plans.
     Builtin,
     Llm,
 }
@@ -116,6 +121,9 @@ impl PlanCache {
 pub struct Planner {
     llm: Option<LlmClient>,
     cache: Mutex<PlanCache>,
+    /// The live sentence encoder for verbs the lexicon lacks (`planner: auto` without an LLM,
+    /// and the LLM's fallback); without it the distilled table reads them.
+    meanings: Option<Arc<EncoderMeanings>>,
 }
 
 struct LlmClient {
@@ -296,6 +304,7 @@ impl Planner {
         Ok(Self {
             llm,
             cache: Mutex::new(PlanCache::default()),
+            meanings: None,
         })
     }
 
@@ -304,6 +313,26 @@ impl Planner {
         Self {
             llm: None,
             cache: Mutex::new(PlanCache::default()),
+            meanings: None,
+        }
+    }
+
+    /// This planner, reading unknown verbs with the live encoder where it plans on its own.
+    pub fn with_encoder(mut self, meanings: Arc<EncoderMeanings>) -> Self {
+        self.meanings = Some(meanings);
+        self
+    }
+
+    /// Whether the live encoder is loaded.
+    pub fn encoder_loaded(&self) -> bool {
+        self.meanings.is_some()
+    }
+
+    /// The built-in planner where the server plans on its own: with the live encoder when loaded.
+    fn plan_own(&self, text: &str) -> Result<Plan, PlanError> {
+        match &self.meanings {
+            Some(m) => plan::plan_builtin_with(text, m.as_ref()),
+            None => plan::plan_builtin(text),
         }
     }
 
@@ -318,9 +347,10 @@ impl Planner {
         plan::check_text(text)?;
         let llm = match (choice, &self.llm) {
             (PlannerChoice::Builtin, _) => return plan::plan_builtin(text),
-            (PlannerChoice::Auto, None) => return plan::plan_builtin(text),
+            (PlannerChoice::Auto, None) => return self.plan_own(text),
             (PlannerChoice::Llm, None) => {
-                return Ok(plan::plan_builtin(text)?
+                return Ok(self
+                    .plan_own(text)?
                     .with_fallback_reason("no LLM is configured on this server"));
             }
             (_, Some(llm)) => llm,
@@ -338,7 +368,9 @@ impl Planner {
             }
             Err(failure) => {
                 tracing::warn!(%failure, "LLM planning failed; using the built-in planner");
-                Ok(plan::plan_builtin(text)?.with_fallback_reason(failure.to_string()))
+                Ok(self
+                    .plan_own(text)?
+                    .with_fallback_reason(failure.to_string()))
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use interdreamer_core::plan::{
     Action, BodyPart, Movement, OLDEST_PLAN_VERSION, PLAN_VERSION, Plan, PlanError, evaluate_jsonl,
-    parse_eval_jsonl, parse_llm_response, plan_builtin,
+    meaning, parse_eval_jsonl, parse_llm_response, plan_builtin,
 };
 
 const WIDE: &str = include_str!("../src/plan/eval_wide.jsonl");
@@ -167,7 +167,7 @@ fn synonyms_are_reported_as_interpretations_and_plain_verbs_are_not() {
 
 #[test]
 fn an_unknown_verb_about_a_person_still_animates_and_says_it_was_not_acted_out() {
-    let plan = plan_builtin("a person hurdles the small box").expect("not a dead end");
+    let plan = plan_builtin("a person zorbles the small box").expect("not a dead end");
     assert_eq!(plan.object.as_deref(), Some("boxsmall"));
     assert_eq!(
         plan.actions.first(),
@@ -176,7 +176,7 @@ fn an_unknown_verb_about_a_person_still_animates_and_says_it_was_not_acted_out()
     assert!(
         plan.ignored
             .iter()
-            .any(|i| i.phrase == "hurdles" && i.reason.contains("unknown verb")),
+            .any(|i| i.phrase == "zorbles" && i.reason.contains("unknown verb")),
         "{:?}",
         plan.ignored
     );
@@ -184,6 +184,43 @@ fn an_unknown_verb_about_a_person_still_animates_and_says_it_was_not_acted_out()
     assert_eq!(alone.object, None);
     assert!(matches!(alone.actions.as_slice(), [Action::Idle { .. }]));
     assert_eq!(alone.ignored.len(), 1);
+}
+
+#[test]
+fn a_verb_the_lexicon_lacks_is_read_by_meaning_with_its_similarity() {
+    // WordNet verbs the lexicon does not list, read through the distilled encoder table.
+    for (text, step) in [
+        ("a person hurdles the small box", "jump"),
+        ("a person waltzes around", "dance"),
+        ("someone clomps forward", "walk"),
+        ("the man bashes the box with his foot", "kick"),
+    ] {
+        let plan = plan_builtin(text).unwrap();
+        let read = plan
+            .interpretations
+            .iter()
+            .find(|i| i.similarity.is_some())
+            .unwrap_or_else(|| panic!("{text}: {:?}", plan.interpretations));
+        assert!(
+            read.similarity
+                .is_some_and(|s| (meaning::MIN_SIMILARITY - 0.005..=1.0).contains(&s)),
+            "{text}: {read:?}"
+        );
+        assert!(read.meaning.contains(step), "{text}: {read:?}");
+        assert!(
+            plan.ignored
+                .iter()
+                .all(|i| !i.phrase.contains(&read.phrase))
+        );
+    }
+    // A verb whose nearest step is not close enough is named with it, and not acted out.
+    let plan = plan_builtin("a person eats").unwrap();
+    assert!(matches!(plan.actions.as_slice(), [Action::Idle { .. }]));
+    let eats = plan.ignored.iter().find(|i| i.phrase == "eats").unwrap();
+    assert!(
+        eats.reason.contains("nearest step") && eats.reason.contains("similarity"),
+        "{eats:?}"
+    );
 }
 
 #[test]

@@ -7,11 +7,12 @@
 //! - `cargo xtask e2e`               only the browser end-to-end tests (after `build-web`)
 //! - `cargo xtask setup [--check]`   install (or only list) what the tests read from outside the
 //!   repository: apt packages, rustup parts, the e2e node packages, the onnxruntime venv, data
-//! - `cargo xtask assets body|objects|all`  rebuild the committed processed assets from their
+//! - `cargo xtask assets body|objects|verbs|all`  rebuild the committed processed assets from their
 //!   registry packages (the anny wheel from PyPI, Debian's sweethome3d-furniture)
 
 mod assets_body;
 mod assets_objects;
+mod assets_verbs;
 mod setup;
 mod tools;
 mod web;
@@ -30,7 +31,7 @@ fn workspace_root() -> PathBuf {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | setup [--check] | assets body|objects|all>"
+    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | setup [--check] | assets body|objects|verbs|all>"
 }
 
 fn main() -> anyhow::Result<()> {
@@ -55,11 +56,13 @@ fn main() -> anyhow::Result<()> {
         "assets" => match rest.first().map(String::as_str) {
             Some("body") => assets_body::run(&root)?,
             Some("objects") => assets_objects::run(&root)?,
+            Some("verbs") => assets_verbs::run(&root)?,
             Some("all") => {
                 assets_body::run(&root)?;
                 assets_objects::run(&root)?;
+                assets_verbs::run(&root)?;
             }
-            _ => bail!("usage: cargo xtask assets body|objects|all"),
+            _ => bail!("usage: cargo xtask assets body|objects|verbs|all"),
         },
         other => bail!("unknown command `{other}`\n{}", usage()),
     }
@@ -74,6 +77,11 @@ fn serve(root: &Path, rest: &[String]) -> anyhow::Result<()> {
         args.extend(["--addr".into(), "127.0.0.1:8080".into()]);
     }
     args.extend(["--web-root".into(), dist.display().to_string()]);
+    // The sentence encoder, when `cargo xtask setup` fetched it, reads unknown verbs live.
+    let encoder = tools::encoder_dir(root);
+    if !rest.iter().any(|a| a == "--encoder") && encoder.join("model.safetensors").is_file() {
+        args.extend(["--encoder".into(), encoder.display().to_string()]);
+    }
     args.extend(rest.iter().cloned());
     println!("starting the server; open the URL it prints");
     tools::run(

@@ -1,8 +1,12 @@
-//! A small wrapper over tract-onnx for the world model's networks: parse and optimise an ONNX
-//! file once, then run steps. Nothing else in the crate sees tract.
+//! The crate's neural networks: the world model's ONNX networks through a small wrapper over
+//! tract-onnx (parse and optimise once, then run steps; nothing else in the crate sees tract), and
+//! the sentence encoder that reads unknown verbs ([`sentence`], plain matrix products).
 //!
-//! A model has two inputs, `object` `[1, 9H + 7 + 9F]` and `vertices` `[1, N, 3(H + F) + 9]` with N
+//! A world-model network has two inputs, `object` `[1, 9H + 7 + 9F]` and `vertices` `[1, N, 3(H + F) + 9]` with N
 //! symbolic (N = 0 allowed), and one output `future` `[1, 9F]` (see [`crate::world`]).
+
+pub mod sentence;
+pub mod wordpiece;
 
 use std::sync::Arc;
 
@@ -38,11 +42,12 @@ pub enum NnError {
     /// The file is too large to be one of our models.
     #[error("ONNX model is {0} bytes, over the {MAX_MODEL_BYTES}-byte limit")]
     TooLarge(usize),
-    /// tract could not parse, type or optimise the graph.
-    #[error("ONNX model does not load: {0}")]
+    /// The file does not parse as a model (tract could not parse, type or optimise an ONNX
+    /// graph; a safetensors file is malformed or lacks a tensor).
+    #[error("model does not load: {0}")]
     Load(String),
-    /// The model's inputs or output do not match the expected shape.
-    #[error("ONNX model shape: {0}")]
+    /// The model's inputs, outputs or tensors do not have the expected shape.
+    #[error("model shape: {0}")]
     Shape(String),
     /// Inference failed.
     #[error("ONNX inference: {0}")]

@@ -10,7 +10,8 @@ use super::choice::{
     describe_mention, nearest_by_verb,
 };
 use super::kind::{K, held_state, resolve_kind};
-use super::lexicon::{DETERMINERS, NEGATIONS, PREPOSITIONS, SUBJECTS, V, is_known};
+use super::lexicon::{AUXILIARIES, DETERMINERS, NEGATIONS, PREPOSITIONS, SUBJECTS, V, is_known};
+use super::meaning::{self, VerbMeanings};
 use super::mentions::{self, Mention};
 use super::parse::{self, Event, Link};
 use super::script::{ScriptBuilder, rewrite};
@@ -38,10 +39,17 @@ pub fn check_text(text: &str) -> Result<&str, PlanError> {
     Ok(trimmed)
 }
 
-/// The built-in planner's answer for `text`.
+/// The built-in planner's answer for `text`, reading verbs the lexicon lacks through the
+/// distilled table ([`meaning::distilled`]).
 pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
+    plan_builtin_with(text, meaning::distilled())
+}
+
+/// [`plan_builtin`] with another source of verb meanings (the server's live encoder).
+pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan, PlanError> {
     let text = check_text(text)?;
-    let toks = tokenize(text);
+    let mut toks = tokenize(text);
+    meaning::read_unknown_verbs(&mut toks, meanings);
     let t = Toks(&toks);
     let mentions = mentions::find_mentions(&t);
     let verbs = parse::verb_flags(&t, &mentions);
@@ -427,6 +435,19 @@ fn interpretations_of(t: &Toks, acted: &[(&Event, Option<&'static str>)]) -> Vec
             continue;
         };
         let lemma = e.lemma.as_str();
+        // A verb read by meaning is always listed, with its similarity.
+        if let Some(m) = t.get(e.verb_idx).and_then(|x| x.meant.as_ref())
+            && m.close
+        {
+            if !out.iter().any(|i| i.phrase == m.written) {
+                out.push(Interpretation {
+                    phrase: m.written.clone(),
+                    meaning: meaning.to_string(),
+                    similarity: Some((m.similarity * 100.0).round() / 100.0),
+                });
+            }
+            continue;
+        }
         // Walking, turning and waiting verbs all name the step they write.
         let locomotion = matches!(
             meaning,
@@ -528,26 +549,6 @@ fn body_only_plan(
     Ok(plan)
 }
 
-/// Words between a subject and its verb that are not the verb.
-const AUXILIARIES: &[&str] = &[
-    "be",
-    "is",
-    "are",
-    "was",
-    "do",
-    "does",
-    "did",
-    "just",
-    "then",
-    "slowly",
-    "quickly",
-    "carefully",
-    "gently",
-    "now",
-    "also",
-    "first",
-];
-
 /// A word of English the planner knows: a lexicon lemma or a function word.
 fn is_english(w: &str) -> bool {
     is_known(w)
@@ -627,19 +628,30 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
         let from = if verb > subject + 1 { verb - 1 } else { verb };
         (
             surface(t, from, (verb + 2).min(t.len())),
-            "an action with no step: it is not acted out",
+            "an action with no step: it is not acted out".to_string(),
         )
     } else if super::lexicon::verb(t.w(verb)).is_some() {
         (
             word.clone(),
-            "a verb with no step here: it is not acted out",
+            "a verb with no step here: it is not acted out".to_string(),
+        )
+    } else if let Some(m) = t.get(verb).and_then(|x| x.meant.as_ref()) {
+        (
+            m.written.clone(),
+            format!(
+                "an unknown verb: the nearest step, {} (similarity {:.2}), is not close enough, so it is not acted out",
+                m.nearest, m.similarity
+            ),
         )
     } else {
-        (word.clone(), "an unknown verb: it is not acted out")
+        (
+            word.clone(),
+            "an unknown verb: it is not acted out".to_string(),
+        )
     };
     let ignored = vec![Ignored {
         phrase: phrase.clone(),
-        reason: reason.to_string(),
+        reason,
     }];
     let target = mentions.iter().find(|m| !m.excluded);
     let (object, body_parts, actions, note) = match target.and_then(|m| catalogue::by_id(m.id)) {

@@ -627,6 +627,26 @@ pub(crate) fn is_known(w: &str) -> bool {
     vocab().binary_search(&w).is_ok()
 }
 
+/// Words between a subject and its verb that are not the verb.
+pub(crate) const AUXILIARIES: &[&str] = &[
+    "be",
+    "is",
+    "are",
+    "was",
+    "do",
+    "does",
+    "did",
+    "just",
+    "then",
+    "slowly",
+    "quickly",
+    "carefully",
+    "gently",
+    "now",
+    "also",
+    "first",
+];
+
 /// Words that name the person acting (also lemmas the lemmatiser must keep).
 pub(crate) const SUBJECTS: &[&str] = &[
     "person",

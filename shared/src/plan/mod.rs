@@ -6,7 +6,7 @@
 //! - [`evaluate`] and friends: Q1/Q2 accuracy on evaluation lines.
 //!
 //! The built-in planner in layers, each using only those above it: `lexicon` (words and their
-//! meanings; verbs come from the action families), `text` (tokens and lemmas), `mentions` (object
+//! meanings; verbs come from the action families), `text` (tokens and lemmas), `meaning` (verbs the lexicon lacks, by meaning), `mentions` (object
 //! phrases), `params` (numbers, directions, named body parts), `parse` (verbs, clauses, events),
 //! `kind` (what each event does), `choice` (the object and first-contact parts), `script` (the
 //! steps, written by each event's action family), and `builtin`, which runs them in order.
@@ -17,6 +17,7 @@ mod error;
 pub(crate) mod kind;
 pub(crate) mod lexicon;
 pub mod llm;
+pub mod meaning;
 pub(crate) mod mentions;
 pub(crate) mod params;
 pub(crate) mod parse;
@@ -25,7 +26,8 @@ pub(crate) mod script;
 mod text;
 mod types;
 
-pub use builtin::{check_text, plan_builtin};
+pub use builtin::{check_text, plan_builtin, plan_builtin_with};
+pub use meaning::{Nearest, VerbMeanings};
 
 /// One step in plain motion language ("waves with the left hand", "walks forward 2 metres").
 pub fn describe_step(action: &Action) -> String {

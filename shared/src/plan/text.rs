@@ -21,6 +21,20 @@ pub(crate) struct Tok {
     pub num: Option<f32>,
     /// A punctuation mark that separates clauses or sentences: one of `, ; : . ! ?`.
     pub punct: Option<char>,
+    /// A verb the lexicon lacks, read by meaning (`plan::meaning`).
+    pub meant: Option<Meant>,
+}
+
+/// An unknown verb and the known verb nearest to it in meaning.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Meant {
+    /// The words as written ("hurdles", "hangs up").
+    pub written: String,
+    /// The nearest known verb; the token's lemma when `close`.
+    pub nearest: String,
+    pub similarity: f32,
+    /// Close enough to stand in.
+    pub close: bool,
 }
 
 impl Tok {
@@ -33,6 +47,7 @@ impl Tok {
             ing,
             num: None,
             punct: None,
+            meant: None,
         }
     }
 }
@@ -179,6 +194,21 @@ pub(crate) fn lemma(word: &str) -> (String, bool, bool) {
         return (word.to_string(), false, false);
     }
     let ing = word.ends_with("ing");
+    let candidates = base_form_candidates(word);
+    for (c, plural) in candidates {
+        if lexicon::is_known(&c) {
+            return (c, plural, ing);
+        }
+    }
+    if let Some(fixed) = nearest_spelling(word) {
+        return lemma(fixed);
+    }
+    (word.to_string(), false, ing)
+}
+
+/// The base forms `word` may be an inflection of, most likely first, each with whether the
+/// inflection was a plural -s: "hurdles" may be "hurdle" or "hurdl"; "skipped" may be "skip".
+pub(crate) fn base_form_candidates(word: &str) -> Vec<(String, bool)> {
     let mut candidates: Vec<(String, bool)> = Vec::with_capacity(8);
     let push = |c: &mut Vec<(String, bool)>, s: String, plural: bool| c.push((s, plural));
     if let Some(stem) = word.strip_suffix("ies") {
@@ -212,19 +242,7 @@ pub(crate) fn lemma(word: &str) -> (String, bool, bool) {
             push(&mut candidates, format!("{s}ie"), false);
         }
     }
-    if let Some(stem) = word.strip_suffix("ly") {
-        // adverbs are kept as they are, but "slowly" etc. are not lemmas we need.
-        let _ = stem;
-    }
-    for (c, plural) in candidates {
-        if lexicon::is_known(&c) {
-            return (c, plural, ing);
-        }
-    }
-    if let Some(fixed) = nearest_spelling(word) {
-        return lemma(fixed);
-    }
-    (word.to_string(), false, ing)
+    candidates
 }
 
 /// An object noun one typing slip away from `word` (a letter dropped, added, changed or two
@@ -326,6 +344,7 @@ pub(crate) fn tokenize(text: &str) -> Vec<Tok> {
                     ing: false,
                     num: Some(v),
                     punct: None,
+                    meant: None,
                 });
             }
             // A unit glued to the number: 2m, 90deg, 3s.
@@ -356,6 +375,7 @@ pub(crate) fn tokenize(text: &str) -> Vec<Tok> {
                 ing: false,
                 num: None,
                 punct: Some(c),
+                meant: None,
             }),
             '°' => out.push(Tok::word("degree".to_string())),
             '&' | '+' => out.push(Tok::word("and".to_string())),
