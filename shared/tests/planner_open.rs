@@ -180,6 +180,17 @@ fn an_unknown_verb_about_a_person_still_animates_and_says_it_was_not_acted_out()
         "{:?}",
         plan.ignored
     );
+    // An exercise named with "do" is a noun, not a verb and its particle ("push" "ups").
+    let exercise = plan_builtin("a man does push-ups on the floor").unwrap();
+    assert_eq!(exercise.object, None);
+    assert!(
+        exercise
+            .ignored
+            .iter()
+            .any(|i| i.phrase == "does pushups" && i.reason.contains("no step")),
+        "{:?}",
+        exercise.ignored
+    );
     let alone = plan_builtin("someone cartwheels").expect("not a dead end");
     assert_eq!(alone.object, None);
     assert!(matches!(alone.actions.as_slice(), [Action::Idle { .. }]));

@@ -115,6 +115,28 @@ test('a dance plays with no object in the scene, and the card says there is none
   }
 });
 
+test('a verb read by meaning shows its similarity, and a plan without an object fetches no world model', async () => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
+  const models = [];
+  page.on('request', (r) => {
+    if (r.url().includes('/assets/models/')) models.push(r.url());
+  });
+  try {
+    await waitForFrame(page);
+    const { sequence } = await generate(page, 'a person waltzes around');
+    assert.equal(sequence.object, null);
+    const read = await page.locator('#plan-card ul.interpretations li').allTextContents();
+    assert.ok(
+      read.some((l) => /^"waltzes around" → dance \(similarity 0\.[7-9]\d\)$/.test(l)),
+      JSON.stringify(read),
+    );
+    assert.deepEqual(models, [], 'world models fetched for a plan without an object');
+    assert.deepEqual(errors, []);
+  } finally {
+    await context.close();
+  }
+});
+
 test('the plan card lists what it read differently and what it left out', async () => {
   const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0&seed=1`);
   try {

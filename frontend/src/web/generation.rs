@@ -13,7 +13,7 @@ use crate::seed;
 use crate::stages::StageTimes;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline;
+use interdreamer_core::pipeline::{self, WorldModels};
 use interdreamer_core::plan::Plan;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -202,15 +202,16 @@ pub(super) async fn generate_in_slices(
     stages.record("object", (dom::now_s() - started) * 1000.0);
     show_stages(stages, object.is_ok().then_some("models"));
     let object = object?;
-    // The world models: fetched once, then reused.
+    // The world models: fetched once, then reused; a plan without an object runs none.
     let t = dom::now_s();
     let cached = viewer.borrow().world.clone();
-    let models = match cached {
-        Some(models) => models,
-        None => {
+    let models = match (cached, &object) {
+        (_, None) => None,
+        (Some(models), Some(_)) => Some(models),
+        (None, Some(_)) => {
             let models = Rc::new(PageWorldModels::load().await?);
             viewer.borrow_mut().world = Some(models.clone());
-            models
+            Some(models)
         }
     };
     stages.record("models", (dom::now_s() - t) * 1000.0);
@@ -241,7 +242,10 @@ pub(super) async fn generate_in_slices(
         return Err(cancelled());
     }
     let body = viewer.borrow().body.clone();
-    let world = models.world_models();
+    let world = match &models {
+        Some(m) => m.world_models(),
+        None => WorldModels::for_body_only(),
+    };
     // The core's driver sequences the stages; the page runs it in slices between frames.
     let mut run = pipeline::GenerationRun::new(
         prompt,

@@ -28,9 +28,10 @@ use crate::optim::{
 use crate::plan::Plan;
 use crate::retrieval::{ContactMapDb, RetrievalError, Retrieved};
 use crate::sequence::{FrameContacts, Generator, Sequence, SequenceError};
+use crate::world::eval::{Reference, ReferencePredictor};
 use crate::world::features::{decode_future, encode_step};
 use crate::world::{
-    ActionPoints, ActionVariant, RolloutError, STEP_FRAMES, StepPredictor, WorldError,
+    ActionPoints, ActionVariant, ModelShape, RolloutError, STEP_FRAMES, StepPredictor, WorldError,
 };
 
 /// Errors of the interaction stage.
@@ -349,6 +350,24 @@ pub struct WorldModels<'a> {
     pub initial: Option<&'a dyn StepPredictor>,
     /// The rollout model.
     pub rollout: &'a dyn StepPredictor,
+}
+
+/// The stand-in of [`WorldModels::for_body_only`]: the object stays where it is.
+static STILL: ReferencePredictor = ReferencePredictor {
+    reference: Reference::Still,
+    shape: ModelShape::ROLLOUT,
+};
+
+impl WorldModels<'static> {
+    /// What to pass for a plan without an object, whose run never steps a world model: the page
+    /// then fetches no network.
+    pub fn for_body_only() -> Self {
+        WorldModels {
+            variant: ActionVariant::NoAction,
+            initial: None,
+            rollout: &STILL,
+        }
+    }
 }
 
 /// What the interaction stage did.

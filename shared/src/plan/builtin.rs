@@ -624,7 +624,17 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
     }
     // "does a cartwheel": the action is the noun after "does a"; "stands on one leg": a known
     // verb that has no step here.
-    let (phrase, reason) = if DETERMINERS.contains(&t.w(verb)) {
+    // "does push-ups": the action is a noun after "do".
+    let done = matches!(t.wb(verb, 1), "do" | "does" | "did");
+    let (phrase, reason) = if done
+        && !DETERMINERS.contains(&t.w(verb))
+        && super::lexicon::verb(t.w(verb)).is_none()
+    {
+        (
+            surface(t, verb - 1, verb + 1),
+            "an action with no step: it is not acted out".to_string(),
+        )
+    } else if DETERMINERS.contains(&t.w(verb)) {
         let from = if verb > subject + 1 { verb - 1 } else { verb };
         (
             surface(t, from, (verb + 2).min(t.len())),

@@ -362,7 +362,20 @@ pub(crate) fn tokenize(text: &str) -> Vec<Tok> {
                     break;
                 }
             }
-            let raw: String = chars.get(start..i).unwrap_or_default().iter().collect();
+            let mut raw: String = chars.get(start..i).unwrap_or_default().iter().collect();
+            // "push-ups", "sit-ups": an exercise is one noun, not a verb and a particle.
+            for tail in ["-ups", "-up"] {
+                let n = tail.chars().count();
+                let follows = chars
+                    .get(i..i + n)
+                    .is_some_and(|w| w.iter().copied().eq(tail.chars()));
+                let ends = !chars.get(i + n).is_some_and(|c| c.is_alphabetic());
+                if follows && ends {
+                    raw.push_str(tail.trim_start_matches('-'));
+                    i += n;
+                    break;
+                }
+            }
             let raw = raw.replace('’', "'");
             push_word(&mut out, &raw);
             continue;
@@ -483,6 +496,20 @@ pub(crate) fn is_negation(t: &Toks, k: usize) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_exercise_with_a_hyphen_is_one_word() {
+        let ws: Vec<String> = tokenize("does push-ups, then a warm-up; picks it up-")
+            .into_iter()
+            .map(|t| t.surface)
+            .collect();
+        assert_eq!(
+            ws,
+            [
+                "does", "pushups", ",", "then", "a", "warmup", ";", "picks", "it", "up"
+            ]
+        );
+    }
 
     #[test]
     fn lemmas_of_common_forms() {
