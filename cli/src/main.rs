@@ -11,6 +11,7 @@ mod verbs;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use interdreamer_server::config::{LogFormat, ServeConfig};
+use interdreamer_server::listen;
 use interdreamer_server::meaning::EncoderMeanings;
 use interdreamer_server::planning::Planner;
 use interdreamer_server::t2m::T2mService;
@@ -155,15 +156,46 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
         AppState::with_all(config.web_root, planner, t2m, Some(shares)),
         limits,
     );
-    axum::serve(
-        listener,
-        app.into_make_service_with_connect_info::<std::net::SocketAddr>(),
-    )
-    .with_graceful_shutdown(async {
-        let _ = tokio::signal::ctrl_c().await;
-    })
-    .await
-    .context("server failed")
+    let mut connections = config.connections.clone();
+    let open_files = raise_open_file_limit();
+    connections.max_connections =
+        listen::cap_for_open_files(connections.max_connections, open_files);
+    tracing::info!(
+        max_connections = connections.max_connections,
+        open_files,
+        header_timeout_s = connections.header_timeout_s,
+        "connection limits"
+    );
+    listen::serve(listener, app, &connections, listen::shutdown_signal()).await;
+    tracing::info!("stopped");
+    Ok(())
+}
+
+/// Raises the soft open-file limit to the hard one (every connection is a descriptor) and
+/// returns the limit in force.
+#[cfg(unix)]
+fn raise_open_file_limit() -> u64 {
+    use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
+    let limit = getrlimit(Resource::Nofile);
+    let current = limit.current.unwrap_or(u64::MAX);
+    // An unlimited hard limit still meets the kernel's own cap; ask for a generous number.
+    let wanted = limit.maximum.unwrap_or(1 << 20);
+    if current < wanted {
+        let raised = Rlimit {
+            current: Some(wanted),
+            maximum: limit.maximum,
+        };
+        match setrlimit(Resource::Nofile, raised) {
+            Ok(()) => return wanted,
+            Err(e) => tracing::warn!(error = %e, "cannot raise the open-file limit"),
+        }
+    }
+    current
+}
+
+#[cfg(not(unix))]
+fn raise_open_file_limit() -> u64 {
+    u64::MAX
 }
 
 fn main() -> anyhow::Result<()> {

@@ -33,6 +33,8 @@ pub struct ServeConfig {
     pub t2m: crate::t2m::T2mConfig,
     #[command(flatten)]
     pub rate_limits: crate::rate_limit::RateLimitConfig,
+    #[command(flatten)]
+    pub connections: crate::listen::ConnectionConfig,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

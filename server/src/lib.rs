@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod error;
+pub mod listen;
 pub mod meaning;
 pub mod planning;
 pub mod rate_limit;
@@ -226,7 +227,8 @@ pub fn app(state: AppState) -> Router {
 }
 
 /// The whole application router, with `limits` on planning and sharing. Serve it with
-/// `into_make_service_with_connect_info::<SocketAddr>()` so that the limits see each client.
+/// [`listen::serve`] (or `into_make_service_with_connect_info::<SocketAddr>()`) so that the limits
+/// see each client.
 pub fn app_with_limits(state: AppState, limits: rate_limit::RateLimits) -> Router {
     let static_files = web::static_files(state.web_root());
     Router::new()

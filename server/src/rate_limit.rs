@@ -4,12 +4,14 @@
 //! A token bucket per client IP address: `per_minute` requests a minute on average, bursts of up
 //! to `burst`. A request over the limit gets 429 with `Retry-After` (whole seconds until a token
 //! is back) and a JSON error, before its body is read. The client is the TCP peer, or with
-//! `--trust-forwarded-for` (behind a reverse proxy that sets it) the last address in
-//! `X-Forwarded-For`. The table of clients is bounded: past [`MAX_TRACKED_CLIENTS`], clients
+//! `--trust-forwarded-for` (behind a reverse proxy that appends it) the last address of the last
+//! `X-Forwarded-For` line, the one the proxy wrote (a client can write its own lines and entries
+//! before it). IPv6 clients are limited per /64, the block one host is usually given. The table
+//! of clients is bounded: past [`MAX_TRACKED_CLIENTS`], clients
 //! whose bucket has refilled are forgotten (they would start full anyway).
 
 use std::collections::HashMap;
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -136,17 +138,46 @@ impl RateLimiter {
         if self.trust_forwarded_for
             && let Some(ip) = request
                 .headers()
-                .get("x-forwarded-for")
+                .get_all("x-forwarded-for")
+                .iter()
+                .next_back()
                 .and_then(|v| v.to_str().ok())
                 .and_then(|v| v.rsplit(',').next())
-                .and_then(|last| last.trim().parse::<IpAddr>().ok())
+                .and_then(forwarded_address)
         {
-            return ip;
+            return bucket_of(ip);
         }
         request
             .extensions()
             .get::<ConnectInfo<SocketAddr>>()
-            .map_or(IpAddr::V4(Ipv4Addr::UNSPECIFIED), |c| c.0.ip())
+            .map_or(IpAddr::V4(Ipv4Addr::UNSPECIFIED), |c| bucket_of(c.0.ip()))
+    }
+}
+
+/// The address an `X-Forwarded-For` entry names: a bare address, an IPv4 address with a port, or
+/// a bracketed IPv6 address with or without a port.
+fn forwarded_address(entry: &str) -> Option<IpAddr> {
+    let entry = entry.trim();
+    entry
+        .parse::<IpAddr>()
+        .ok()
+        .or_else(|| entry.parse::<SocketAddr>().ok().map(|a| a.ip()))
+        .or_else(|| {
+            entry
+                .strip_prefix('[')
+                .and_then(|e| e.strip_suffix(']'))
+                .and_then(|e| e.parse().ok())
+        })
+}
+
+/// The bucket of an address: itself for IPv4 (and IPv4-mapped IPv6), its /64 for IPv6.
+pub fn bucket_of(ip: IpAddr) -> IpAddr {
+    match ip {
+        IpAddr::V6(v6) => match v6.to_ipv4_mapped() {
+            Some(v4) => IpAddr::V4(v4),
+            None => IpAddr::V6(Ipv6Addr::from(u128::from(v6) & !u128::from(u64::MAX))),
+        },
+        v4 => v4,
     }
 }
 
@@ -176,6 +207,51 @@ pub async fn limit(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn forwarded(lines: &[&str]) -> IpAddr {
+        let limiter = RateLimiter::new(60, 1, true).unwrap();
+        let mut request = axum::http::Request::builder();
+        for line in lines {
+            request = request.header("x-forwarded-for", *line);
+        }
+        let mut request = request.body(axum::body::Body::empty()).unwrap();
+        request
+            .extensions_mut()
+            .insert(ConnectInfo(SocketAddr::from(([127, 0, 0, 1], 9))));
+        limiter.client_of(&request)
+    }
+
+    #[test]
+    fn the_proxys_entry_is_the_client_however_the_client_writes_its_own() {
+        let proxy_saw = IpAddr::V4(Ipv4Addr::new(203, 0, 113, 7));
+        // The client's own line comes first; the proxy appends its line last.
+        assert_eq!(forwarded(&["1.1.1.1", "9.9.9.9, 203.0.113.7"]), proxy_saw);
+        assert_eq!(forwarded(&["1.1.1.1, 203.0.113.7"]), proxy_saw);
+        // An entry with a port is still its address, not the proxy's.
+        assert_eq!(forwarded(&["203.0.113.7:51234"]), proxy_saw);
+        assert_eq!(
+            forwarded(&["[2001:db8:1:2:3:4:5:6]:443"]),
+            "2001:db8:1:2::".parse::<IpAddr>().unwrap()
+        );
+        // Garbage falls back to the peer.
+        assert_eq!(forwarded(&["unknown"]), IpAddr::V4(Ipv4Addr::LOCALHOST));
+    }
+
+    #[test]
+    fn ipv6_clients_share_a_bucket_per_64_and_mapped_ipv4_is_ipv4() {
+        let a: IpAddr = "2001:db8:aa:bb:1::1".parse().unwrap();
+        let b: IpAddr = "2001:db8:aa:bb:ffff::9".parse().unwrap();
+        let c: IpAddr = "2001:db8:aa:bc::1".parse().unwrap();
+        assert_eq!(bucket_of(a), bucket_of(b));
+        assert_ne!(bucket_of(a), bucket_of(c));
+        let mapped: IpAddr = "::ffff:10.0.0.1".parse().unwrap();
+        assert_eq!(bucket_of(mapped), A);
+        // One /64 is one client: rotating addresses inside it does not reset the limit.
+        let limiter = RateLimiter::new(6, 1, false).unwrap();
+        let t0 = Instant::now();
+        assert_eq!(limiter.check(bucket_of(a), t0), Ok(()));
+        assert!(limiter.check(bucket_of(b), t0).is_err());
+    }
 
     const A: IpAddr = IpAddr::V4(Ipv4Addr::new(10, 0, 0, 1));
     const B: IpAddr = IpAddr::V4(Ipv4Addr::new(10, 0, 0, 2));

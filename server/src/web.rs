@@ -1,13 +1,16 @@
 //! The static web app: pre-compressed files, MIME types, cache and security headers.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use axum::Router;
-use axum::extract::Request;
+use axum::extract::{Request, State};
 use axum::http::{HeaderValue, header};
 use axum::middleware::{self, Next};
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 use tower_http::services::{ServeDir, ServeFile};
+
+use crate::AppError;
 
 /// The Content-Security-Policy of every response. Scripts only from our origin; wasm compilation
 /// is allowed by `'wasm-unsafe-eval'` (not `'unsafe-eval'`); no inline scripts or styles, no
@@ -21,7 +24,10 @@ pub const CACHE_IMMUTABLE: &str = "public, max-age=31536000, immutable";
 /// Cache policy for everything else: always revalidate.
 pub const CACHE_REVALIDATE: &str = "no-cache";
 
-/// Serves `web_root`, preferring `.br` and `.gz` siblings when the client accepts them.
+/// Serves `web_root`, preferring `.br` and `.gz` siblings when the client accepts them. A path
+/// that names a file (its last segment has an extension, or a content hash) which is not there,
+/// and any traversal attempt, get 404 with `no-store`; other paths are the app's routes and get
+/// `index.html`.
 pub fn static_files(web_root: &Path) -> Router {
     let index = web_root.join("index.html");
     let serve_dir = ServeDir::new(web_root)
@@ -32,9 +38,41 @@ pub fn static_files(web_root: &Path) -> Router {
                 .precompressed_br()
                 .precompressed_gzip(),
         );
+    let root = Arc::new(web_root.to_path_buf());
     Router::new()
         .fallback_service(serve_dir)
         .layer(middleware::from_fn(cache_headers))
+        .layer(middleware::from_fn_with_state(root, missing_files))
+}
+
+/// 404 for [`names_a_missing_file`] paths: a deploy must never let browsers and CDNs cache the
+/// app's HTML under a script's name for a year.
+async fn missing_files(State(root): State<Arc<PathBuf>>, request: Request, next: Next) -> Response {
+    if names_a_missing_file(&root, request.uri().path()) {
+        let mut response = AppError::NotFound("no such file".into()).into_response();
+        response
+            .headers_mut()
+            .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+        return response;
+    }
+    next.run(request).await
+}
+
+/// Whether `path` asks for a file that `root` does not hold, or tries to leave `root`.
+pub fn names_a_missing_file(root: &Path, path: &str) -> bool {
+    let segments: Vec<&str> = path.split('/').filter(|s| !s.is_empty()).collect();
+    let traversal = segments.iter().any(|s| {
+        let lower = s.to_ascii_lowercase();
+        *s == ".." || lower.contains("%2e%2e") || lower.contains("%2f") || s.contains('\\')
+    });
+    if traversal {
+        return true;
+    }
+    let Some(last) = segments.last() else {
+        return false;
+    };
+    let names_a_file = is_content_hashed(path) || last.contains('.');
+    names_a_file && !root.join(segments.join("/")).is_file()
 }
 
 /// True for file names that carry a content hash: a `.`-separated part of exactly 16 hex digits.

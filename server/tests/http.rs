@@ -204,7 +204,37 @@ async fn unknown_app_paths_fall_back_to_the_app_and_traversal_is_refused() {
         "/%2e%2e/secret.txt",
     ] {
         let response = get(root.path(), uri, None).await;
+        assert_eq!(response.status(), StatusCode::NOT_FOUND, "{uri}");
         let body = String::from_utf8_lossy(&body_bytes(response).await).to_string();
         assert!(!body.contains("TOP-SECRET"), "{uri}");
     }
+}
+
+#[tokio::test]
+async fn a_missing_file_is_404_with_no_cache_not_the_app_under_its_name() {
+    let root = web_root();
+    for uri in [
+        "/pkg/interdreamer_web.0123456789abcdef.js",
+        "/pkg/interdreamer_web_bg.0123456789abcdef.wasm",
+        "/assets/objects/nothing.idob",
+        "/favicon.png",
+    ] {
+        let response = get(root.path(), uri, None).await;
+        assert_eq!(response.status(), StatusCode::NOT_FOUND, "{uri}");
+        let cache = response
+            .headers()
+            .get(header::CACHE_CONTROL)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default()
+            .to_string();
+        assert!(
+            !cache.contains("immutable") && !cache.contains("max-age"),
+            "{uri}: {cache}"
+        );
+        let body = String::from_utf8(body_bytes(response).await).unwrap();
+        assert!(!body.contains("InterDreamer"), "{uri}: the app shell");
+    }
+    // A file that is there is still served.
+    let response = get(root.path(), "/index.html", None).await;
+    assert_eq!(response.status(), StatusCode::OK);
 }

@@ -37,11 +37,11 @@ fn meanings() -> Arc<EncoderMeanings> {
 
 #[test]
 fn the_committed_table_is_the_encoders_answer_on_its_sample() {
-    let sample = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../shared/tests/data/verb_meanings_sample.tsv"),
-    )
-    .unwrap();
+    // The core crate's folder `shared/` in this repository (not the one beside it).
+    let core = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("shared");
+    let sample = std::fs::read_to_string(core.join("tests/data/verb_meanings_sample.tsv")).unwrap();
     let m = meanings();
     let table = meaning::distilled();
     let mut checked = 0;
