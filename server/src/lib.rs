@@ -28,8 +28,11 @@ use tower_http::trace::TraceLayer;
 pub use error::AppError;
 use planning::{Planner, PlannerChoice};
 
-/// The largest request body `/api/plan` accepts.
-pub const MAX_PLAN_REQUEST_BYTES: usize = 16 * 1024;
+/// The largest request body `/api/plan` accepts: the longest text the planner takes
+/// ([`interdreamer_core::plan::MAX_TEXT_CHARS`]), every character an emoji JSON-escaped as a
+/// surrogate pair (`\ud83d\ude00`, 12 bytes), fits with room for the other fields, so the body
+/// limit never refuses a text the text limit allows.
+pub const MAX_PLAN_REQUEST_BYTES: usize = 32 * 1024;
 
 /// Everything the handlers share.
 #[derive(Clone)]

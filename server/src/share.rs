@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::{Path as UrlPath, State};
-use axum::http::StatusCode;
+use axum::http::{HeaderMap, StatusCode};
 use interdreamer_core::sequence::Sequence;
 use rusqlite::{Connection, OptionalExtension, params};
 use serde::Serialize;
@@ -250,11 +250,46 @@ fn store(state: &AppState) -> Result<ShareStore, AppError> {
         .ok_or_else(|| AppError::NotFound("sharing is not configured on this server".into()))
 }
 
+/// Refuses a share another site's page could make from its visitors' browsers: the body must be
+/// declared JSON (a cross-site form can only send form types and `text/plain`; a cross-site
+/// `fetch` with JSON needs a CORS preflight this server never grants), and an `Origin`, when the
+/// browser sends one, must be this server's own host.
+pub fn check_same_site(headers: &HeaderMap) -> Result<(), AppError> {
+    let content_type = headers
+        .get(axum::http::header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or_default();
+    let essence = content_type.split(';').next().unwrap_or_default().trim();
+    if !essence.eq_ignore_ascii_case("application/json") {
+        return Err(AppError::UnsupportedMediaType(
+            "a share is sent as Content-Type: application/json".into(),
+        ));
+    }
+    if let Some(origin) = headers
+        .get(axum::http::header::ORIGIN)
+        .and_then(|v| v.to_str().ok())
+    {
+        let host = headers
+            .get(axum::http::header::HOST)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default();
+        let origin_host = origin.split_once("://").map_or("", |(_, h)| h);
+        if host.is_empty() || !origin_host.eq_ignore_ascii_case(host) {
+            return Err(AppError::Forbidden(
+                "shares are made from this site's own page".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// `POST /api/share`: validates and stores a sequence; `201 {"id", "url"}`.
 pub async fn create(
     State(state): State<AppState>,
+    headers: HeaderMap,
     body: Result<Bytes, axum::extract::rejection::BytesRejection>,
 ) -> Result<(StatusCode, Json<Created>), AppError> {
+    check_same_site(&headers)?;
     let body = body.map_err(|r| {
         if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
             AppError::PayloadTooLarge {

@@ -39,6 +39,23 @@ fn nested(depth: usize) -> String {
 }
 
 #[tokio::test]
+async fn the_longest_text_fits_the_body_limit_however_it_is_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let start = "a person kicks the ball ";
+    let emoji = MAX_TEXT_CHARS - start.chars().count();
+    // Each emoji as a JSON-escaped surrogate pair: 12 bytes for one character.
+    let body = format!(r#"{{"text":"{start}{}"}}"#, r"\ud83d\ude00".repeat(emoji));
+    assert!(body.len() > 16 * 1024, "{} bytes", body.len());
+    let text: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(
+        text["text"].as_str().unwrap().chars().count(),
+        MAX_TEXT_CHARS
+    );
+    let (status, json) = post(&state(dir.path()), "/api/plan", body).await;
+    assert_eq!(status, StatusCode::OK, "{json}");
+}
+
+#[tokio::test]
 async fn each_over_limit_input_gets_a_clear_4xx_json_error() {
     let dir = tempfile::tempdir().unwrap();
     let state = state(dir.path());

@@ -256,7 +256,7 @@ async fn the_browser_learns_only_that_an_llm_exists() {
 #[tokio::test]
 async fn oversized_request_body_is_a_413_json_error() {
     let state = AppState::new("/nonexistent");
-    let (status, error) = post_plan(state, json!({"text": "a".repeat(20_000)})).await;
+    let (status, error) = post_plan(state, json!({"text": "a".repeat(40_000)})).await;
     assert_eq!(status, StatusCode::PAYLOAD_TOO_LARGE);
     assert_eq!(error["error"]["code"], "payload_too_large");
 }

@@ -244,3 +244,45 @@ async fn a_share_is_sent_gzip_encoded_to_clients_that_accept_it_and_decodes_to_t
     assert!(!share::accepts_gzip("gzip;q=0"));
     assert!(!share::accepts_gzip("br, deflate"));
 }
+
+#[tokio::test]
+async fn another_sites_page_cannot_make_shares_from_its_visitors_browsers() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = state(dir.path());
+    let json = sequence_json("a person kicks the ball", 3);
+    let request = |content_type: Option<&str>, origin: Option<&str>| {
+        let mut r = Request::post("/api/share").header(header::HOST, "interdreamer.example");
+        if let Some(t) = content_type {
+            r = r.header(header::CONTENT_TYPE, t);
+        }
+        if let Some(o) = origin {
+            r = r.header(header::ORIGIN, o);
+        }
+        r.body(Body::from(json.clone())).unwrap()
+    };
+    // What a cross-site form can send: no JSON type, so no share.
+    for t in [
+        None,
+        Some("text/plain"),
+        Some("application/x-www-form-urlencoded"),
+    ] {
+        let (status, body) = send(&state, request(t, None)).await;
+        assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE, "{t:?}");
+        let error: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        assert_eq!(error["error"]["code"], "unsupported_media_type");
+    }
+    // Another site's origin is refused; the site's own page and clients without an Origin
+    // (curl, the CLI) are not.
+    let json_type = Some("application/json; charset=utf-8");
+    let (status, _) = send(&state, request(json_type, Some("https://evil.example"))).await;
+    assert_eq!(status, StatusCode::FORBIDDEN);
+    for origin in [Some("https://interdreamer.example"), None] {
+        let (status, body) = send(&state, request(json_type, origin)).await;
+        assert_eq!(
+            status,
+            StatusCode::CREATED,
+            "{origin:?}: {}",
+            String::from_utf8_lossy(&body)
+        );
+    }
+}

@@ -164,3 +164,22 @@ fn same_text_same_plan() {
     let t = "After sitting on the chair, a person picks up the small box with the left hand and walks 2 metres forward.";
     assert_eq!(plan_builtin(t), plan_builtin(t));
 }
+
+#[test]
+fn a_long_prompt_of_many_steps_gets_its_own_plan_within_the_limits() {
+    use interdreamer_core::plan::{MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES};
+    let steps =
+        vec!["picks up the small box, puts it down, kicks the ball and sits on the chair"; 16]
+            .join(", then ");
+    let text = format!("a person {steps}");
+    assert!(text.chars().count() <= MAX_TEXT_CHARS);
+    let plan = plan_builtin(&text).expect("the planner's own plan is valid");
+    assert!(plan.actions.len() >= 30, "{} steps", plan.actions.len());
+    plan.validate().unwrap();
+    assert!(plan.reasoning.len() <= MAX_REASONING_LINES);
+    assert!(
+        plan.reasoning
+            .iter()
+            .all(|l| l.chars().count() <= MAX_REASONING_LINE_CHARS)
+    );
+}

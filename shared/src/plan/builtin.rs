@@ -18,7 +18,7 @@ use super::script::{ScriptBuilder, rewrite};
 use super::text::{Toks, tokenize};
 use super::types::{
     Action, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS,
-    MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo, Side,
+    MAX_REASONING_LINES, MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo, Side,
 };
 
 use crate::object::catalogue::{self, Category};
@@ -359,7 +359,7 @@ pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan
         body_parts,
         rewritten,
         actions,
-        reasoning,
+        reasoning: fit_reasoning(reasoning),
         planner: PlannerInfo::Builtin {
             fallback_reason: None,
         },
@@ -374,6 +374,28 @@ pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan
 fn cap<T>(mut notes: Vec<T>) -> Vec<T> {
     notes.truncate(MAX_NOTES);
     notes
+}
+
+/// The reasoning within the plan's limits: each line cut to [`MAX_REASONING_LINE_CHARS`] (ending
+/// "…"), and lines past [`MAX_REASONING_LINES`] left out, the last line kept saying so. A long
+/// prompt's own plan is never refused ("Steps in time order" of 60 steps is a long line).
+fn fit_reasoning(lines: Vec<String>) -> Vec<String> {
+    let mut out: Vec<String> = lines
+        .into_iter()
+        .map(|mut l| {
+            if let Some((cut, _)) = l.char_indices().nth(MAX_REASONING_LINE_CHARS - 1) {
+                l.truncate(cut);
+                l.push('…');
+            }
+            l
+        })
+        .collect();
+    if out.len() > MAX_REASONING_LINES {
+        let left = out.len() - (MAX_REASONING_LINES - 1);
+        out.truncate(MAX_REASONING_LINES - 1);
+        out.push(format!("({left} more lines of reasoning left out.)"));
+    }
+    out
 }
 
 /// The words of a mention as written.
@@ -538,7 +560,7 @@ fn body_only_plan(
         body_parts: Vec::new(),
         rewritten: rewrite(&actions),
         actions,
-        reasoning,
+        reasoning: fit_reasoning(reasoning),
         planner: PlannerInfo::Builtin {
             fallback_reason: None,
         },
@@ -692,7 +714,7 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
         body_parts,
         rewritten: rewrite(&actions),
         actions,
-        reasoning: vec![note],
+        reasoning: fit_reasoning(vec![note]),
         planner: PlannerInfo::Builtin {
             fallback_reason: None,
         },
