@@ -127,6 +127,10 @@ async fn api_not_found() -> AppError {
     AppError::NotFound("no such API route".into())
 }
 
+async fn api_method_not_allowed() -> AppError {
+    AppError::MethodNotAllowed("this API route does not take that method".into())
+}
+
 /// What the browser may know about the server: whether LLM planning and text-to-motion are
 /// available. Never the LLM's URL, model or key, nor the text-to-motion URL.
 #[derive(Serialize)]
@@ -222,6 +226,7 @@ fn api_routes(limits: &rate_limit::RateLimits) -> Router<AppState> {
         .route("/retrieval/class/{class}", get(retrieval::for_class))
         .route("/retrieval/{category}", get(retrieval::for_category))
         .fallback(api_not_found)
+        .method_not_allowed_fallback(api_method_not_allowed)
 }
 
 /// The whole application router, without rate limits (see [`app_with_limits`]).

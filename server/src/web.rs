@@ -46,8 +46,12 @@ pub fn static_files(web_root: &Path) -> Router {
 }
 
 /// 404 for [`names_a_missing_file`] paths: a deploy must never let browsers and CDNs cache the
-/// app's HTML under a script's name for a year.
+/// app's HTML under a script's name for a year. A path whose percent-escapes are not UTF-8 is a
+/// JSON 400, like every other error.
 async fn missing_files(State(root): State<Arc<PathBuf>>, request: Request, next: Next) -> Response {
+    if String::from_utf8(percent_decoded(request.uri().path())).is_err() {
+        return AppError::BadRequest("the path is not UTF-8".into()).into_response();
+    }
     if names_a_missing_file(&root, request.uri().path()) {
         let mut response = AppError::NotFound("no such file".into()).into_response();
         response
@@ -58,8 +62,37 @@ async fn missing_files(State(root): State<Arc<PathBuf>>, request: Request, next:
     next.run(request).await
 }
 
-/// Whether `path` asks for a file that `root` does not hold, or tries to leave `root`.
+/// The bytes `path` stands for, its `%XX` escapes decoded (a malformed escape stays as written).
+fn percent_decoded(path: &str) -> Vec<u8> {
+    let bytes = path.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while let Some(&b) = bytes.get(i) {
+        let hex = bytes
+            .get(i + 1..i + 3)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .and_then(|h| u8::from_str_radix(h, 16).ok());
+        match (b, hex) {
+            (b'%', Some(v)) => {
+                out.push(v);
+                i += 3;
+            }
+            _ => {
+                out.push(b);
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Whether `path` asks for a file that `root` does not hold, or tries to leave `root`. A path
+/// with an empty segment (`//assets`) counts as leaving: a redirect to it would read as another
+/// host.
 pub fn names_a_missing_file(root: &Path, path: &str) -> bool {
+    if path.starts_with("//") || path.contains("/./") {
+        return true;
+    }
     let segments: Vec<&str> = path.split('/').filter(|s| !s.is_empty()).collect();
     let traversal = segments.iter().any(|s| {
         let lower = s.to_ascii_lowercase();

@@ -238,3 +238,37 @@ async fn a_missing_file_is_404_with_no_cache_not_the_app_under_its_name() {
     let response = get(root.path(), "/index.html", None).await;
     assert_eq!(response.status(), StatusCode::OK);
 }
+
+#[tokio::test]
+async fn odd_paths_and_methods_get_json_errors_and_never_an_open_redirect() {
+    let root = web_root();
+    // "//assets" would be redirected to "//assets/", another host to a browser.
+    for uri in ["//assets", "//evil.example/x", "/%ff%fe", "/assets/./x.js"] {
+        let response = get(root.path(), uri, None).await;
+        assert!(
+            response.status().is_client_error(),
+            "{uri}: {}",
+            response.status()
+        );
+        assert!(response.headers().get(header::LOCATION).is_none(), "{uri}");
+        let content_type = response
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or_default()
+            .to_string();
+        assert!(
+            content_type.starts_with("application/json"),
+            "{uri}: {content_type}"
+        );
+    }
+    // A route with the wrong method: 405 with a JSON body.
+    let request = Request::delete("/api/plan").body(Body::empty()).unwrap();
+    let response = app(AppState::new(root.path()))
+        .oneshot(request)
+        .await
+        .unwrap();
+    assert_eq!(response.status(), StatusCode::METHOD_NOT_ALLOWED);
+    let body: serde_json::Value = serde_json::from_slice(&body_bytes(response).await).unwrap();
+    assert_eq!(body["error"]["code"], "method_not_allowed");
+}
