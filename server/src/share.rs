@@ -48,10 +48,20 @@ pub enum ShareError {
     Poisoned,
 }
 
-/// The store (cheap to clone; one connection behind a mutex, used from blocking tasks).
+/// How many read-only connections serve uncached reads, and so how many such reads run at once
+/// (the rest wait their turn as tasks, not as threads).
+pub const READ_CONNECTIONS: usize = 4;
+
+/// The store (cheap to clone; used from blocking tasks): one writing connection, and
+/// [`READ_CONNECTIONS`] read-only ones, so that reads never queue behind a write waiting for the
+/// database's lock (WAL readers see the last commit while a writer works).
 #[derive(Clone)]
 pub struct ShareStore {
     conn: Arc<Mutex<Connection>>,
+    readers: Arc<Vec<Mutex<Connection>>>,
+    next_reader: Arc<std::sync::atomic::AtomicUsize>,
+    /// One permit per read connection, taken before a read goes to a blocking thread.
+    pub(crate) read_slots: Arc<tokio::sync::Semaphore>,
     cache: Arc<Mutex<ReadCache>>,
 }
 
@@ -166,8 +176,22 @@ impl ShareStore {
                  sequence TEXT NOT NULL
              ) STRICT;",
         )?;
+        let readers = (0..READ_CONNECTIONS)
+            .map(|_| {
+                let reader = Connection::open_with_flags(
+                    path,
+                    rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY
+                        | rusqlite::OpenFlags::SQLITE_OPEN_NO_MUTEX,
+                )?;
+                reader.busy_timeout(std::time::Duration::from_secs(5))?;
+                Ok(Mutex::new(reader))
+            })
+            .collect::<Result<Vec<_>, ShareError>>()?;
         Ok(Self {
             conn: Arc::new(Mutex::new(conn)),
+            readers: Arc::new(readers),
+            next_reader: Arc::default(),
+            read_slots: Arc::new(tokio::sync::Semaphore::new(READ_CONNECTIONS)),
             cache: Arc::default(),
         })
     }
@@ -217,9 +241,21 @@ impl ShareStore {
         Ok(Some(document))
     }
 
-    /// The document stored under `id`, read from the database.
+    /// The document stored under `id`, read from the database by a free read connection.
     pub fn get(&self, id: &str) -> Result<Option<String>, ShareError> {
-        let conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        use std::sync::atomic::Ordering;
+        let n = self.readers.len();
+        let start = self.next_reader.fetch_add(1, Ordering::Relaxed);
+        let free = (0..n).find_map(|k| self.readers.get((start + k) % n)?.try_lock().ok());
+        let conn = match free {
+            Some(conn) => conn,
+            None => self
+                .readers
+                .get(start % n.max(1))
+                .ok_or(ShareError::Poisoned)?
+                .lock()
+                .map_err(|_| ShareError::Poisoned)?,
+        };
         Ok(conn
             .query_row(
                 "SELECT sequence FROM shares WHERE id = ?1",
@@ -351,9 +387,22 @@ pub async fn fetch(
         .and_then(|c| c.by_id.get(&id).cloned())
     {
         Some(hit) => Some(hit),
-        None => tokio::task::spawn_blocking(move || store.document(&id))
+        None => {
+            // At most one blocking read per read connection; the rest wait here as tasks.
+            let slot = store
+                .read_slots
+                .clone()
+                .acquire_owned()
+                .await
+                .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))?;
+            tokio::task::spawn_blocking(move || {
+                let found = store.document(&id);
+                drop(slot);
+                found
+            })
             .await
-            .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))??,
+            .map_err(|e| AppError::Internal(anyhow::anyhow!("share reader: {e}")))??
+        }
     };
     let Some(document) = found else {
         return Err(AppError::NotFound("no such share".into()));

@@ -286,3 +286,29 @@ async fn another_sites_page_cannot_make_shares_from_its_visitors_browsers() {
         );
     }
 }
+
+#[test]
+fn reads_do_not_queue_behind_a_write_that_waits_for_the_database() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("shares.db");
+    let store = ShareStore::open(&db).unwrap();
+    let json = sequence_json("a person kicks the ball", 5);
+    let id = store.insert(&json).unwrap();
+    // Another process holds the write lock, so the next insert waits (up to the 5 s busy
+    // timeout) with the writing connection.
+    let other = rusqlite::Connection::open(&db).unwrap();
+    other.execute_batch("BEGIN IMMEDIATE").unwrap();
+    let writer = {
+        let store = store.clone();
+        let json = json.clone();
+        std::thread::spawn(move || store.insert(&json))
+    };
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let start = std::time::Instant::now();
+    let back = store.get(&id).unwrap();
+    let took = start.elapsed();
+    assert_eq!(back.as_deref(), Some(json.as_str()));
+    assert!(took < std::time::Duration::from_secs(1), "{took:?}");
+    other.execute_batch("COMMIT").unwrap();
+    assert!(writer.join().unwrap().is_ok());
+}
