@@ -189,6 +189,14 @@ fn the_server_answers_while_two_thousand_idle_connections_are_open() {
             .unwrap()
             .contains("Too many open files")
     );
+    // The gauge counts them (and the request that asks).
+    let metrics = get(server.addr, "/metrics", Duration::from_secs(5)).unwrap();
+    let open: i64 = metrics
+        .lines()
+        .find_map(|l| l.strip_prefix("interdreamer_open_connections "))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no gauge in {metrics}"));
+    assert!(open > 2000, "{open}");
 }
 
 #[test]

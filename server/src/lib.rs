@@ -7,6 +7,7 @@ pub mod config;
 pub mod error;
 pub mod listen;
 pub mod meaning;
+pub mod metrics;
 pub mod planning;
 pub mod rate_limit;
 pub mod retrieval;
@@ -241,9 +242,11 @@ pub fn app_with_limits(state: AppState, limits: rate_limit::RateLimits) -> Route
     let static_files = web::static_files(state.web_root());
     Router::new()
         .route("/healthz", get(healthz))
+        .route("/metrics", get(metrics::handler))
         .nest("/api", api_routes(&limits))
         .with_state(state)
         .fallback_service(static_files)
         .layer(middleware::from_fn(web::security_headers))
+        .layer(middleware::from_fn(metrics::record))
         .layer(TraceLayer::new_for_http())
 }

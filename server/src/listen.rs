@@ -131,10 +131,12 @@ pub async fn serve(
             .timer(TokioTimer::new())
             .header_read_timeout(header_timeout);
         let connection = graceful.watch(builder.serve_connection(TokioIo::new(stream), service));
+        crate::metrics::METRICS.connections(1);
         tokio::spawn(async move {
             if let Err(e) = connection.await {
                 tracing::debug!(%remote, error = %e, "connection closed with an error");
             }
+            crate::metrics::METRICS.connections(-1);
             drop(permit);
         });
     }

@@ -268,6 +268,7 @@ impl ShareStore {
 
 impl From<ShareError> for AppError {
     fn from(e: ShareError) -> Self {
+        crate::metrics::METRICS.share_store_error();
         AppError::Internal(anyhow::Error::new(e))
     }
 }

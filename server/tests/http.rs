@@ -272,3 +272,46 @@ async fn odd_paths_and_methods_get_json_errors_and_never_an_open_redirect() {
     let body: serde_json::Value = serde_json::from_slice(&body_bytes(response).await).unwrap();
     assert_eq!(body["error"]["code"], "method_not_allowed");
 }
+
+#[tokio::test]
+async fn metrics_count_requests_by_route_and_status_in_prometheus_text() {
+    let root = web_root();
+    let count = |text: &str, line_start: &str| -> u64 {
+        text.lines()
+            .find_map(|l| l.strip_prefix(line_start))
+            .and_then(|n| n.trim().parse().ok())
+            .unwrap_or(0)
+    };
+    let metrics = || async {
+        let response = get(root.path(), "/metrics", None).await;
+        assert_eq!(response.status(), StatusCode::OK);
+        let content_type = response.headers()[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert!(
+            content_type.starts_with("text/plain; version=0.0.4"),
+            "{content_type}"
+        );
+        String::from_utf8(body_bytes(response).await).unwrap()
+    };
+    let ok = r#"interdreamer_http_requests_total{route="/healthz",status="200"} "#;
+    let missing = r#"interdreamer_http_requests_total{route="/api/other",status="404"} "#;
+    let before = metrics().await;
+    for _ in 0..3 {
+        get(root.path(), "/healthz", None).await;
+    }
+    get(root.path(), "/api/nothing/here", None).await;
+    let after = metrics().await;
+    // Other tests of this binary run at the same time: at least this test's requests.
+    assert!(count(&after, ok) >= count(&before, ok) + 3, "{after}");
+    assert!(count(&after, missing) > count(&before, missing), "{after}");
+    let total = count(&after, "interdreamer_http_request_duration_seconds_count ");
+    let inf = count(
+        &after,
+        r#"interdreamer_http_request_duration_seconds_bucket{le="+Inf"} "#,
+    );
+    assert!(total >= 4 && inf == total, "{after}");
+    assert!(after.contains("# TYPE interdreamer_open_connections gauge"));
+    assert!(after.contains("interdreamer_share_store_errors_total "));
+}
