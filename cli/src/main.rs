@@ -136,7 +136,28 @@ async fn serve(config: ServeConfig) -> anyhow::Result<()> {
     let t2m = T2mService::new(&config.t2m)?;
     let db_path = interdreamer_server::share::database_path(&config.database_url);
     let shares = interdreamer_server::share::ShareStore::open(&db_path)
-        .with_context(|| format!("cannot open the share store {}", db_path.display()))?;
+        .with_context(|| format!("cannot open the share store {}", db_path.display()))?
+        .with_policy(config.share_policy);
+    if config.share_policy.share_max_age_days > 0 {
+        // Expire at start, then every hour.
+        let store = shares.clone();
+        tokio::spawn(async move {
+            let mut hourly = tokio::time::interval(std::time::Duration::from_secs(3600));
+            loop {
+                hourly.tick().await;
+                let store = store.clone();
+                let now = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_secs() as i64);
+                match tokio::task::spawn_blocking(move || store.expire(now)).await {
+                    Ok(Ok(gone)) if gone > 0 => tracing::info!(gone, "expired shares deleted"),
+                    Ok(Ok(_)) => {}
+                    Ok(Err(e)) => tracing::warn!(error = %e, "share expiry failed"),
+                    Err(e) => tracing::warn!(error = %e, "share expiry task failed"),
+                }
+            }
+        });
+    }
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .with_context(|| format!("cannot listen on {}", config.addr))?;

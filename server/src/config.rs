@@ -35,6 +35,8 @@ pub struct ServeConfig {
     pub rate_limits: crate::rate_limit::RateLimitConfig,
     #[command(flatten)]
     pub connections: crate::listen::ConnectionConfig,
+    #[command(flatten)]
+    pub share_policy: crate::share::SharePolicy,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

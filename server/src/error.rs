@@ -18,6 +18,9 @@ pub enum AppError {
     /// The request is refused for where it comes from (another site's page).
     #[error("{0}")]
     Forbidden(String),
+    /// A store is full (the share quota).
+    #[error("{0}")]
+    InsufficientStorage(String),
     /// The route exists but not for this method.
     #[error("{0}")]
     MethodNotAllowed(String),
@@ -59,6 +62,7 @@ impl AppError {
             AppError::NotFound(_) => (StatusCode::NOT_FOUND, "not_found"),
             AppError::BadRequest(_) => (StatusCode::BAD_REQUEST, "bad_request"),
             AppError::Forbidden(_) => (StatusCode::FORBIDDEN, "forbidden"),
+            AppError::InsufficientStorage(_) => (StatusCode::INSUFFICIENT_STORAGE, "store_full"),
             AppError::MethodNotAllowed(_) => (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"),
             AppError::UnsupportedMediaType(_) => {
                 (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")

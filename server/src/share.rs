@@ -44,8 +44,23 @@ pub enum ShareError {
     },
     #[error("no randomness from the operating system: {0}")]
     Random(String),
+    /// The quota of [`SharePolicy::share_quota`] is reached.
+    #[error("the share store is full ({0} shares)")]
+    Full(u64),
     #[error("the share store is unavailable (a writer panicked)")]
     Poisoned,
+}
+
+/// How long shares are kept and how many may be stored: the flags of `interdreamer serve`. Both
+/// are off by default, since nothing a user shared should be lost unless the operator decides.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct SharePolicy {
+    /// Delete shares older than this many days (checked at start and every hour; 0: keep all).
+    #[arg(long, env = "INTERDREAMER_SHARE_MAX_AGE_DAYS", default_value_t = 0)]
+    pub share_max_age_days: u32,
+    /// The most shares stored at once; past it new shares get 507 (0: no quota).
+    #[arg(long, env = "INTERDREAMER_SHARE_QUOTA", default_value_t = 0)]
+    pub share_quota: u64,
 }
 
 /// How many read-only connections serve uncached reads, and so how many such reads run at once
@@ -63,6 +78,7 @@ pub struct ShareStore {
     /// One permit per read connection, taken before a read goes to a blocking thread.
     pub(crate) read_slots: Arc<tokio::sync::Semaphore>,
     cache: Arc<Mutex<ReadCache>>,
+    policy: SharePolicy,
 }
 
 /// A stored document as it is sent: the bytes, and their gzip form.
@@ -193,7 +209,41 @@ impl ShareStore {
             next_reader: Arc::default(),
             read_slots: Arc::new(tokio::sync::Semaphore::new(READ_CONNECTIONS)),
             cache: Arc::default(),
+            policy: SharePolicy::default(),
         })
+    }
+
+    /// This store under `policy`.
+    pub fn with_policy(mut self, policy: SharePolicy) -> Self {
+        self.policy = policy;
+        self
+    }
+
+    /// How many shares are stored.
+    pub fn count(&self) -> Result<u64, ShareError> {
+        let conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        let n: i64 = conn.query_row("SELECT count(*) FROM shares", [], |r| r.get(0))?;
+        Ok(u64::try_from(n).unwrap_or(0))
+    }
+
+    /// Deletes the shares the policy's age limit has passed at `now_unix_s`; how many went.
+    pub fn expire(&self, now_unix_s: i64) -> Result<usize, ShareError> {
+        if self.policy.share_max_age_days == 0 {
+            return Ok(0);
+        }
+        let oldest = now_unix_s - i64::from(self.policy.share_max_age_days) * 86_400;
+        let conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        let gone = conn.execute(
+            "DELETE FROM shares WHERE created_unix_s < ?1",
+            params![oldest],
+        )?;
+        drop(conn);
+        if gone > 0
+            && let Ok(mut cache) = self.cache.lock()
+        {
+            *cache = ReadCache::default();
+        }
+        Ok(gone)
     }
 
     /// Stores a document (already validated) and returns its new id once it is durable.
@@ -202,6 +252,12 @@ impl ShareStore {
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_secs() as i64);
         let mut conn = self.conn.lock().map_err(|_| ShareError::Poisoned)?;
+        if self.policy.share_quota > 0 {
+            let n: i64 = conn.query_row("SELECT count(*) FROM shares", [], |r| r.get(0))?;
+            if u64::try_from(n).unwrap_or(0) >= self.policy.share_quota {
+                return Err(ShareError::Full(self.policy.share_quota));
+            }
+        }
         loop {
             let id = new_id()?;
             let tx = conn.transaction()?;
@@ -268,6 +324,9 @@ impl ShareStore {
 
 impl From<ShareError> for AppError {
     fn from(e: ShareError) -> Self {
+        if let ShareError::Full(_) = e {
+            return AppError::InsufficientStorage(e.to_string());
+        }
         crate::metrics::METRICS.share_store_error();
         AppError::Internal(anyhow::Error::new(e))
     }

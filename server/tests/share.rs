@@ -312,3 +312,59 @@ fn reads_do_not_queue_behind_a_write_that_waits_for_the_database() {
     other.execute_batch("COMMIT").unwrap();
     assert!(writer.join().unwrap().is_ok());
 }
+
+#[tokio::test]
+async fn the_quota_refuses_new_shares_with_507_and_expiry_deletes_only_old_ones() {
+    use interdreamer_server::share::SharePolicy;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("index.html"), "<!doctype html>").unwrap();
+    let db = dir.path().join("shares.db");
+    let policy = SharePolicy {
+        share_max_age_days: 30,
+        share_quota: 2,
+    };
+    let store = ShareStore::open(&db).unwrap().with_policy(policy);
+    let state = AppState::with_all(
+        dir.path(),
+        Planner::builtin_only(),
+        None,
+        Some(store.clone()),
+    );
+    let json = sequence_json("a person kicks the ball", 7);
+    let mut ids = Vec::new();
+    for _ in 0..2 {
+        let (status, body) = send(&state, post(json.clone())).await;
+        assert_eq!(status, StatusCode::CREATED);
+        let v: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        ids.push(v["id"].as_str().unwrap().to_string());
+    }
+    let (status, body) = send(&state, post(json.clone())).await;
+    assert_eq!(status, StatusCode::INSUFFICIENT_STORAGE);
+    let error: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(error["error"]["code"], "store_full");
+    // The first share is 40 days old: expiry at 30 days deletes it and keeps the other.
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs() as i64;
+    rusqlite::Connection::open(&db)
+        .unwrap()
+        .execute(
+            "UPDATE shares SET created_unix_s = ?1 WHERE id = ?2",
+            rusqlite::params![now - 40 * 86_400, ids[0]],
+        )
+        .unwrap();
+    assert_eq!(store.expire(now).unwrap(), 1);
+    assert_eq!(store.count().unwrap(), 1);
+    let (status, _) = send(&state, get(&format!("/api/share/{}", ids[0]))).await;
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    let (status, _) = send(&state, get(&format!("/api/share/{}", ids[1]))).await;
+    assert_eq!(status, StatusCode::OK);
+    // Room again under the quota.
+    let (status, _) = send(&state, post(json)).await;
+    assert_eq!(status, StatusCode::CREATED);
+    // Without a policy nothing expires.
+    let keep = ShareStore::open(&dir.path().join("keep.db")).unwrap();
+    keep.insert("{}").unwrap();
+    assert_eq!(keep.expire(now + 100 * 365 * 86_400).unwrap(), 0);
+}
