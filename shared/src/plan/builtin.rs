@@ -40,9 +40,9 @@ pub fn check_text(text: &str) -> Result<&str, PlanError> {
 }
 
 /// The built-in planner's answer for `text`, reading verbs the lexicon lacks through the
-/// distilled table ([`meaning::distilled`]).
+/// distilled table ([`meaning::Distilled`]).
 pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
-    plan_builtin_with(text, meaning::distilled())
+    plan_builtin_with(text, &meaning::Distilled)
 }
 
 /// [`plan_builtin`] with another source of verb meanings (the server's live encoder).

@@ -220,6 +220,25 @@ pub fn distilled() -> &'static DistilledVerbs {
     TABLE.get_or_init(|| DistilledVerbs::parse(DISTILLED_TSV))
 }
 
+/// The committed table as a source of meanings, parsed only when a sentence first has a word
+/// to look up (a map of 11,211 verbs), so sentences the lexicon knows whole never pay for it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Distilled;
+
+impl VerbMeanings for Distilled {
+    fn nearest(&self, verb: &str) -> Option<Nearest> {
+        distilled().nearest(verb)
+    }
+
+    fn lemma(&self, surface: &str) -> Option<String> {
+        distilled().lemma(surface)
+    }
+
+    fn is_phrasal(&self, verb: &str) -> bool {
+        distilled().is_phrasal(verb)
+    }
+}
+
 /// Particles that make a phrasal verb with the word before them.
 const PARTICLES: &[&str] = &[
     "up", "down", "off", "out", "over", "away", "back", "around", "about", "aside", "on", "in",
