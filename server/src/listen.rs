@@ -36,16 +36,6 @@ pub struct ConnectionConfig {
     pub drain_s: f64,
 }
 
-impl Default for ConnectionConfig {
-    fn default() -> Self {
-        Self {
-            max_connections: 4096,
-            header_timeout_s: 10.0,
-            drain_s: 10.0,
-        }
-    }
-}
-
 /// Seconds as a duration, clamped to [0.05 s, 1 h] (a bad flag never disables the timeout).
 fn seconds(s: f64) -> Duration {
     Duration::from_secs_f64(if s.is_finite() {

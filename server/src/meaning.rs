@@ -5,7 +5,7 @@
 //! seen alone.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -16,19 +16,11 @@ use interdreamer_core::plan::meaning::{
     verb_phrase,
 };
 
-/// Where the encoder's files are looked for when no folder is named: `$INTERDREAMER_ENCODER_DIR`.
-pub const ENCODER_DIR_VAR: &str = "INTERDREAMER_ENCODER_DIR";
-
-/// The folder of the model files as the PyPI package's `model.zip` unpacks.
-pub const ENCODER_FOLDER: &str = "all-MiniLM-L6-v2";
-
 /// The encoder with the embeddings of every known verb, and the answers given so far.
 pub struct EncoderMeanings {
     encoder: SentenceEncoder,
     targets: Vec<(&'static str, Vec<f32>)>,
     cache: Mutex<HashMap<String, Nearest>>,
-    /// Where the files came from, for the log.
-    pub dir: PathBuf,
 }
 
 impl EncoderMeanings {
@@ -49,7 +41,6 @@ impl EncoderMeanings {
             encoder,
             targets,
             cache: Mutex::new(HashMap::new()),
-            dir: dir.to_path_buf(),
         })
     }
 
@@ -122,11 +113,4 @@ impl VerbMeanings for EncoderMeanings {
             .lemma(surface)
             .or_else(|| Some(surface.to_string()))
     }
-}
-
-/// The encoder folder to use: `dir` when given, else `$INTERDREAMER_ENCODER_DIR`; `None` when
-/// neither is set (the built-in planner then reads unknown verbs through the distilled table).
-pub fn encoder_dir(dir: Option<&Path>) -> Option<PathBuf> {
-    dir.map(Path::to_path_buf)
-        .or_else(|| std::env::var_os(ENCODER_DIR_VAR).map(PathBuf::from))
 }

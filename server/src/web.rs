@@ -89,7 +89,7 @@ fn percent_decoded(path: &str) -> Vec<u8> {
 /// Whether `path` asks for a file that `root` does not hold, or tries to leave `root`. A path
 /// with an empty segment (`//assets`) counts as leaving: a redirect to it would read as another
 /// host.
-pub fn names_a_missing_file(root: &Path, path: &str) -> bool {
+fn names_a_missing_file(root: &Path, path: &str) -> bool {
     if path.starts_with("//") || path.contains("/./") {
         return true;
     }

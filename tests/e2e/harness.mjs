@@ -1,8 +1,9 @@
 // The browser end-to-end harness: starts the real server on a free loopback port and drives
 // real headless Debian Chromium through playwright-core (which never downloads a browser).
 
-import { spawn } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { execFileSync, spawn } from 'node:child_process';
+import { mkdirSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
@@ -126,4 +127,19 @@ export function regionStats(image, x0, y0, x1, y1, predicate = () => false) {
     hitFraction: hits / n,
     hitCentroid: hits ? [hitX / hits, hitY / hits] : null,
   };
+}
+
+/** `interdreamer generate` (`$INTERDREAMER_BIN`) on the files the server serves: the summary
+ * line and the sequence, to compare with the page's. */
+export function nativeGenerate(text, seed) {
+  const dir = mkdtempSync(join(tmpdir(), 'interdreamer-gen-'));
+  const out = join(dir, 'seq.json');
+  const root = env('INTERDREAMER_WEB_ROOT');
+  const line = execFileSync(env('INTERDREAMER_BIN'), [
+    'generate', '--text', text, '--seed', String(seed), '--out', out,
+    '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
+    '--contact-maps', `${root}/assets/retrieval/contact_maps.idcm`,
+  ], { encoding: 'utf8', timeout: 180_000 });
+  const json = readFileSync(out, 'utf8');
+  return { summary: JSON.parse(line.trim().split('\n').pop()), json, sequence: JSON.parse(json) };
 }

@@ -5,12 +5,10 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { readFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { startServer, launchBrowser, openPage, waitForFrame, captureCanvas } from './harness.mjs';
+import { startServer, launchBrowser, openPage, waitForFrame, captureCanvas, nativeGenerate } from './harness.mjs';
 
 let server;
 let browser;
@@ -38,18 +36,6 @@ async function generate(page, text) {
   return { data, sequence: JSON.parse(await page.evaluate(() => window.interdreamerSequence)) };
 }
 
-function native(text, seed) {
-  const dir = mkdtempSync(join(tmpdir(), 'interdreamer-open-'));
-  const out = join(dir, 'seq.json');
-  const root = process.env.INTERDREAMER_WEB_ROOT;
-  const line = execFileSync(process.env.INTERDREAMER_BIN, [
-    'generate', '--text', text, '--seed', String(seed), '--out', out,
-    '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
-    '--contact-maps', `${root}/assets/retrieval/contact_maps.idcm`,
-  ], { encoding: 'utf8', timeout: 180_000 });
-  return { summary: JSON.parse(line.trim().split('\n').pop()), json: readFileSync(out, 'utf8') };
-}
-
 test('a sample of the wide set generates in the page as it does natively', async (t) => {
   assert.ok(SAMPLE.length >= 7, `${SAMPLE.length} lines sampled`);
   assert.ok(SAMPLE.some((l) => l.object.includes(null)), 'the sample has a sentence without an object');
@@ -58,7 +44,7 @@ test('a sample of the wide set generates in the page as it does natively', async
     await waitForFrame(page);
     for (const line of SAMPLE) {
       const web = await generate(page, line.text);
-      const cli = native(line.text, 2);
+      const cli = nativeGenerate(line.text, 2);
       t.diagnostic(`${line.text} -> ${web.sequence.object} (${web.sequence.human.length} frames)`);
       assert.equal(web.data.sequenceFingerprint, cli.summary.sequence_fingerprint, line.text);
       assert.equal(web.sequence.object, cli.summary.object, line.text);

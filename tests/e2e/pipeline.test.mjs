@@ -11,10 +11,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join } from 'node:path';
-import { startServer, launchBrowser, openPage, waitForFrame } from './harness.mjs';
+import { startServer, launchBrowser, openPage, waitForFrame, nativeGenerate } from './harness.mjs';
 
 let server;
 let browser;
@@ -43,20 +40,6 @@ async function generate(page, text) {
   return { data, json, sequence: JSON.parse(json) };
 }
 
-/** `interdreamer generate` on the files the server serves: the summary line and the sequence. */
-function native(bin, text, seed) {
-  const dir = mkdtempSync(join(tmpdir(), 'interdreamer-gen-'));
-  const out = join(dir, 'seq.json');
-  const root = process.env.INTERDREAMER_WEB_ROOT;
-  const line = execFileSync(bin, [
-    'generate', '--text', text, '--seed', String(seed), '--out', out,
-    '--models', `${root}/assets/models`, '--objects', `${root}/assets/objects`,
-    '--contact-maps', `${root}/assets/retrieval/contact_maps.idcm`,
-  ], { encoding: 'utf8', timeout: 120_000 });
-  const json = readFileSync(out, 'utf8');
-  return { summary: JSON.parse(line.trim().split('\n').pop()), json, sequence: JSON.parse(json) };
-}
-
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const stageTimes = (signal) => Object.fromEntries(
   signal.split(',').map((s) => s.split(':')).map(([k, v]) => [k, Number(v)]),
@@ -69,12 +52,12 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     // A five-step prompt with another seed must match byte for byte as well.
     await page.fill('#seed', '4');
     const five = await generate(page, BENCH[1][1]);
-    const fiveNative = native(process.env.INTERDREAMER_BIN, BENCH[1][1], 4);
+    const fiveNative = nativeGenerate(BENCH[1][1], 4);
     assert.equal(five.sequence.seed, 4);
     assert.ok(five.json === fiveNative.json, 'the five-step sequence differs between the page and the CLI');
     await page.fill('#seed', '1');
     const web = await generate(page, CARRY);
-    const cli = native(process.env.INTERDREAMER_BIN, CARRY, 1);
+    const cli = nativeGenerate(CARRY, 1);
     const a = web.sequence;
     const b = cli.sequence;
     assert.equal(a.generator.object_motion, 'world_model:contact_vertices');
@@ -128,7 +111,7 @@ test('the page runs the same pipeline as the native CLI', async (t) => {
     // A sequence that fails a gate fails it the same way in both (sitting sinks into the seat).
     const sit = 'A person sits on the black chair.';
     await generate(page, sit);
-    const sitNative = native(process.env.INTERDREAMER_BIN, sit, 1);
+    const sitNative = nativeGenerate(sit, 1);
     await page.waitForFunction(() => document.body.dataset.quality, null, { timeout: 60_000 });
     const sitQuality = await page.evaluate(() => ({
       ok: document.body.dataset.quality,
@@ -281,7 +264,7 @@ test('generation never freezes the page, shows its progress, and can be cancelle
 });
 
 test('a regenerate link makes the same sequence as the CLI; a link from another version says so', async () => {
-  const cli = native(process.env.INTERDREAMER_BIN, CARRY, 7);
+  const cli = nativeGenerate(CARRY, 7);
   const version = cli.sequence.generator.version;
   const fragment = `prompt=${encodeURIComponent(CARRY)}&seed=7&v=${encodeURIComponent(version)}`;
   const { context, page, errors } = await openPage(browser, `${server.url}/?autoplay=0#${fragment}`);
