@@ -102,6 +102,18 @@ fn generate_writes_the_sequence_it_summarises() {
             "floating_frames"
         ]
     );
+    // The deepest body vertex inside the box is placed: its SMPL part and frame.
+    let inside = quality["gates"]
+        .as_array()
+        .and_then(|g| g.iter().find(|g| g["name"] == "body_in_object_mm"))
+        .expect("the body-in-object gate");
+    if inside["value"].as_f64().expect("a value") > 0.0 {
+        let at = inside["at"].as_str().expect("where the deepest vertex is");
+        let (part, frame) = at.split_once(", frame ").expect("`<part>, frame <n>`");
+        assert!(interdreamer_core::body::JOINT_NAMES.contains(&part), "{at}");
+        let frame: usize = frame.parse().expect("a frame number");
+        assert!(frame < seq.frame_count(), "{at}");
+    }
     let outcomes: Vec<(&str, bool)> = quality["outcomes"]
         .as_array()
         .expect("outcomes")

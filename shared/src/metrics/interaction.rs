@@ -55,6 +55,9 @@ pub struct InteractionMetrics {
     pub worst_frame_penetration_pct: f32,
     /// How deep the deepest contact-mesh vertex is inside the object (metres, 0 if none).
     pub max_body_in_object_m: f32,
+    /// Where that vertex is: its SMPL part ([`crate::body::JOINT_NAMES`] index) and frame.
+    pub body_in_object_part: Option<usize>,
+    pub body_in_object_frame: Option<usize>,
     /// How far a holding part's centre moved over the object's surface during a hold, the
     /// largest over the holds and their parts (metres, in the object's frame).
     pub max_grip_slide_m: f32,
@@ -109,6 +112,7 @@ pub fn interaction_metrics(
         .iter()
         .map(|&p| (p, body.contact.coarse_part_vertices(p)))
         .collect();
+    let part_labels = body.contact.part_labels();
     let samples = object.sample_points();
     let hull = object.mesh.positions();
     let aabb = object.mesh.aabb();
@@ -194,14 +198,16 @@ pub fn interaction_metrics(
             }
         }
         // The deepest body vertex inside the object (only those inside its bounding box can be).
-        for p in &skinned {
+        for (v, p) in skinned.iter().enumerate() {
             let q = object_from_world.transform_point(*p);
             if q.cmplt(aabb.min).any() || q.cmpgt(aabb.max).any() {
                 continue;
             }
             let d = object.signed_distance(q);
-            if d < 0.0 {
-                metrics.max_body_in_object_m = metrics.max_body_in_object_m.max(-d);
+            if d < 0.0 && -d > metrics.max_body_in_object_m {
+                metrics.max_body_in_object_m = -d;
+                metrics.body_in_object_part = part_labels.get(v).map(|&l| usize::from(l));
+                metrics.body_in_object_frame = Some(f);
             }
         }
         // Pene.: only where the object is within reach of the body.

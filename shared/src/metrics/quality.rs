@@ -27,6 +27,9 @@ pub struct Gate {
     /// The largest value that passes.
     pub limit: f32,
     pub ok: bool,
+    /// Where the value was measured, for people ("left_wrist, frame 120"), when it is one place.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub at: Option<String>,
 }
 
 /// Whether a sequence holds and does what its text says.
@@ -57,6 +60,7 @@ impl Quality {
             value,
             limit,
             ok: value <= limit,
+            at: None,
         };
         let gates = vec![
             gate(
@@ -70,11 +74,14 @@ impl Quality {
                 HOLD_WINDOW_LIMIT_MM,
             ),
             gate("pene_pct", metrics.penetration_pct, PENE_LIMIT_PCT),
-            gate(
-                "body_in_object_mm",
-                metrics.max_body_in_object_m * 1e3,
-                BODY_IN_OBJECT_LIMIT_MM,
-            ),
+            Gate {
+                at: body_in_object_at(metrics),
+                ..gate(
+                    "body_in_object_mm",
+                    metrics.max_body_in_object_m * 1e3,
+                    BODY_IN_OBJECT_LIMIT_MM,
+                )
+            },
             gate(
                 "grip_slide_mm",
                 metrics.max_grip_slide_m * 1e3,
@@ -92,11 +99,10 @@ impl Quality {
 
     /// One line per failed gate or outcome, for people (empty when everything passed).
     pub fn failures(&self) -> Vec<String> {
-        let gates = self
-            .gates
-            .iter()
-            .filter(|g| !g.ok)
-            .map(|g| format!("{} {:.2} > {:.2}", g.name, g.value, g.limit));
+        let gates = self.gates.iter().filter(|g| !g.ok).map(|g| match &g.at {
+            Some(at) => format!("{} {:.2} > {:.2} ({at})", g.name, g.value, g.limit),
+            None => format!("{} {:.2} > {:.2}", g.name, g.value, g.limit),
+        });
         let outcomes = self.outcomes.iter().filter(|o| !o.ok).map(|o| {
             format!(
                 "step {} {}: {} (expected: {})",
@@ -105,6 +111,14 @@ impl Quality {
         });
         gates.chain(outcomes).collect()
     }
+}
+
+/// The part and frame of the deepest body vertex inside the object.
+fn body_in_object_at(metrics: &InteractionMetrics) -> Option<String> {
+    let part = metrics.body_in_object_part?;
+    let name = crate::body::JOINT_NAMES.get(part)?;
+    let frame = metrics.body_in_object_frame?;
+    Some(format!("{name}, frame {frame}"))
 }
 
 #[cfg(test)]
@@ -127,6 +141,16 @@ mod tests {
             ..InteractionMetrics::default()
         };
         assert!(!Quality::new(&floating, Vec::new()).ok);
+        let hand_inside = InteractionMetrics {
+            max_body_in_object_m: 0.031,
+            body_in_object_part: Some(20),
+            body_in_object_frame: Some(120),
+            ..InteractionMetrics::default()
+        };
+        assert_eq!(
+            Quality::new(&hand_inside, Vec::new()).failures(),
+            ["body_in_object_mm 31.00 > 20.00 (left_wrist, frame 120)"]
+        );
         let kick = Outcome {
             step: 1,
             kind: "kick",
