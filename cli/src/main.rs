@@ -6,6 +6,7 @@ mod eval_world;
 mod export;
 mod generate;
 mod import_body;
+mod realism;
 mod verbs;
 
 use anyhow::Context;
@@ -79,6 +80,9 @@ enum EvalCommand {
     /// Generate every prompt of a list with each world-model variant and report the hold
     /// contact distance, Pene., floor penetration and floating (the paper's Table 1, left half).
     Interaction(generate::EvalInteractionArgs),
+    /// Compare the synthesiser's walking with CMU motion-capture walks: the Fréchet distance of
+    /// kinematic window features (FMD), with two sets of real walks as the floor.
+    Realism(realism::EvalRealismArgs),
 }
 
 #[derive(clap::Args)]
@@ -249,6 +253,10 @@ async fn run() -> anyhow::Result<()> {
         Command::Eval(EvalCommand::Interaction(args)) => {
             let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
             generate::eval_interaction(args, &body)
+        }
+        Command::Eval(EvalCommand::Realism(args)) => {
+            let body = interdreamer_core::body::BodyModel::from_bytes(cli::DEFAULT_BODY)?;
+            realism::eval_realism(args, &body)
         }
         Command::Bench(BenchArgs {
             command: Some(BenchCommand::WorldStep(args)),

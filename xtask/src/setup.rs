@@ -147,7 +147,7 @@ pub const REQUIREMENTS: &[Requirement] = &[
     },
     Requirement {
         name: "CMU motion capture (../shared/mocap/cmu, or $INTERDREAMER_MOCAP_DIR)",
-        used_by: "shared/tests/motion_import.rs",
+        used_by: "shared/tests/motion_import.rs, cli/tests/realism.rs",
         paths: &["../shared/mocap/cmu"],
         install: Install::Beside(
             "the folder shared/ handed beside the repository holds it; or set INTERDREAMER_MOCAP_DIR \

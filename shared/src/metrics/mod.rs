@@ -11,6 +11,7 @@ pub mod interaction;
 pub mod motion;
 pub mod outcomes;
 pub mod quality;
+pub mod realism;
 pub mod steps;
 
 pub use interaction::{

@@ -1,0 +1,346 @@
+//! `interdreamer eval realism`: how far the synthesiser's walking is from real walking, as the
+//! Fréchet distance of window features ([`interdreamer_core::metrics::realism`]) against CMU
+//! motion capture, with the distance between two sets of real walks as the floor.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use interdreamer_core::body::{BodyModel, HUMANML3D_JOINT_COUNT};
+use interdreamer_core::hash::fnv1a64;
+use interdreamer_core::metrics::realism::{
+    COMPONENTS, FeatureSpace, FootHeights, Joints, WINDOW_FRAMES, clean_window_features, fmd,
+    ground, leading_reference_frames, window_features,
+};
+use interdreamer_core::motion::HumanMotion;
+use interdreamer_core::motion::fit::fit_joint_positions;
+use interdreamer_core::motion::import::bvh::{bvh_joint_positions, parse};
+use serde::Serialize;
+
+/// The walks the synthesiser is scored on (every one with each seed).
+pub const SYNTHESISER_WALKS: [&str; 4] = [
+    "a person walks forward ten steps",
+    "a person walks slowly forward",
+    "a person walks briskly forward",
+    "someone walks forward and then walks back",
+];
+
+/// Arguments of `interdreamer eval realism`.
+#[derive(Debug, clap::Args)]
+pub struct EvalRealismArgs {
+    /// The CMU clips: a folder of `<subject>/<trial>.bvh` with CMU's descriptions in
+    /// `CMU-INDEX.md`.
+    #[arg(long, default_value = "../shared/mocap/cmu")]
+    pub mocap: PathBuf,
+    /// Seeds of the synthesiser's walks (1..=N).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// Print one JSON object instead of the table (its last line).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One motion-capture clip as scored.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClipReport {
+    pub trial: String,
+    pub description: String,
+    /// Held out from the reference (the floor compares these with the rest).
+    pub held_out: bool,
+    pub frames: usize,
+    pub windows: usize,
+    /// Windows left out for a glitch of the recording (a joint faster than 10 m/s).
+    pub glitch_windows: usize,
+    /// Mean distance of the retargeted joints from the clip's own (scaled) joints, mm: the IK
+    /// fit keeps our bone lengths, so this includes the difference in proportions.
+    pub fit_error_mm: f32,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Fmd {
+    pub synthesiser_walk: f64,
+    /// Blends of motion-library clips: none exists yet.
+    pub library_blend: Option<f64>,
+    pub mocap_heldout: f64,
+}
+
+/// The report; its JSON form is the command's last line.
+#[derive(Debug, Clone, Serialize)]
+pub struct RealismReport {
+    pub reference: &'static str,
+    /// Windows of the reference set (walk clips not held out).
+    pub windows: usize,
+    pub heldout_windows: usize,
+    pub synthesiser_windows: usize,
+    pub fmd: Fmd,
+    /// `fmd.synthesiser_walk / fmd.mocap_heldout` (the target is at most 2).
+    pub synthesiser_over_floor: f64,
+    pub clips: Vec<ClipReport>,
+}
+
+/// CMU's description of every trial, from the lines `NN_MM  description` of `CMU-INDEX.md`.
+pub fn read_descriptions(index: &str) -> BTreeMap<String, String> {
+    index
+        .lines()
+        .filter_map(|line| {
+            let line = line.trim();
+            let (trial, rest) = line.split_once(char::is_whitespace)?;
+            let ok = trial.len() == 5
+                && trial.as_bytes()[2] == b'_'
+                && trial.chars().filter(|c| c.is_ascii_digit()).count() == 4;
+            ok.then(|| (trial.to_string(), rest.trim().to_string()))
+        })
+        .collect()
+}
+
+/// Whether CMU's description names a walk on level ground ("walk", "slow walk", "brisk walk",
+/// "walk/stride", "walk, exaggerated stride"), not a walk among other things.
+pub fn is_level_walk(description: &str) -> bool {
+    let d = description.to_ascii_lowercase();
+    let d = d
+        .strip_prefix("slow ")
+        .or_else(|| d.strip_prefix("brisk "))
+        .unwrap_or(&d);
+    d.starts_with("walk") && !d.contains("terrain") && !d.contains(" - ")
+}
+
+/// The trials held out from the reference: of each subject with two trials or more (the
+/// `NN` of `NN_MM`), a quarter of them rounded up, the first in the order of their names' hash.
+/// The split is by trial, spread over the subjects, and does not depend on the order the files
+/// are listed in.
+pub fn held_out(trials: &[String]) -> Vec<String> {
+    let mut by_subject: BTreeMap<&str, Vec<&String>> = BTreeMap::new();
+    for t in trials {
+        by_subject
+            .entry(t.get(..2).unwrap_or(t))
+            .or_default()
+            .push(t);
+    }
+    let mut out = Vec::new();
+    for (_, mut group) in by_subject {
+        if group.len() < 2 {
+            continue;
+        }
+        group.sort_by_key(|t| (fnv1a64(t.bytes()), (*t).clone()));
+        let n = group.len().div_ceil(4);
+        out.extend(group.into_iter().take(n).cloned());
+    }
+    out.sort();
+    out
+}
+
+/// The 22 joints of every frame of `motion` on `body`.
+fn joint_frames(
+    body: &BodyModel,
+    motion: &HumanMotion,
+    frames: std::ops::Range<usize>,
+) -> Vec<Joints> {
+    frames
+        .filter_map(|f| motion.poses.get(f))
+        .map(|pose| {
+            let joints = body.forward_kinematics(pose);
+            std::array::from_fn(|j| joints.world_positions[j])
+        })
+        .collect()
+}
+
+/// Retargets one BVH clip onto `body`: its joints per frame, grounded, and the fit error.
+fn retarget(
+    body: &BodyModel,
+    path: &Path,
+    feet: FootHeights,
+) -> anyhow::Result<(Vec<Joints>, f32)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bvh = parse(&text).with_context(|| format!("{}", path.display()))?;
+    let (targets, _) = bvh_joint_positions(&body.skeleton, &bvh)?;
+    let motion = fit_joint_positions(&body.skeleton, &targets)?;
+    let frames = joint_frames(body, &motion, 0..motion.poses.len());
+    let mut error = 0.0_f64;
+    let mut count = 0usize;
+    let skip = leading_reference_frames(&frames);
+    let mut frames = frames[skip..].to_vec();
+    for (fitted, target) in frames.iter().zip(&targets[skip..]) {
+        for j in 0..HUMANML3D_JOINT_COUNT {
+            error += f64::from(fitted[j].distance(target[j]));
+            count += 1;
+        }
+    }
+    ground(&mut frames, feet);
+    Ok((frames, (1e3 * error / count.max(1) as f64) as f32))
+}
+
+/// The synthesiser's walking: the frames of every `walk` step of [`SYNTHESISER_WALKS`].
+fn synthesiser_walks(body: &BodyModel, seeds: u64) -> anyhow::Result<Vec<Vec<Joints>>> {
+    let mut out = Vec::new();
+    for text in SYNTHESISER_WALKS {
+        let plan = interdreamer_core::plan::plan_builtin(text)?;
+        for seed in 1..=seeds.max(1) {
+            let motion = interdreamer_core::pipeline::synthesize_motion(&plan, body, None, seed)?;
+            for step in motion.steps.iter().filter(|s| s.kind == "walk") {
+                if step.end_frame - step.start_frame >= WINDOW_FRAMES {
+                    out.push(joint_frames(
+                        body,
+                        &motion,
+                        step.start_frame..step.end_frame,
+                    ));
+                }
+            }
+        }
+    }
+    anyhow::ensure!(!out.is_empty(), "the synthesiser produced no walk steps");
+    Ok(out)
+}
+
+/// Scores the synthesiser's walking against the CMU walks in `args.mocap`.
+pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Result<RealismReport> {
+    let index_path = args.mocap.join("CMU-INDEX.md");
+    let index = std::fs::read_to_string(&index_path)
+        .with_context(|| format!("cannot read {}", index_path.display()))?;
+    let descriptions = read_descriptions(&index);
+    let mut clips: Vec<(String, PathBuf)> = Vec::new();
+    let subjects = std::fs::read_dir(&args.mocap)
+        .with_context(|| format!("cannot list {}", args.mocap.display()))?;
+    for subject in subjects {
+        let subject = subject?.path();
+        if !subject.is_dir() {
+            continue;
+        }
+        for file in std::fs::read_dir(&subject)? {
+            let file = file?.path();
+            let Some(trial) = file
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .filter(|_| file.extension().is_some_and(|e| e == "bvh"))
+            else {
+                continue;
+            };
+            if descriptions.get(trial).is_some_and(|d| is_level_walk(d)) {
+                clips.push((trial.to_string(), file.clone()));
+            }
+        }
+    }
+    clips.sort();
+    anyhow::ensure!(
+        clips.len() >= 4,
+        "{} holds {} walk clips; at least 4 are needed to hold some out",
+        args.mocap.display(),
+        clips.len()
+    );
+    let trials: Vec<String> = clips.iter().map(|(t, _)| t.clone()).collect();
+    let held = held_out(&trials);
+    let feet = FootHeights::of(&body.skeleton);
+    let mut reference = Vec::new();
+    let mut heldout = Vec::new();
+    let mut reports = Vec::new();
+    for (trial, path) in &clips {
+        let (frames, fit_error_mm) = retarget(body, path, feet)?;
+        let (windows, glitches) = clean_window_features(&frames, feet);
+        let is_held = held.contains(trial);
+        reports.push(ClipReport {
+            trial: trial.clone(),
+            description: descriptions.get(trial).cloned().unwrap_or_default(),
+            held_out: is_held,
+            frames: frames.len(),
+            windows: windows.len(),
+            glitch_windows: glitches,
+            fit_error_mm,
+        });
+        if is_held {
+            heldout.extend(windows);
+        } else {
+            reference.extend(windows);
+        }
+    }
+    let synthesiser: Vec<Vec<f64>> = synthesiser_walks(body, args.seeds)?
+        .iter()
+        .flat_map(|frames| window_features(frames, feet))
+        .collect();
+    let space = FeatureSpace::fit(&reference, COMPONENTS)?;
+    let floor = fmd(&space, &heldout, &reference)?;
+    let synth = fmd(&space, &synthesiser, &reference)?;
+    Ok(RealismReport {
+        reference: "cmu",
+        windows: reference.len(),
+        heldout_windows: heldout.len(),
+        synthesiser_windows: synthesiser.len(),
+        fmd: Fmd {
+            synthesiser_walk: synth,
+            library_blend: None,
+            mocap_heldout: floor,
+        },
+        synthesiser_over_floor: synth / floor.max(1e-12),
+        clips: reports,
+    })
+}
+
+/// `interdreamer eval realism`.
+pub fn eval_realism(args: EvalRealismArgs, body: &BodyModel) -> anyhow::Result<()> {
+    let report = realism_report(&args, body)?;
+    if !args.json {
+        println!(
+            "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>12}",
+            "trial", "description", "held out", "frames", "windows", "glitchy", "fit err mm"
+        );
+        for c in &report.clips {
+            println!(
+                "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>12.1}",
+                c.trial,
+                c.description,
+                if c.held_out { "yes" } else { "" },
+                c.frames,
+                c.windows,
+                c.glitch_windows,
+                c.fit_error_mm
+            );
+        }
+        println!(
+            "FMD against CMU walks: synthesiser walk {:.2} ({} windows), held-out mocap {:.2} ({} windows, the floor), {:.1}x the floor; reference {} windows",
+            report.fmd.synthesiser_walk,
+            report.synthesiser_windows,
+            report.fmd.mocap_heldout,
+            report.heldout_windows,
+            report.synthesiser_over_floor,
+            report.windows
+        );
+    }
+    println!("{}", serde_json::to_string(&report)?);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walks_are_read_from_cmu_descriptions() {
+        let index = "# CMU\n\n02_01  walk\n02_03  run/jog\n03_01  walk on uneven terrain\n\
+                     07_04  slow walk\n07_12  brisk walk\n08_07  walk, exaggerated stride\n\
+                     09_12  navigate - walk forward, backward, sideways\nnot a trial line\n";
+        let d = read_descriptions(index);
+        assert_eq!(d.len(), 7, "{d:?}");
+        let walks: Vec<&str> = d
+            .iter()
+            .filter(|(_, v)| is_level_walk(v))
+            .map(|(k, _)| k.as_str())
+            .collect();
+        assert_eq!(walks, ["02_01", "07_04", "07_12", "08_07"]);
+    }
+
+    #[test]
+    fn the_split_is_by_trial_spread_over_subjects_and_order_free() {
+        let trials: Vec<String> = [
+            "02_01", "02_02", "05_01", "07_01", "07_02", "07_03", "07_04", "07_05",
+        ]
+        .map(String::from)
+        .to_vec();
+        let held = held_out(&trials);
+        // Subject 02: 1 of 2; 05 has one trial and stays whole; 07: 2 of 5.
+        assert_eq!(held.iter().filter(|t| t.starts_with("02")).count(), 1);
+        assert_eq!(held.iter().filter(|t| t.starts_with("05")).count(), 0);
+        assert_eq!(held.iter().filter(|t| t.starts_with("07")).count(), 2);
+        let mut reversed = trials.clone();
+        reversed.reverse();
+        assert_eq!(held_out(&reversed), held);
+    }
+}
