@@ -13,8 +13,10 @@ use interdreamer_core::metrics::realism::{
     ground, leading_reference_frames, window_features,
 };
 use interdreamer_core::motion::HumanMotion;
-use interdreamer_core::motion::fit::fit_joint_positions;
-use interdreamer_core::motion::import::bvh::{bvh_joint_positions, parse};
+use interdreamer_core::motion::fit::{fit_error, fit_joint_positions};
+use interdreamer_core::motion::import::bvh::{
+    bvh_joint_positions, bvh_source_joint_positions, parse,
+};
 use serde::Serialize;
 
 /// The walks the synthesiser is scored on (every one with each seed).
@@ -51,9 +53,11 @@ pub struct ClipReport {
     pub windows: usize,
     /// Windows left out for a glitch of the recording (a joint faster than 10 m/s).
     pub glitch_windows: usize,
-    /// Mean distance of the retargeted joints from the clip's own (scaled) joints, mm: the IK
-    /// fit keeps our bone lengths, so this includes the difference in proportions.
+    /// The IK fit's mean residual from the retargeted joint targets, mm.
     pub fit_error_mm: f32,
+    /// Mean distance of the retargeted joints from the clip's own (scaled) joints, relative to
+    /// the root, mm: the difference in proportions and joint placement of the two skeletons.
+    pub source_offset_mm: f32,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -144,30 +148,43 @@ fn joint_frames(
         .collect()
 }
 
-/// Retargets one BVH clip onto `body`: its joints per frame, grounded, and the fit error.
-fn retarget(
-    body: &BodyModel,
-    path: &Path,
-    feet: FootHeights,
-) -> anyhow::Result<(Vec<Joints>, f32)> {
+/// A clip on our skeleton.
+struct Retargeted {
+    /// Joints per frame, the leading reference pose dropped, grounded.
+    frames: Vec<Joints>,
+    /// The IK fit's mean residual from its targets, mm.
+    fit_error_mm: f32,
+    /// How far the joints are from the clip's own, relative to the root, mm.
+    source_offset_mm: f32,
+}
+
+/// Retargets one BVH clip onto `body`.
+fn retarget(body: &BodyModel, path: &Path, feet: FootHeights) -> anyhow::Result<Retargeted> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let bvh = parse(&text).with_context(|| format!("{}", path.display()))?;
     let (targets, _) = bvh_joint_positions(&body.skeleton, &bvh)?;
+    let (source, _) = bvh_source_joint_positions(&body.skeleton, &bvh)?;
     let motion = fit_joint_positions(&body.skeleton, &targets)?;
+    let fit = fit_error(&body.skeleton, &targets, &motion)?;
     let frames = joint_frames(body, &motion, 0..motion.poses.len());
+    let skip = leading_reference_frames(&frames);
     let mut error = 0.0_f64;
     let mut count = 0usize;
-    let skip = leading_reference_frames(&frames);
-    let mut frames = frames[skip..].to_vec();
-    for (fitted, target) in frames.iter().zip(&targets[skip..]) {
-        for j in 0..HUMANML3D_JOINT_COUNT {
-            error += f64::from(fitted[j].distance(target[j]));
+    for (fitted, theirs) in frames.iter().zip(&source).skip(skip) {
+        for j in 1..HUMANML3D_JOINT_COUNT {
+            let ours = fitted[j] - fitted[0];
+            error += f64::from(ours.distance(theirs[j] - theirs[0]));
             count += 1;
         }
     }
+    let mut frames = frames[skip..].to_vec();
     ground(&mut frames, feet);
-    Ok((frames, (1e3 * error / count.max(1) as f64) as f32))
+    Ok(Retargeted {
+        frames,
+        fit_error_mm: 1e3 * fit.mean_m,
+        source_offset_mm: (1e3 * error / count.max(1) as f64) as f32,
+    })
 }
 
 /// The synthesiser's walking: the frames of every `walk` step of [`SYNTHESISER_WALKS`].
@@ -234,7 +251,11 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
     let mut heldout = Vec::new();
     let mut reports = Vec::new();
     for (trial, path) in &clips {
-        let (frames, fit_error_mm) = retarget(body, path, feet)?;
+        let Retargeted {
+            frames,
+            fit_error_mm,
+            source_offset_mm,
+        } = retarget(body, path, feet)?;
         let (windows, glitches) = clean_window_features(&frames, feet);
         let is_held = held.contains(trial);
         reports.push(ClipReport {
@@ -245,6 +266,7 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
             windows: windows.len(),
             glitch_windows: glitches,
             fit_error_mm,
+            source_offset_mm,
         });
         if is_held {
             heldout.extend(windows);
@@ -279,19 +301,27 @@ pub fn eval_realism(args: EvalRealismArgs, body: &BodyModel) -> anyhow::Result<(
     let report = realism_report(&args, body)?;
     if !args.json {
         println!(
-            "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>12}",
-            "trial", "description", "held out", "frames", "windows", "glitchy", "fit err mm"
+            "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11} {:>14}",
+            "trial",
+            "description",
+            "held out",
+            "frames",
+            "windows",
+            "glitchy",
+            "fit err mm",
+            "vs source mm"
         );
         for c in &report.clips {
             println!(
-                "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>12.1}",
+                "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11.1} {:>14.1}",
                 c.trial,
                 c.description,
                 if c.held_out { "yes" } else { "" },
                 c.frames,
                 c.windows,
                 c.glitch_windows,
-                c.fit_error_mm
+                c.fit_error_mm,
+                c.source_offset_mm
             );
         }
         println!(

@@ -3,7 +3,9 @@
 //! malformed inputs of both kinds.
 
 use glam::{Quat, Vec3};
-use interdreamer_core::body::{BodyModel, JOINT_COUNT, PARENTS, Pose, Skeleton, joint_index};
+use interdreamer_core::body::{
+    BodyModel, JOINT_COUNT, JOINT_NAMES, PARENTS, Pose, Skeleton, joint_index,
+};
 use interdreamer_core::motion::fit::{fit_error, fit_joint_positions};
 use interdreamer_core::motion::import::bvh::{self, import_bvh_with_info};
 use interdreamer_core::motion::import::{
@@ -426,44 +428,68 @@ fn cmu_bvh_retargets_with_our_bone_lengths_and_its_root_path() {
         .fold(0.0f32, f32::max);
     assert!(travelled > 0.5, "travelled {travelled} m");
 
-    // Retargeting keeps the shape of the motion: every limb and spine bone of the fitted
-    // motion points where the BVH's does (positions differ: CMU's torso is shorter than ours
-    // relative to its legs), and the hip line turns with the BVH's.
+    // The CMU rest pose is a T-pose like ours, so the joints take the BVH's rotations from its
+    // rest pose along our bones: frame 0, the T-pose the conversion opens with (its rotation
+    // channels within 10° of zero), comes out as our rest pose, with no tilted pelvis or spine
+    // bent back and forth to match where CMU places its hip and spine joints.
     let parsed = bvh::parse(&text).unwrap();
+    let first = &motion.poses[0];
+    for j in [0, 3, 6, 9, 12] {
+        let angle = first.local_rotations[j]
+            .angle_between(Quat::IDENTITY)
+            .to_degrees();
+        assert!(
+            angle < 12.0,
+            "{} turned {angle}° in the T-pose",
+            JOINT_NAMES[j]
+        );
+    }
+    // Every bone of the T-pose frame points within 12° of our rest bone (the arms' twist about
+    // their own bones is not seen in a straight arm, so bones, not rotations, are compared).
+    let t_pose = skeleton.forward_kinematics(first).world_positions;
+    let rest = &skeleton.rest_joints;
+    for c in 1..22 {
+        let p = PARENTS[c].expect("a parent");
+        let angle = (t_pose[c] - t_pose[p])
+            .angle_between(rest[c] - rest[p])
+            .to_degrees();
+        assert!(
+            angle < 12.0,
+            "the bone to {} is {angle}° off our rest pose",
+            JOINT_NAMES[c]
+        );
+    }
+    // Retargeting keeps the shape of the motion: every limb bone of the fitted motion points
+    // within a few degrees of where the BVH's own bone does (the two T-poses differ by that
+    // much), and the hip line turns with the BVH's.
     let (targets, _) = bvh::bvh_joint_positions(&skeleton, &parsed).unwrap();
+    let (source, _) = bvh::bvh_source_joint_positions(&skeleton, &parsed).unwrap();
     assert_eq!(targets.len(), motion.frame_count());
-    let chains = [
+    assert_eq!(source.len(), motion.frame_count());
+    let limbs = [
         (1, 4),
         (4, 7),
-        (7, 10),
         (2, 5),
         (5, 8),
-        (8, 11),
-        (3, 6),
-        (6, 9),
-        (9, 12),
-        (12, 15),
-        (13, 16),
         (16, 18),
         (18, 20),
-        (14, 17),
         (17, 19),
         (19, 21),
         (2, 1),
     ];
     let mut worst: f32 = 0.0;
-    for (pose, target) in motion.poses.iter().zip(&targets) {
+    for (pose, theirs) in motion.poses.iter().zip(&source).skip(1) {
         let w = skeleton.forward_kinematics(pose).world_positions;
-        for &(a, b) in &chains {
-            worst = worst.max((w[b] - w[a]).angle_between(target[b] - target[a]));
+        for &(a, b) in &limbs {
+            worst = worst.max((w[b] - w[a]).angle_between(theirs[b] - theirs[a]));
         }
     }
     assert!(
-        worst < 0.02,
-        "a bone is {worst} rad off the BVH's direction"
+        worst < 0.35,
+        "a limb bone is {worst} rad off the BVH's direction"
     );
     let residual = fit_error(&skeleton, &targets, &motion).unwrap();
-    assert!(residual.mean_m < 0.2, "{residual:?}");
+    assert!(residual.mean_m < 0.01, "{residual:?}");
     // Twists are stable: no joint flips between consecutive frames (after frame 0, which the
     // CMU conversion fills with a T-pose before the recorded motion starts).
     let mut fastest: f32 = 0.0;
@@ -656,4 +682,87 @@ fn real_humanml3d_sample_imports_at_20_fps_onto_our_skeleton() {
     );
     let residual = fit_error(&skeleton, &expected, &motion).expect("same frame count");
     assert!(residual.mean_m < 0.2, "{residual:?}");
+}
+
+/// A Mixamo-named figure (centimetres) whose arms at rest point out along ±X (`arm_drop` = 0,
+/// a T-pose) or down by `arm_drop` radians, with every channel zero in both frames.
+fn figure_bvh(arm_drop: f32) -> String {
+    let (c, s) = (arm_drop.cos(), arm_drop.sin());
+    let arm = |side: f32, len: f32| format!("{} {} 0", side * len * c, -len * s);
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 95 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n",
+    );
+    let limb = |name: &str, offset: String, rest: &str| {
+        format!(
+            "JOINT {name}\n{{\nOFFSET {offset}\nCHANNELS 3 Zrotation Xrotation Yrotation\n{rest}}}\n"
+        )
+    };
+    let end = "End Site\n{\nOFFSET 0 -5 10\n}\n";
+    for (side, prefix) in [(1.0, "Left"), (-1.0, "Right")] {
+        let foot = limb(&format!("{prefix}Foot"), "0 -42 0".into(), end);
+        let leg = limb(&format!("{prefix}Leg"), "0 -42 0".into(), &foot);
+        text += &limb(
+            &format!("{prefix}UpLeg"),
+            format!("{} -8 0", side * 9.0),
+            &leg,
+        );
+    }
+    let mut arms = String::new();
+    for (side, prefix) in [(1.0, "Left"), (-1.0, "Right")] {
+        let hand = limb(
+            &format!("{prefix}Hand"),
+            arm(side, 26.0),
+            "End Site\n{\nOFFSET 0 0 0\n}\n",
+        );
+        let fore = limb(&format!("{prefix}ForeArm"), arm(side, 28.0), &hand);
+        arms += &limb(
+            &format!("{prefix}Arm"),
+            format!("{} 0 0", side * 18.0),
+            &fore,
+        );
+    }
+    let head = limb("Head", "0 20 0".into(), "End Site\n{\nOFFSET 0 10 0\n}\n");
+    text += &limb(
+        "Spine",
+        "0 10 0".into(),
+        &limb("Neck", "0 40 0".into(), &(head + &arms)),
+    );
+    text += "}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n";
+    let channels = 6 + 3 * 15;
+    for _ in 0..2 {
+        text += &vec!["0"; channels].join(" ");
+        text += "\n";
+    }
+    text
+}
+
+#[test]
+fn a_t_pose_rest_retargets_by_rotation_and_another_rest_by_position() {
+    let skeleton = skeleton();
+    let rest = &skeleton.rest_joints;
+    for (drop, t_pose) in [(0.0_f32, true), (0.8, false)] {
+        let parsed = bvh::parse(&figure_bvh(drop)).expect("parses");
+        let (targets, _) = bvh::bvh_joint_positions(&skeleton, &parsed).expect("maps");
+        let (source, _) = bvh::bvh_source_joint_positions(&skeleton, &parsed).expect("maps");
+        let differ = targets[0]
+            .iter()
+            .zip(&source[0])
+            .any(|(a, b)| a.distance(*b) > 1e-3);
+        if t_pose {
+            // Nothing turns from the rest pose: the targets are our rest pose at the hips.
+            assert!(differ, "a T-pose rest is retargeted by rotation");
+            for j in 1..22 {
+                let ours = targets[0][j] - targets[0][0];
+                let want = rest[j] - rest[0];
+                assert!(
+                    ours.distance(want) < 1e-4,
+                    "{}: {ours} {want}",
+                    JOINT_NAMES[j]
+                );
+            }
+        } else {
+            // Arms 46° down at rest is not our rest pose: the BVH's own joints are the targets.
+            assert!(!differ, "another rest pose keeps the positional mapping");
+        }
+    }
 }

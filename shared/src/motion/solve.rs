@@ -8,6 +8,11 @@ use super::targets::{FootTarget, FrameTargets, yaw};
 use crate::body::limits;
 use crate::body::{JOINT_COUNT, PARENTS, Pose};
 
+/// A hanging arm's angle down from the T-pose (radians; 90° would be straight down).
+const HANGING_ARM_DOWN_RAD: f32 = 1.36;
+/// A hanging arm's elbow bend at rest, and how much more it bends per radian of swing.
+const HANGING_ELBOW_RAD: f32 = 0.25;
+const SWING_ELBOW_RAD: f32 = 0.9;
 /// Shares of the spine's bend and twist taken by spine1, spine2 and spine3.
 const SPINE_SHARE: [f32; 3] = [0.4, 0.3, 0.3];
 /// Margin kept inside every joint limit, degrees.
@@ -168,7 +173,7 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
     );
     pos[joint::PELVIS] = t.pelvis;
     for (k, &sj) in joint::SPINE.iter().enumerate() {
-        let q = Quat::from_rotation_y(t.twist * SPINE_SHARE[k])
+        let q = Quat::from_rotation_y((t.twist + t.stride_twist) * SPINE_SHARE[k])
             * Quat::from_rotation_x(t.bend * SPINE_SHARE[k])
             * Quat::from_rotation_z(-t.side_bend * SPINE_SHARE[k]);
         set_local(sj, q, rig, &mut local, &mut world);
@@ -179,7 +184,8 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
     let head_pitch = -0.7 * chest_pitch + t.look_down;
     set_local(
         joint::NECK,
-        Quat::from_rotation_y(-0.5 * t.twist) * Quat::from_rotation_x(0.5 * head_pitch),
+        Quat::from_rotation_y(-0.5 * t.twist - t.stride_twist)
+            * Quat::from_rotation_x(0.5 * head_pitch),
         rig,
         &mut local,
         &mut world,
@@ -263,14 +269,18 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
 
         // The hanging arm, in the chest frame.
         let swing = t.arm_swing[s];
-        let free_shoulder_world =
-            chest * Quat::from_rotation_x(-swing) * Quat::from_rotation_z(-out * 1.36);
+        let free_shoulder_world = chest
+            * Quat::from_rotation_x(-swing)
+            * Quat::from_rotation_z(-out * HANGING_ARM_DOWN_RAD);
         let elbow_axis = if s == 0 {
             limits::LEFT_ELBOW_AXIS
         } else {
             -limits::LEFT_ELBOW_AXIS
         };
-        let free_elbow_local = Quat::from_axis_angle(elbow_axis, 0.25 + 0.5 * swing.max(0.0));
+        let free_elbow_local = Quat::from_axis_angle(
+            elbow_axis,
+            HANGING_ELBOW_RAD + SWING_ELBOW_RAD * swing.abs() + 0.4 * swing.max(0.0),
+        );
         let free_wrist_local = Quat::IDENTITY;
 
         let (shoulder_world, elbow_local, wrist_local) = if w > 0.0 {

@@ -115,6 +115,11 @@ fn untouched_placement(
     (at, end_heading)
 }
 
+/// The furthest a hanging arm swings forward or back while walking (radians).
+const MAX_ARM_SWING_RAD: f32 = 0.55;
+/// The chest's counter-turn per metre that one foot leads the other (radians per metre).
+const STRIDE_TWIST_PER_M: f32 = 0.6;
+
 /// Seeded personal style: gait, tempo and preferences.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Style {
@@ -137,7 +142,7 @@ impl Style {
             step_length: rng.range_f32(0.60, 0.74),
             step_frames: 15 + rng.below(4),
             clearance: rng.range_f32(0.085, 0.11),
-            arm_gain: rng.range_f32(0.3, 0.5),
+            arm_gain: rng.range_f32(0.7, 1.0),
             squat_preference: rng.range_f32(0.2, 0.9),
             tempo: rng.range_f32(0.85, 1.2),
             toe_out: rng.range_f32(0.04, 0.12),
@@ -264,6 +269,7 @@ impl<'a> Builder<'a> {
             pelvis_tilt: Vec3::ZERO,
             bend: 0.04,
             twist: 0.0,
+            stride_twist: 0.0,
             side_bend: 0.0,
             look_down: 0.1,
             feet,
@@ -328,11 +334,19 @@ impl<'a> Builder<'a> {
         let lead = (f.feet[1].ground - f.feet[0].ground).dot(fwd);
         let gain = self.style.arm_gain;
         f.arm_swing = [
-            (gain * lead).clamp(-0.35, 0.35),
-            (-gain * lead).clamp(-0.35, 0.35),
+            (gain * lead).clamp(-MAX_ARM_SWING_RAD, MAX_ARM_SWING_RAD),
+            (-gain * lead).clamp(-MAX_ARM_SWING_RAD, MAX_ARM_SWING_RAD),
         ];
-        // The pelvis turns with the leading leg, the chest counter-turns.
+        // The pelvis turns with the leading leg, the chest counter-turns (less when the hands
+        // hold something).
         f.pelvis_tilt.y = (-0.25 * lead).clamp(-0.12, 0.12);
+        let free = 1.0
+            - f.hands
+                .iter()
+                .map(|h| h.weight)
+                .fold(0.0, f32::max)
+                .clamp(0.0, 1.0);
+        f.stride_twist = free * (STRIDE_TWIST_PER_M * lead).clamp(-0.2, 0.2);
         self.cur = f;
         self.frames.push(f);
     }

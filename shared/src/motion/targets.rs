@@ -51,6 +51,9 @@ pub(crate) struct FrameTargets {
     pub bend: f32,
     /// Twist of the chest relative to the pelvis (radians, + = left).
     pub twist: f32,
+    /// The chest's counter-turn against the legs while stepping (radians, + = left), on top of
+    /// `twist`; set afresh for every frame from where the feet are.
+    pub stride_twist: f32,
     /// Sideways bend of the spine (radians, + = towards the left).
     pub side_bend: f32,
     /// Extra head pitch (radians, + = look down), on top of keeping the gaze level.

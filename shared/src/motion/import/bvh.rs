@@ -13,6 +13,14 @@
 //! (CMU, cgspeed's Daz-friendly CMU release and Mixamo names; see `Mapping`), scaled, and fitted with
 //! [`fit_joint_positions`].
 //!
+//! When the BVH's rest pose (every rotation channel zero) is a T-pose like ours (each limb bone
+//! within [`REST_MATCH_DEG`] of our rest direction), the targets are built from its rotations
+//! instead of its positions: each of our joints turns from our rest pose as the BVH joint it
+//! maps to turns from the BVH's rest pose, along our own bones. Skeletons place the hip and
+//! spine joints differently (CMU's hip joints sit above its root, SMPL's below its pelvis), and
+//! matching those bones' directions tilted the pelvis 26° and bent the spine back and forth by
+//! 20° to 40° a joint in a CMU T-pose.
+//!
 //! Units: BVH files carry no unit (the CMU conversion uses about 0.0564 m per unit, others use
 //! centimetres). The figure is scaled so that its leg length (hip to knee to ankle, the mean of
 //! both legs, from the `OFFSET`s) equals our skeleton's; the root path is scaled by the same
@@ -23,7 +31,7 @@
 use glam::{Quat, Vec3};
 
 use super::humanml3d::{resampled_frame_count, source_position};
-use crate::body::{HUMANML3D_JOINT_COUNT, Skeleton};
+use crate::body::{HUMANML3D_JOINT_COUNT, PARENTS, Skeleton};
 use crate::motion::fit::fit_joint_positions;
 use crate::motion::{FPS, HumanMotion, MotionError, MotionSource};
 
@@ -576,11 +584,94 @@ fn leg_scale(skeleton: &Skeleton, bvh: &Bvh, map: &Mapping) -> Result<f32, Motio
     Ok(scale)
 }
 
+/// A BVH limb bone may point this far from ours in the rest poses (degrees) for the BVH's rest
+/// pose to count as ours.
+pub const REST_MATCH_DEG: f32 = 25.0;
+
+/// World positions of every joint with every rotation channel zero (BVH units).
+fn rest_positions(bvh: &Bvh) -> Vec<Vec3> {
+    let mut out: Vec<Vec3> = Vec::with_capacity(bvh.joints.len());
+    for (i, joint) in bvh.joints.iter().enumerate() {
+        let parent = joint
+            .parent
+            .filter(|&p| p < i)
+            .and_then(|p| out.get(p).copied());
+        out.push(parent.unwrap_or(Vec3::ZERO) + joint.offset);
+    }
+    out
+}
+
+/// Whether the BVH's rest pose is a T-pose like `skeleton`'s: thighs, shins, upper arms and
+/// forearms within [`REST_MATCH_DEG`] of our rest bones.
+fn rest_pose_matches(skeleton: &Skeleton, bvh: &Bvh, map: &Mapping) -> bool {
+    let theirs = rest_positions(bvh);
+    let ours = &skeleton.rest_joints;
+    let limit = REST_MATCH_DEG.to_radians();
+    (0..2).all(|s| {
+        let bones = [
+            ((map.up_leg[s], map.leg[s]), (1 + s, 4 + s)),
+            ((map.leg[s], map.foot[s]), (4 + s, 7 + s)),
+            ((map.arm[s], map.fore_arm[s]), (16 + s, 18 + s)),
+            ((map.fore_arm[s], map.hand[s]), (18 + s, 20 + s)),
+        ];
+        bones.iter().all(|&((a, b), (x, y))| {
+            match (theirs.get(a), theirs.get(b), ours.get(x), ours.get(y)) {
+                (Some(&a), Some(&b), Some(&x), Some(&y)) => {
+                    let (t, o) = (b - a, y - x);
+                    t.length() > 0.0 && o.length() > 0.0 && t.angle_between(o) <= limit
+                }
+                _ => false,
+            }
+        })
+    })
+}
+
+/// For each of SMPL's 22 joints, the BVH joint whose rotation it takes (the bones from an SMPL
+/// joint to its children turn with it).
+fn rotation_sources(map: &Mapping) -> [usize; HUMANML3D_JOINT_COUNT] {
+    let spine_top = map.spine_top.unwrap_or(map.spine);
+    let mut out = [map.hips; HUMANML3D_JOINT_COUNT];
+    out[3] = map.spine;
+    out[6] = map.spine_mid.unwrap_or(map.spine);
+    out[9] = spine_top;
+    out[12] = map.neck.unwrap_or(spine_top);
+    out[15] = map.head;
+    for s in 0..2 {
+        out[1 + s] = map.up_leg[s];
+        out[4 + s] = map.leg[s];
+        out[7 + s] = map.foot[s];
+        out[10 + s] = map.toe[s].unwrap_or(map.foot[s]);
+        out[13 + s] = map.shoulder[s].unwrap_or(spine_top);
+        out[16 + s] = map.arm[s];
+        out[18 + s] = map.fore_arm[s];
+        out[20 + s] = map.hand[s];
+    }
+    out
+}
+
 /// World positions of SMPL's 22 HumanML3D joints for each output frame (resampled to [`FPS`]),
-/// in metres after scaling by the leg ratio, with the scale used.
+/// in metres after scaling by the leg ratio, with the scale used. Built from the BVH's rotations
+/// along our bones when its rest pose is ours, else from its joint positions (module docs).
 pub fn bvh_joint_positions(
     skeleton: &Skeleton,
     bvh: &Bvh,
+) -> Result<(Vec<[Vec3; HUMANML3D_JOINT_COUNT]>, f32), MotionError> {
+    joint_positions(skeleton, bvh, true)
+}
+
+/// The BVH's own joints at SMPL's 22 places for each output frame (resampled to [`FPS`], scaled
+/// by the leg ratio), whatever its rest pose: what the retargeted motion is compared with.
+pub fn bvh_source_joint_positions(
+    skeleton: &Skeleton,
+    bvh: &Bvh,
+) -> Result<(Vec<[Vec3; HUMANML3D_JOINT_COUNT]>, f32), MotionError> {
+    joint_positions(skeleton, bvh, false)
+}
+
+fn joint_positions(
+    skeleton: &Skeleton,
+    bvh: &Bvh,
+    calibrate: bool,
 ) -> Result<(Vec<[Vec3; HUMANML3D_JOINT_COUNT]>, f32), MotionError> {
     let map = Mapping::new(bvh)?;
     let scale = leg_scale(skeleton, bvh, &map)?;
@@ -592,6 +683,8 @@ pub fn bvh_joint_positions(
     let step = 1.0 / (f64::from(FPS) * bvh.frame_time_s);
     let last = source_frames - 1;
     let rest = &skeleton.rest_joints;
+    let calibrated = calibrate && rest_pose_matches(skeleton, bvh, &map);
+    let sources = rotation_sources(&map);
     let mut out = Vec::with_capacity(count);
     for k in 0..count {
         let (i, w) = source_position(k, step, last);
@@ -601,6 +694,15 @@ pub fn bvh_joint_positions(
         let at = |j: usize| p.get(j).copied().unwrap_or(Vec3::ZERO) * scale;
         let rot = |j: usize| r.get(j).copied().unwrap_or(Quat::IDENTITY);
         let mut t = [Vec3::ZERO; HUMANML3D_JOINT_COUNT];
+        if calibrated {
+            t[0] = at(map.hips);
+            for c in 1..HUMANML3D_JOINT_COUNT {
+                let Some(parent) = PARENTS[c] else { continue };
+                t[c] = t[parent] + rot(sources[parent]) * (rest[c] - rest[parent]);
+            }
+            out.push(t);
+            continue;
+        }
         t[0] = at(map.hips);
         // Left (s = 0) and right (s = 1): SMPL's left/right joints are adjacent ids.
         for s in 0..2 {
