@@ -80,8 +80,8 @@ enum EvalCommand {
     /// Generate every prompt of a list with each world-model variant and report the hold
     /// contact distance, Pene., floor penetration and floating (the paper's Table 1, left half).
     Interaction(generate::EvalInteractionArgs),
-    /// Compare the synthesiser's walking with CMU motion-capture walks: the Fréchet distance of
-    /// kinematic window features (FMD), with two sets of real walks as the floor.
+    /// Compare the synthesiser's walking and running with CMU motion-capture walks and runs: the
+    /// Fréchet distance of kinematic window features (FMD), with held-out real clips as the floor.
     Realism(realism::EvalRealismArgs),
 }
 

@@ -1,6 +1,6 @@
-//! `interdreamer eval realism`: how far the synthesiser's walking is from real walking, as the
-//! Fréchet distance of window features ([`interdreamer_core::metrics::realism`]) against CMU
-//! motion capture, with the distance between two sets of real walks as the floor.
+//! `interdreamer eval realism`: how far the synthesiser's walking and running are from people's,
+//! as the Fréchet distance of window features ([`interdreamer_core::metrics::realism`]) against
+//! CMU motion capture, with the distance between two sets of real clips as the floor.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -9,8 +9,8 @@ use anyhow::Context;
 use interdreamer_core::body::{BodyModel, HUMANML3D_JOINT_COUNT};
 use interdreamer_core::hash::fnv1a64;
 use interdreamer_core::metrics::realism::{
-    COMPONENTS, FeatureSpace, FootHeights, Joints, WINDOW_FRAMES, clean_window_features, fmd,
-    ground, leading_reference_frames, window_features,
+    COMPONENTS, FEATURE_GROUPS, FeatureSpace, FootHeights, Joints, WINDOW_FRAMES,
+    clean_window_features, columns, fmd, ground, leading_reference_frames, window_features,
 };
 use interdreamer_core::motion::HumanMotion;
 use interdreamer_core::motion::fit::{fit_error, fit_joint_positions};
@@ -19,12 +19,37 @@ use interdreamer_core::motion::import::bvh::{
 };
 use serde::Serialize;
 
-/// The walks the synthesiser is scored on (every one with each seed).
-pub const SYNTHESISER_WALKS: [&str; 4] = [
-    "a person walks forward ten steps",
-    "a person walks slowly forward",
-    "a person walks briskly forward",
-    "someone walks forward and then walks back",
+/// A kind of motion scored against the CMU clips of that kind.
+pub struct MotionClass {
+    pub name: &'static str,
+    /// Whether CMU's description of a trial is this kind of motion.
+    pub describes: fn(&str) -> bool,
+    /// The prompts the synthesiser is scored on (each with every seed); the frames of their
+    /// `walk` steps (a run is a walk at a running pace) are its windows.
+    pub prompts: &'static [&'static str],
+}
+
+/// Walks on level ground, and runs.
+pub const CLASSES: [MotionClass; 2] = [
+    MotionClass {
+        name: "walk",
+        describes: is_level_walk,
+        prompts: &[
+            "a person walks forward ten steps",
+            "a person walks slowly forward",
+            "a person walks briskly forward",
+            "someone walks forward and then walks back",
+        ],
+    },
+    MotionClass {
+        name: "run",
+        describes: is_run,
+        prompts: &[
+            "a person runs forward",
+            "a person jogs forward",
+            "someone runs forward ten metres",
+        ],
+    },
 ];
 
 /// Arguments of `interdreamer eval realism`.
@@ -60,6 +85,31 @@ pub struct ClipReport {
     pub source_offset_mm: f32,
 }
 
+/// FMD of one feature group alone (in its own principal directions).
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupFmd {
+    pub group: &'static str,
+    pub synthesiser: f64,
+    pub heldout: f64,
+}
+
+/// One motion class as scored.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassReport {
+    pub class: &'static str,
+    /// Windows of the reference set (the class's clips not held out).
+    pub windows: usize,
+    pub heldout_windows: usize,
+    pub synthesiser_windows: usize,
+    pub fmd_synthesiser: f64,
+    /// The floor: held-out clips against the reference.
+    pub fmd_heldout: f64,
+    pub synthesiser_over_floor: f64,
+    /// Which features differ: each group's own FMD.
+    pub groups: Vec<GroupFmd>,
+    pub clips: Vec<ClipReport>,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Fmd {
     pub synthesiser_walk: f64,
@@ -68,7 +118,7 @@ pub struct Fmd {
     pub mocap_heldout: f64,
 }
 
-/// The report; its JSON form is the command's last line.
+/// The report; its JSON form is the command's last line. The top-level figures are the walks'.
 #[derive(Debug, Clone, Serialize)]
 pub struct RealismReport {
     pub reference: &'static str,
@@ -79,7 +129,10 @@ pub struct RealismReport {
     pub fmd: Fmd,
     /// `fmd.synthesiser_walk / fmd.mocap_heldout` (the target is at most 2).
     pub synthesiser_over_floor: f64,
+    /// The walk clips.
     pub clips: Vec<ClipReport>,
+    /// Every class, walks first.
+    pub classes: Vec<ClassReport>,
 }
 
 /// CMU's description of every trial, from the lines `NN_MM  description` of `CMU-INDEX.md`.
@@ -106,6 +159,11 @@ pub fn is_level_walk(description: &str) -> bool {
         .or_else(|| d.strip_prefix("brisk "))
         .unwrap_or(&d);
     d.starts_with("walk") && !d.contains("terrain") && !d.contains(" - ")
+}
+
+/// Whether CMU's description names a run ("run", "run/jog").
+pub fn is_run(description: &str) -> bool {
+    description.to_ascii_lowercase().starts_with("run")
 }
 
 /// The trials held out from the reference: of each subject with two trials or more (the
@@ -187,10 +245,14 @@ fn retarget(body: &BodyModel, path: &Path, feet: FootHeights) -> anyhow::Result<
     })
 }
 
-/// The synthesiser's walking: the frames of every `walk` step of [`SYNTHESISER_WALKS`].
-fn synthesiser_walks(body: &BodyModel, seeds: u64) -> anyhow::Result<Vec<Vec<Joints>>> {
+/// The synthesiser's motion of a class: the frames of every `walk` step of its prompts.
+fn synthesised(
+    body: &BodyModel,
+    class: &MotionClass,
+    seeds: u64,
+) -> anyhow::Result<Vec<Vec<Joints>>> {
     let mut out = Vec::new();
-    for text in SYNTHESISER_WALKS {
+    for text in class.prompts {
         let plan = interdreamer_core::plan::plan_builtin(text)?;
         for seed in 1..=seeds.max(1) {
             let motion = interdreamer_core::pipeline::synthesize_motion(&plan, body, None, seed)?;
@@ -205,19 +267,19 @@ fn synthesiser_walks(body: &BodyModel, seeds: u64) -> anyhow::Result<Vec<Vec<Joi
             }
         }
     }
-    anyhow::ensure!(!out.is_empty(), "the synthesiser produced no walk steps");
+    anyhow::ensure!(
+        !out.is_empty(),
+        "the synthesiser produced no walk steps for the {} prompts",
+        class.name
+    );
     Ok(out)
 }
 
-/// Scores the synthesiser's walking against the CMU walks in `args.mocap`.
-pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Result<RealismReport> {
-    let index_path = args.mocap.join("CMU-INDEX.md");
-    let index = std::fs::read_to_string(&index_path)
-        .with_context(|| format!("cannot read {}", index_path.display()))?;
-    let descriptions = read_descriptions(&index);
-    let mut clips: Vec<(String, PathBuf)> = Vec::new();
-    let subjects = std::fs::read_dir(&args.mocap)
-        .with_context(|| format!("cannot list {}", args.mocap.display()))?;
+/// Every BVH clip in `dir` (`<subject>/<trial>.bvh`), sorted by trial.
+fn list_clips(dir: &Path) -> anyhow::Result<Vec<(String, PathBuf)>> {
+    let mut clips = Vec::new();
+    let subjects =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
     for subject in subjects {
         let subject = subject?.path();
         if !subject.is_dir() {
@@ -232,17 +294,31 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
             else {
                 continue;
             };
-            if descriptions.get(trial).is_some_and(|d| is_level_walk(d)) {
-                clips.push((trial.to_string(), file.clone()));
-            }
+            clips.push((trial.to_string(), file.clone()));
         }
     }
     clips.sort();
+    Ok(clips)
+}
+
+/// Scores one class: its clips split by trial, the synthesiser's motion against the reference,
+/// and the held-out clips against it (the floor), overall and by feature group.
+fn score_class(
+    class: &MotionClass,
+    all_clips: &[(String, PathBuf)],
+    descriptions: &BTreeMap<String, String>,
+    body: &BodyModel,
+    seeds: u64,
+) -> anyhow::Result<ClassReport> {
+    let clips: Vec<&(String, PathBuf)> = all_clips
+        .iter()
+        .filter(|(t, _)| descriptions.get(t).is_some_and(|d| (class.describes)(d)))
+        .collect();
     anyhow::ensure!(
         clips.len() >= 4,
-        "{} holds {} walk clips; at least 4 are needed to hold some out",
-        args.mocap.display(),
-        clips.len()
+        "{} {} clips; at least 4 are needed to hold some out",
+        clips.len(),
+        class.name
     );
     let trials: Vec<String> = clips.iter().map(|(t, _)| t.clone()).collect();
     let held = held_out(&trials);
@@ -250,7 +326,7 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
     let mut reference = Vec::new();
     let mut heldout = Vec::new();
     let mut reports = Vec::new();
-    for (trial, path) in &clips {
+    for (trial, path) in clips {
         let Retargeted {
             frames,
             fit_error_mm,
@@ -274,25 +350,75 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
             reference.extend(windows);
         }
     }
-    let synthesiser: Vec<Vec<f64>> = synthesiser_walks(body, args.seeds)?
+    let synthesiser: Vec<Vec<f64>> = synthesised(body, class, seeds)?
         .iter()
         .flat_map(|frames| window_features(frames, feet))
         .collect();
-    let space = FeatureSpace::fit(&reference, COMPONENTS)?;
-    let floor = fmd(&space, &heldout, &reference)?;
-    let synth = fmd(&space, &synthesiser, &reference)?;
-    Ok(RealismReport {
-        reference: "cmu",
+    let distance = |reference: &[Vec<f64>], heldout: &[Vec<f64>], synth: &[Vec<f64>]| {
+        let width = reference.first().map_or(0, Vec::len);
+        let space = FeatureSpace::fit(reference, COMPONENTS.min(width))?;
+        anyhow::Ok((
+            fmd(&space, synth, reference)?,
+            fmd(&space, heldout, reference)?,
+        ))
+    };
+    let (fmd_synthesiser, fmd_heldout) = distance(&reference, &heldout, &synthesiser)?;
+    let groups = FEATURE_GROUPS
+        .iter()
+        .map(|(group, range)| {
+            let (synthesiser, heldout) = distance(
+                &columns(&reference, range.clone()),
+                &columns(&heldout, range.clone()),
+                &columns(&synthesiser, range.clone()),
+            )?;
+            anyhow::Ok(GroupFmd {
+                group,
+                synthesiser,
+                heldout,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(ClassReport {
+        class: class.name,
         windows: reference.len(),
         heldout_windows: heldout.len(),
         synthesiser_windows: synthesiser.len(),
-        fmd: Fmd {
-            synthesiser_walk: synth,
-            library_blend: None,
-            mocap_heldout: floor,
-        },
-        synthesiser_over_floor: synth / floor.max(1e-12),
+        fmd_synthesiser,
+        fmd_heldout,
+        synthesiser_over_floor: fmd_synthesiser / fmd_heldout.max(1e-12),
+        groups,
         clips: reports,
+    })
+}
+
+/// Scores the synthesiser's walking and running against the CMU clips in `args.mocap`.
+pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Result<RealismReport> {
+    let index_path = args.mocap.join("CMU-INDEX.md");
+    let index = std::fs::read_to_string(&index_path)
+        .with_context(|| format!("cannot read {}", index_path.display()))?;
+    let descriptions = read_descriptions(&index);
+    let clips = list_clips(&args.mocap)?;
+    let classes = CLASSES
+        .iter()
+        .map(|c| {
+            score_class(c, &clips, &descriptions, body, args.seeds)
+                .with_context(|| format!("{} in {}", c.name, args.mocap.display()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let walk = classes.first().context("no motion classes")?.clone();
+    Ok(RealismReport {
+        reference: "cmu",
+        windows: walk.windows,
+        heldout_windows: walk.heldout_windows,
+        synthesiser_windows: walk.synthesiser_windows,
+        fmd: Fmd {
+            synthesiser_walk: walk.fmd_synthesiser,
+            library_blend: None,
+            mocap_heldout: walk.fmd_heldout,
+        },
+        synthesiser_over_floor: walk.synthesiser_over_floor,
+        clips: walk.clips,
+        classes,
     })
 }
 
@@ -300,39 +426,51 @@ pub fn realism_report(args: &EvalRealismArgs, body: &BodyModel) -> anyhow::Resul
 pub fn eval_realism(args: EvalRealismArgs, body: &BodyModel) -> anyhow::Result<()> {
     let report = realism_report(&args, body)?;
     if !args.json {
-        println!(
-            "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11} {:>14}",
-            "trial",
-            "description",
-            "held out",
-            "frames",
-            "windows",
-            "glitchy",
-            "fit err mm",
-            "vs source mm"
-        );
-        for c in &report.clips {
+        for class in &report.classes {
             println!(
-                "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11.1} {:>14.1}",
-                c.trial,
-                c.description,
-                if c.held_out { "yes" } else { "" },
-                c.frames,
-                c.windows,
-                c.glitch_windows,
-                c.fit_error_mm,
-                c.source_offset_mm
+                "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11} {:>14}",
+                "trial",
+                "description",
+                "held out",
+                "frames",
+                "windows",
+                "glitchy",
+                "fit err mm",
+                "vs source mm"
+            );
+            for c in &class.clips {
+                println!(
+                    "{:<7} {:<28} {:>8} {:>7} {:>8} {:>8} {:>11.1} {:>14.1}",
+                    c.trial,
+                    c.description,
+                    if c.held_out { "yes" } else { "" },
+                    c.frames,
+                    c.windows,
+                    c.glitch_windows,
+                    c.fit_error_mm,
+                    c.source_offset_mm
+                );
+            }
+            println!(
+                "FMD against CMU {}s: synthesiser {:.2} ({} windows), held-out mocap {:.2} ({} windows, the floor), {:.1}x the floor; reference {} windows",
+                class.class,
+                class.fmd_synthesiser,
+                class.synthesiser_windows,
+                class.fmd_heldout,
+                class.heldout_windows,
+                class.synthesiser_over_floor,
+                class.windows
+            );
+            let groups: Vec<String> = class
+                .groups
+                .iter()
+                .map(|g| format!("{} {:.1} ({:.1})", g.group, g.synthesiser, g.heldout))
+                .collect();
+            println!(
+                "  by feature group, synthesiser (floor): {}",
+                groups.join(", ")
             );
         }
-        println!(
-            "FMD against CMU walks: synthesiser walk {:.2} ({} windows), held-out mocap {:.2} ({} windows, the floor), {:.1}x the floor; reference {} windows",
-            report.fmd.synthesiser_walk,
-            report.synthesiser_windows,
-            report.fmd.mocap_heldout,
-            report.heldout_windows,
-            report.synthesiser_over_floor,
-            report.windows
-        );
     }
     println!("{}", serde_json::to_string(&report)?);
     Ok(())

@@ -1,6 +1,7 @@
-//! `interdreamer eval realism` on the CMU walks (`../shared/mocap/cmu`, or
+//! `interdreamer eval realism` on the CMU walks and runs (`../shared/mocap/cmu`, or
 //! `$INTERDREAMER_MOCAP_DIR`): the report's JSON line, a split by trial spread over the subjects,
-//! and a metric that tells real walks from the same walks played at half speed.
+//! each class's distance by feature group, and a metric that tells real walks from the same walks
+//! played at half speed.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -80,15 +81,33 @@ fn real_walks_are_near_each_other_and_half_speed_walks_are_not() {
     let subjects: std::collections::BTreeSet<&str> = held.iter().map(|t| &t[..2]).collect();
     assert!(subjects.len() >= 2, "{held:?}");
     for c in clips {
-        let fit = number(c, "fit_error_mm");
-        assert!(fit < 150.0, "{c}");
+        // Retargeted by rotation onto our bones, the IK meets its targets.
+        assert!(number(c, "fit_error_mm") < 1.0, "{c}");
+        assert!(number(c, "source_offset_mm") < 200.0, "{c}");
     }
+    // Walks and runs, each with its floor and its distance by feature group.
+    let classes = report["classes"].as_array().expect("classes");
+    let names: Vec<&str> = classes.iter().filter_map(|c| c["class"].as_str()).collect();
+    assert_eq!(names, ["walk", "run"]);
+    for class in classes {
+        assert!(number(class, "heldout_windows") > 20.0, "{class}");
+        assert!(number(class, "fmd_heldout") > 0.0, "{class}");
+        number(class, "fmd_synthesiser");
+        let groups = class["groups"].as_array().expect("groups");
+        assert_eq!(groups.len(), 6, "{class}");
+        for g in groups {
+            number(g, "synthesiser");
+            number(g, "heldout");
+        }
+    }
+    assert_eq!(classes[0]["fmd_heldout"].as_f64(), Some(floor));
 
     // The same folder with the held-out clips played at half speed (their frame time doubled):
     // the held-out set moves away from the reference.
     let slowed = tempfile::tempdir().expect("temp dir");
     std::fs::copy(dir.join("CMU-INDEX.md"), slowed.path().join("CMU-INDEX.md")).expect("index");
-    for c in clips {
+    let runs = classes[1]["clips"].as_array().expect("run clips");
+    for c in clips.iter().chain(runs) {
         let trial = c["trial"].as_str().expect("trial");
         let subject = &trial[..2];
         let from = dir.join(subject).join(format!("{trial}.bvh"));

@@ -40,6 +40,24 @@ pub const FEATURES: usize = 3 * (HUMANML3D_JOINT_COUNT - 1)
     + 4
     + 2;
 
+/// The features' layout: each group's name and its columns of a window's feature vector.
+pub const FEATURE_GROUPS: [(&str, core::ops::Range<usize>); 6] = [
+    ("pose", 0..63),
+    ("pelvis_height", 63..64),
+    ("joint_speeds", 64..85),
+    ("accelerations", 85..107),
+    ("root", 107..111),
+    ("planted_feet", 111..113),
+];
+
+/// The columns `range` of every window.
+pub fn columns(windows: &[Vec<f64>], range: core::ops::Range<usize>) -> Vec<Vec<f64>> {
+    windows
+        .iter()
+        .map(|w| w.get(range.clone()).map_or_else(Vec::new, <[f64]>::to_vec))
+        .collect()
+}
+
 /// One frame of joint positions (SMPL `0..22`).
 pub type Joints = [Vec3; HUMANML3D_JOINT_COUNT];
 
@@ -664,6 +682,22 @@ mod tests {
         assert!(
             dropped >= WINDOW_FRAMES / WINDOW_STRIDE && !kept.is_empty(),
             "{dropped}"
+        );
+    }
+
+    #[test]
+    fn the_groups_cover_every_feature_once() {
+        let mut next = 0;
+        for (_, range) in FEATURE_GROUPS {
+            assert_eq!(range.start, next);
+            next = range.end;
+        }
+        assert_eq!(next, FEATURES);
+        let w = window_features(&walker(40, 1.0, 1.0, 0.1), FEET);
+        let feet = columns(&w, FEATURE_GROUPS[5].1.clone());
+        assert!(
+            feet.iter()
+                .all(|f| f.len() == 2 && f.iter().all(|x| (0.0..=1.0).contains(x)))
         );
     }
 
