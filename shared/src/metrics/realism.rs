@@ -70,6 +70,8 @@ pub enum RealismError {
     Length(usize, usize),
     #[error("a feature is not finite")]
     NonFinite,
+    #[error("the windows have no features")]
+    NoFeatures,
 }
 
 /// SMPL joint ids used here.
@@ -287,6 +289,9 @@ impl FeatureSpace {
     pub fn fit(reference: &[Vec<f64>], components: usize) -> Result<Self, RealismError> {
         let stats = Gaussian::fit(reference)?;
         let n = stats.mean.len();
+        if n == 0 {
+            return Err(RealismError::NoFeatures);
+        }
         let scale: Vec<f64> = (0..n)
             .map(|i| {
                 let sd = stats.cov[i * n + i].sqrt();
@@ -609,6 +614,10 @@ mod tests {
         assert!(Gaussian::fit(&samples[..1]).is_err());
         assert!(st.apply(&[vec![1.0]]).is_err());
         assert!(Gaussian::fit(&[vec![f64::NAN, 0.0], vec![0.0, 0.0]]).is_err());
+        assert_eq!(
+            FeatureSpace::fit(&[Vec::new(), Vec::new()], 4),
+            Err(RealismError::NoFeatures)
+        );
     }
 
     /// A figure walking forward at `speed` with a step of `cadence` Hz, arms swinging by `swing`.
