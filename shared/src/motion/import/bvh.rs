@@ -17,9 +17,8 @@
 //! within [`REST_MATCH_DEG`] of our rest direction), the targets are built from its rotations
 //! instead of its positions: each of our joints turns from our rest pose as the BVH joint it
 //! maps to turns from the BVH's rest pose, along our own bones. Skeletons place the hip and
-//! spine joints differently (CMU's hip joints sit above its root, SMPL's below its pelvis), and
-//! matching those bones' directions tilted the pelvis 26° and bent the spine back and forth by
-//! 20° to 40° a joint in a CMU T-pose.
+//! spine joints differently (CMU's hip joints sit above its root, SMPL's below its pelvis), so
+//! matching those bones' directions would tilt the pelvis and bend the spine back and forth.
 //!
 //! Units: BVH files carry no unit (the CMU conversion uses about 0.0564 m per unit, others use
 //! centimetres). The figure is scaled so that its leg length (hip to knee to ankle, the mean of
