@@ -9,8 +9,9 @@ use anyhow::Context;
 use interdreamer_core::body::{BodyModel, HUMANML3D_JOINT_COUNT};
 use interdreamer_core::hash::fnv1a64;
 use interdreamer_core::metrics::realism::{
-    COMPONENTS, FEATURE_GROUPS, FeatureSpace, FootHeights, Joints, WINDOW_FRAMES,
-    clean_window_features, columns, fmd, ground, leading_reference_frames, window_features,
+    COMPONENTS, FEATURE_GROUPS, FeatureSpace, FootHeights, GaitFigures, Joints, WINDOW_FRAMES,
+    clean_window_features, columns, fmd, gait_figures, ground, leading_reference_frames,
+    window_features,
 };
 use interdreamer_core::motion::HumanMotion;
 use interdreamer_core::motion::fit::{fit_error, fit_joint_positions};
@@ -107,7 +108,24 @@ pub struct ClassReport {
     pub synthesiser_over_floor: f64,
     /// Which features differ: each group's own FMD.
     pub groups: Vec<GroupFmd>,
+    /// Plain gait figures, the mean over the class's clips and over the synthesiser's steps.
+    pub gait_mocap: GaitFigures,
+    pub gait_synthesiser: GaitFigures,
     pub clips: Vec<ClipReport>,
+}
+
+/// The mean of `figures` (zero for none).
+fn mean_gait(figures: &[GaitFigures]) -> GaitFigures {
+    let n = figures.len().max(1) as f32;
+    GaitFigures {
+        elbow_bend_deg: figures.iter().map(|g| g.elbow_bend_deg).sum::<f32>() / n,
+        shoulder_hip_yaw_range_deg: figures
+            .iter()
+            .map(|g| g.shoulder_hip_yaw_range_deg)
+            .sum::<f32>()
+            / n,
+        wrist_swing_m: figures.iter().map(|g| g.wrist_swing_m).sum::<f32>() / n,
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -326,6 +344,7 @@ fn score_class(
     let mut reference = Vec::new();
     let mut heldout = Vec::new();
     let mut reports = Vec::new();
+    let mut gait_mocap = Vec::new();
     for (trial, path) in clips {
         let Retargeted {
             frames,
@@ -333,6 +352,7 @@ fn score_class(
             source_offset_mm,
         } = retarget(body, path, feet)?;
         let (windows, glitches) = clean_window_features(&frames, feet);
+        gait_mocap.push(gait_figures(&frames));
         let is_held = held.contains(trial);
         reports.push(ClipReport {
             trial: trial.clone(),
@@ -350,7 +370,9 @@ fn score_class(
             reference.extend(windows);
         }
     }
-    let synthesiser: Vec<Vec<f64>> = synthesised(body, class, seeds)?
+    let synthesised = synthesised(body, class, seeds)?;
+    let gait_synthesiser: Vec<GaitFigures> = synthesised.iter().map(|f| gait_figures(f)).collect();
+    let synthesiser: Vec<Vec<f64>> = synthesised
         .iter()
         .flat_map(|frames| window_features(frames, feet))
         .collect();
@@ -387,6 +409,8 @@ fn score_class(
         fmd_heldout,
         synthesiser_over_floor: fmd_synthesiser / fmd_heldout.max(1e-12),
         groups,
+        gait_mocap: mean_gait(&gait_mocap),
+        gait_synthesiser: mean_gait(&gait_synthesiser),
         clips: reports,
     })
 }
@@ -470,6 +494,17 @@ pub fn eval_realism(args: EvalRealismArgs, body: &BodyModel) -> anyhow::Result<(
                 "  by feature group, synthesiser (floor): {}",
                 groups.join(", ")
             );
+            for (who, g) in [
+                ("mocap", &class.gait_mocap),
+                ("synthesiser", &class.gait_synthesiser),
+            ] {
+                println!(
+                    "  {who}: elbow bend {:.0} deg, shoulders against hips {:.1} deg, wrist swing {:.0} mm",
+                    g.elbow_bend_deg,
+                    g.shoulder_hip_yaw_range_deg,
+                    1e3 * g.wrist_swing_m
+                );
+            }
         }
     }
     println!("{}", serde_json::to_string(&report)?);

@@ -101,6 +101,15 @@ fn real_walks_are_near_each_other_and_half_speed_walks_are_not() {
         }
     }
     assert_eq!(classes[0]["fmd_heldout"].as_f64(), Some(floor));
+    // Plain gait figures beside the distance: people walk with their elbows bent and swing
+    // their wrists several decimetres.
+    let walk_gait = &classes[0]["gait_mocap"];
+    let elbow = number(walk_gait, "elbow_bend_deg");
+    assert!((10.0..70.0).contains(&elbow), "{walk_gait}");
+    assert!(number(walk_gait, "wrist_swing_m") > 0.2, "{walk_gait}");
+    for class in classes {
+        number(&class["gait_synthesiser"], "shoulder_hip_yaw_range_deg");
+    }
 
     // The same folder with the held-out clips played at half speed (their frame time doubled):
     // the held-out set moves away from the reference.

@@ -156,6 +156,53 @@ pub fn leading_reference_frames(frames: &[Joints]) -> usize {
         .count()
 }
 
+/// Plain gait figures of one clip, to read beside the distance.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct GaitFigures {
+    /// The elbows' mean bend (degrees; 0 is a straight arm).
+    pub elbow_bend_deg: f32,
+    /// How far the shoulder line turns against the hip line (degrees, 5th to 95th percentile).
+    pub shoulder_hip_yaw_range_deg: f32,
+    /// How far the left wrist swings forward and back relative to the pelvis (metres, 5th to
+    /// 95th percentile).
+    pub wrist_swing_m: f32,
+}
+
+/// The [`GaitFigures`] of `frames` (zero for none).
+pub fn gait_figures(frames: &[Joints]) -> GaitFigures {
+    if frames.is_empty() {
+        return GaitFigures::default();
+    }
+    let mut bend = 0.0_f32;
+    let mut yaw = Vec::with_capacity(frames.len());
+    let mut swing = Vec::with_capacity(frames.len());
+    for j in frames {
+        for s in 0..2 {
+            let upper = j[18 + s] - j[16 + s];
+            let fore = j[20 + s] - j[18 + s];
+            bend += upper.angle_between(fore).to_degrees() / (2 * frames.len()) as f32;
+        }
+        let line = |a: Vec3, b: Vec3| libm::atan2f((a - b).z, (a - b).x);
+        let mut d = line(j[16], j[17]) - line(j[HIPS[0]], j[HIPS[1]]);
+        while d > core::f32::consts::PI {
+            d -= core::f32::consts::TAU;
+        }
+        while d < -core::f32::consts::PI {
+            d += core::f32::consts::TAU;
+        }
+        yaw.push(d.to_degrees());
+        let (forward, _) = heading(j);
+        swing.push((j[20] - j[PELVIS]).dot(forward));
+    }
+    let range =
+        |v: &[f32]| super::interaction::quantile(v, 0.95) - super::interaction::quantile(v, 0.05);
+    GaitFigures {
+        elbow_bend_deg: bend,
+        shoulder_hip_yaw_range_deg: range(&yaw),
+        wrist_swing_m: range(&swing),
+    }
+}
+
 /// Whether some joint of `frames` moves faster than [`MAX_JOINT_SPEED_M_PER_S`] between two of
 /// them: a glitch of the recording (a marker swap, a flipped toe), not motion.
 pub fn has_glitch(frames: &[Joints]) -> bool {
@@ -708,6 +755,19 @@ mod tests {
             feet.iter()
                 .all(|f| f.len() == 2 && f.iter().all(|x| (0.0..=1.0).contains(x)))
         );
+    }
+
+    #[test]
+    fn gait_figures_read_the_arm_swing() {
+        let still = gait_figures(&walker(60, 1.0, 1.0, 0.0));
+        let swinging = gait_figures(&walker(60, 1.0, 1.0, 0.2));
+        assert!(still.wrist_swing_m < 0.01, "{still:?}");
+        // The walker's wrist swings ±0.2 m: a range of nearly 0.4 m.
+        assert!(
+            (0.3..0.41).contains(&swinging.wrist_swing_m),
+            "{swinging:?}"
+        );
+        assert_eq!(gait_figures(&[]), GaitFigures::default());
     }
 
     #[test]
