@@ -20,6 +20,7 @@ use glam::Vec3;
 
 use crate::body::HUMANML3D_JOINT_COUNT;
 use crate::motion::FPS;
+use crate::motion::targets::wrap_angle;
 
 /// Frames per window (about one step at 30 fps).
 pub const WINDOW_FRAMES: usize = 16;
@@ -145,15 +146,17 @@ pub const MAX_JOINT_SPEED_M_PER_S: f32 = 10.0;
 /// How many leading frames of `frames` are a reference pose rather than motion: those from which
 /// some joint would have to move faster than [`MAX_JOINT_SPEED_M_PER_S`] to reach the next.
 pub fn leading_reference_frames(frames: &[Joints]) -> usize {
-    let step_limit = MAX_JOINT_SPEED_M_PER_S / FPS as f32;
     frames
         .windows(2)
-        .take_while(|w| {
-            w[0].iter()
-                .zip(&w[1])
-                .any(|(a, b)| a.distance(*b) > step_limit)
-        })
+        .take_while(|w| jumps(&w[0], &w[1]))
         .count()
+}
+
+/// Whether some joint would move faster than [`MAX_JOINT_SPEED_M_PER_S`] from `a` to the next
+/// frame `b`.
+fn jumps(a: &Joints, b: &Joints) -> bool {
+    let step_limit = MAX_JOINT_SPEED_M_PER_S / FPS as f32;
+    a.iter().zip(b).any(|(p, q)| p.distance(*q) > step_limit)
 }
 
 /// Plain gait figures of one clip, to read beside the distance.
@@ -183,13 +186,7 @@ pub fn gait_figures(frames: &[Joints]) -> GaitFigures {
             bend += upper.angle_between(fore).to_degrees() / (2 * frames.len()) as f32;
         }
         let line = |a: Vec3, b: Vec3| libm::atan2f((a - b).z, (a - b).x);
-        let mut d = line(j[16], j[17]) - line(j[HIPS[0]], j[HIPS[1]]);
-        while d > core::f32::consts::PI {
-            d -= core::f32::consts::TAU;
-        }
-        while d < -core::f32::consts::PI {
-            d += core::f32::consts::TAU;
-        }
+        let d = wrap_angle(line(j[16], j[17]) - line(j[HIPS[0]], j[HIPS[1]]));
         yaw.push(d.to_degrees());
         let (forward, _) = heading(j);
         swing.push((j[20] - j[PELVIS]).dot(forward));
@@ -206,51 +203,32 @@ pub fn gait_figures(frames: &[Joints]) -> GaitFigures {
 /// Whether some joint of `frames` moves faster than [`MAX_JOINT_SPEED_M_PER_S`] between two of
 /// them: a glitch of the recording (a marker swap, a flipped toe), not motion.
 pub fn has_glitch(frames: &[Joints]) -> bool {
-    let step_limit = MAX_JOINT_SPEED_M_PER_S / FPS as f32;
-    frames.windows(2).any(|w| {
-        w[0].iter()
-            .zip(&w[1])
-            .any(|(a, b)| a.distance(*b) > step_limit)
-    })
+    frames.windows(2).any(|w| jumps(&w[0], &w[1]))
+}
+
+/// Every [`WINDOW_FRAMES`]-frame window of `frames`, [`WINDOW_STRIDE`] apart.
+fn windows(frames: &[Joints]) -> impl Iterator<Item = &[Joints]> {
+    let count = (frames.len() + WINDOW_STRIDE)
+        .saturating_sub(WINDOW_FRAMES)
+        .div_euclid(WINDOW_STRIDE);
+    (0..count).map(move |k| &frames[k * WINDOW_STRIDE..k * WINDOW_STRIDE + WINDOW_FRAMES])
 }
 
 /// The features of the windows of a recording (see [`window_features`]), leaving out the
 /// windows with a glitch ([`has_glitch`]); and how many were left out.
 pub fn clean_window_features(frames: &[Joints], feet: FootHeights) -> (Vec<Vec<f64>>, usize) {
-    if frames.len() < WINDOW_FRAMES {
-        return (Vec::new(), 0);
-    }
     let dt = 1.0 / FPS as f32;
-    let mut out = Vec::new();
-    let mut dropped = 0;
-    let mut start = 0;
-    while start + WINDOW_FRAMES <= frames.len() {
-        let w = &frames[start..start + WINDOW_FRAMES];
-        if has_glitch(w) {
-            dropped += 1;
-        } else {
-            out.push(one_window(w, dt, feet));
-        }
-        start += WINDOW_STRIDE;
-    }
-    (out, dropped)
+    let (clean, glitchy): (Vec<&[Joints]>, Vec<&[Joints]>) =
+        windows(frames).partition(|w| !has_glitch(w));
+    let features = clean.into_iter().map(|w| one_window(w, dt, feet)).collect();
+    (features, glitchy.len())
 }
 
 /// The features of every window of `frames` (see the module docs), for a body whose feet stand
 /// at `feet`; none when the motion is shorter than a window.
 pub fn window_features(frames: &[Joints], feet: FootHeights) -> Vec<Vec<f64>> {
-    if frames.len() < WINDOW_FRAMES {
-        return Vec::new();
-    }
     let dt = 1.0 / FPS as f32;
-    let mut out = Vec::new();
-    let mut start = 0;
-    while start + WINDOW_FRAMES <= frames.len() {
-        let w = &frames[start..start + WINDOW_FRAMES];
-        out.push(one_window(w, dt, feet));
-        start += WINDOW_STRIDE;
-    }
-    out
+    windows(frames).map(|w| one_window(w, dt, feet)).collect()
 }
 
 fn one_window(w: &[Joints], dt: f32, feet: FootHeights) -> Vec<f64> {
@@ -284,14 +262,7 @@ fn one_window(w: &[Joints], dt: f32, feet: FootHeights) -> Vec<f64> {
     let turn = {
         let a = yaw(heading(&w[0]).0);
         let b = yaw(heading(&w[w.len() - 1]).0);
-        let mut d = b - a;
-        while d > core::f32::consts::PI {
-            d -= core::f32::consts::TAU;
-        }
-        while d < -core::f32::consts::PI {
-            d += core::f32::consts::TAU;
-        }
-        d / span
+        wrap_angle(b - a) / span
     };
     f.push(f64::from(turn.abs()));
     // Foot contact: the fraction of frames in which each foot is planted.
