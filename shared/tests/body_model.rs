@@ -385,3 +385,74 @@ fn decoder_rejects_truncated_and_corrupted_bytes() {
     extra.push(0);
     assert!(BodyModel::from_bytes(&extra).is_err());
 }
+
+/// The posed-body SDF, re-posed frame after frame with `update`, agrees with an independent
+/// build of the same posed mesh (parry3d's oriented `TriMesh`, the same pseudo-normal rule) on
+/// distance and on inside/outside, for points near and inside the surface.
+#[test]
+fn reposed_body_sdf_agrees_with_parry_on_distance_and_sign() {
+    use parry3d::query::PointQuery;
+    use parry3d::shape::{TriMesh, TriMeshFlags};
+    let b = body();
+    let mut rng = Rng::new(11);
+    let tris: Vec<[u32; 3]> = b
+        .contact
+        .indices()
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    let mut posed = vec![Vec3::ZERO; b.contact.vertex_count()];
+    let mut sdf: Option<interdreamer_core::body::BodySdf> = None;
+    let (mut compared, mut inside, mut sign_differs) = (0usize, 0usize, 0usize);
+    for frame in 0..6 {
+        let pose = if frame == 0 {
+            Pose::rest()
+        } else {
+            random_pose(&mut rng, 0.5)
+        };
+        let fk = b.forward_kinematics(&pose);
+        b.contact.skin_positions_into(&fk, &mut posed).unwrap();
+        let sdf = match sdf.as_mut() {
+            Some(s) => {
+                s.update(&posed).unwrap();
+                s
+            }
+            None => sdf.insert(
+                interdreamer_core::body::BodySdf::new(posed.clone(), b.contact.indices()).unwrap(),
+            ),
+        };
+        let reference =
+            TriMesh::with_flags(posed.clone(), tris.clone(), TriMeshFlags::ORIENTED).unwrap();
+        for _ in 0..400 {
+            // A point within 6 cm of a random posed vertex: near, on and inside the surface.
+            let v = posed[rng.below(posed.len())];
+            let p = v + Vec3::new(
+                rng.range_f32(-0.06, 0.06),
+                rng.range_f32(-0.06, 0.06),
+                rng.range_f32(-0.06, 0.06),
+            );
+            let proj = reference.project_local_point(p, false);
+            let want = proj.point.distance(p);
+            let got = sdf.signed_distance(p);
+            assert!(
+                (got.abs() - want).abs() < 1e-5,
+                "frame {frame}, {p}: {got} against {want}"
+            );
+            compared += 1;
+            inside += usize::from(proj.is_inside);
+            if sdf.contains(p) != proj.is_inside {
+                sign_differs += 1;
+            }
+        }
+    }
+    // Only points within rounding of a tie between two features, or in a fold of the skin
+    // (where the winding test of `contains` is the right answer), may disagree.
+    assert!(
+        sign_differs <= compared / 500,
+        "{sign_differs} of {compared} signs differ"
+    );
+    assert!(
+        inside > compared / 10,
+        "only {inside} of {compared} points inside"
+    );
+}

@@ -5,6 +5,7 @@
 //! object's own frame (`point_in_object`); a [`RigidTransform`] named `world_from_object` takes
 //! those points and normals to the world.
 
+mod closest;
 mod error;
 mod grid_sdf;
 mod mesh;
@@ -13,6 +14,7 @@ mod sdf;
 mod topology;
 mod transform;
 
+pub(crate) use closest::{Feature, closest_feature};
 pub use error::GeometryError;
 pub use grid_sdf::{GRID_PAD, GridSample, GridSdf};
 pub use mesh::{Aabb, MAX_TRIANGLES, MAX_VERTICES, TriMesh};

@@ -125,6 +125,8 @@ pub fn interaction_metrics(
     // Where each holding part's centre sat on the object (object frame) when its hold began,
     // keyed by (interval, part).
     let mut grip_origin: Vec<((usize, BodyPart), Vec3)> = Vec::new();
+    // The posed body's SDF, built at the first frame that needs it and re-posed after.
+    let mut body_sdf: Option<BodySdf> = None;
     for f in 0..frames {
         let joints = body.forward_kinematics(&poses[f]);
         body.contact.skin_positions_into(&joints, &mut skinned)?;
@@ -146,6 +148,18 @@ pub fn interaction_metrics(
                 })
                 .unwrap_or(f32::INFINITY)
         };
+        // A lower bound on `distance`: far away the same bound, near the distance to the
+        // object's bounding box less a margin for rounding.
+        let distance_at_least = |v: usize| -> f32 {
+            skinned.get(v).map_or(f32::INFINITY, |p| {
+                let from_centre = p.distance(centre);
+                if from_centre > radius + 0.5 {
+                    return from_centre - radius;
+                }
+                let q = object_from_world.transform_point(*p);
+                (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO).length() - 1e-4
+            })
+        };
         // Hold contact distance.
         let holding: Vec<BodyPart> = intervals
             .iter()
@@ -156,10 +170,12 @@ pub fn interaction_metrics(
             let mut gap: f32 = 0.0;
             for part in &holding {
                 if let Some((_, vertices)) = part_vertices.iter().find(|(p, _)| p == part) {
-                    let nearest = vertices
-                        .iter()
-                        .map(|&v| distance(v as usize).max(0.0))
-                        .fold(f32::INFINITY, f32::min);
+                    let mut nearest = f32::INFINITY;
+                    for &v in vertices {
+                        if distance_at_least(v as usize) < nearest {
+                            nearest = nearest.min(distance(v as usize).max(0.0));
+                        }
+                    }
                     gap = gap.max(nearest);
                 }
             }
@@ -227,8 +243,14 @@ pub fn interaction_metrics(
             })
         };
         if near_body && in_body_box() {
-            let sdf = BodySdf::new(skinned.clone(), body.contact.indices())?;
-            let pct = penetration_pct(&sdf, &pose, &samples);
+            let sdf = match body_sdf.as_mut() {
+                Some(sdf) => {
+                    sdf.update(&skinned)?;
+                    sdf
+                }
+                None => body_sdf.insert(BodySdf::new(skinned.clone(), body.contact.indices())?),
+            };
+            let pct = penetration_pct(sdf, &pose, &samples);
             penetration_sum += pct;
             metrics.worst_frame_penetration_pct = metrics.worst_frame_penetration_pct.max(pct);
         }
@@ -240,8 +262,13 @@ pub fn interaction_metrics(
             metrics.max_floor_penetration_m = metrics.max_floor_penetration_m.max(-lowest);
         }
         heights.push((lowest, pose.translation.y));
-        touched
-            .push(near_body && (0..skinned.len()).any(|v| touches(distance(v), SUPPORT_RADIUS_M)));
+        touched.push(
+            near_body
+                && (0..skinned.len()).any(|v| {
+                    distance_at_least(v) <= SUPPORT_RADIUS_M
+                        && touches(distance(v), SUPPORT_RADIUS_M)
+                }),
+        );
     }
     if frames > 0 {
         metrics.penetration_pct = penetration_sum / frames as f32;

@@ -251,13 +251,30 @@ pub fn evaluate_sequence_with_truth(
     let samples = object.sample_points();
     let centroid = centroid_in_object(object);
     let mut bodies: Vec<Option<BodySdf>> = vec![None; seq.poses.len()];
+    // The first posed body, re-posed for the others (its topology is built once).
+    let mut template: Option<BodySdf> = None;
+    let mut skinned = vec![glam::Vec3::ZERO; body.contact.vertex_count()];
     for t0 in starts {
         for (slot, pose) in bodies.iter_mut().zip(&seq.poses).skip(t0 + 1).take(window) {
             if slot.is_none() {
                 let joints = body.forward_kinematics(pose);
-                let sdf = body
-                    .posed_sdf(&joints)
-                    .map_err(|e| WorldError::Body(e.to_string()))?;
+                let body_error = |e: crate::body::BodyError| WorldError::Body(e.to_string());
+                body.contact
+                    .skin_positions_into(&joints, &mut skinned)
+                    .map_err(body_error)?;
+                let sdf = match &template {
+                    Some(t) => {
+                        let mut sdf = t.clone();
+                        sdf.update(&skinned).map_err(body_error)?;
+                        sdf
+                    }
+                    None => template
+                        .insert(
+                            BodySdf::new(skinned.clone(), body.contact.indices())
+                                .map_err(body_error)?,
+                        )
+                        .clone(),
+                };
                 *slot = Some(sdf);
             }
         }
