@@ -26,7 +26,7 @@
 
 pub mod untouched;
 
-use glam::{DVec3, Mat3, Quat, Vec3};
+use glam::{DMat3, DVec3, Mat3, Quat, Vec3};
 
 use crate::body::limits::{JointLimit, bone_axes, clamp, excess_deg, joint_limits};
 use crate::body::skeleton::PARENTS;
@@ -57,6 +57,8 @@ const OBJECT_ROTATION: usize = 0;
 const OBJECT_TRANSLATION: usize = 3;
 const ROOT_TRANSLATION: usize = 6;
 const FIRST_ARM: usize = 9;
+/// Most Jacobian blocks of one residual: one per 3-variable group.
+const MAX_BLOCKS: usize = VARIABLES / 3;
 
 /// Errors of the refinement.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -203,6 +205,8 @@ pub struct Refiner<'a> {
     hull_in_object: Vec<Vec3>,
     centre_in_object: Vec3,
     radius: f32,
+    /// The object's bounding box (min, max), object frame.
+    box_in_object: (Vec3, Vec3),
     /// Per contact vertex, the skinning weight of each [`ARM_JOINTS`] subtree.
     subtree_weight: Vec<[f32; ARM_JOINTS.len()]>,
     limits: [JointLimit; JOINT_COUNT],
@@ -239,25 +243,68 @@ impl Normal {
 
     /// Adds `weight · |r|²/2` with Jacobian blocks `(first variable, 3×3 matrix)`; `loss` is the
     /// term's true value (it differs from the quadratic for robust terms).
+    /// The blocks' first variables must differ. `Jaᵀ·Jb` is the transpose of `Jbᵀ·Ja` term for
+    /// term, so each pair is multiplied once and written to both halves of `h`.
     fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)], loss: f64) {
         let r = r.as_dvec3();
         let w = f64::from(weight);
         self.loss += loss;
-        for &(a, ja) in blocks {
-            let ja = ja.as_dmat3();
-            let jtr = ja.transpose() * r;
+        let mut wide = [(0usize, DMat3::ZERO); MAX_BLOCKS];
+        let n = blocks.len().min(MAX_BLOCKS);
+        for (slot, &(a, j)) in wide.iter_mut().zip(blocks) {
+            *slot = (a, j.as_dmat3());
+        }
+        let wide = &wide[..n];
+        for (x, &(a, ja)) in wide.iter().enumerate() {
+            let jat = ja.transpose();
+            let jtr = jat * r;
             for i in 0..3 {
                 self.g[a + i] += w * jtr[i];
             }
-            for &(b, jb) in blocks {
-                let jtj = ja.transpose() * jb.as_dmat3();
+            for &(b, jb) in &wide[x..] {
+                let jtj = jat * jb;
                 for i in 0..3 {
                     for k in 0..3 {
-                        self.h[a + i][b + k] += w * jtj.col(k)[i];
+                        let term = w * jtj.col(k)[i];
+                        self.h[a + i][b + k] += term;
+                        if b != a {
+                            self.h[b + k][a + i] += term;
+                        }
                     }
                 }
             }
         }
+    }
+}
+
+/// The Jacobian blocks of one residual, without a heap allocation.
+struct Blocks {
+    items: [(usize, Mat3); MAX_BLOCKS],
+    len: usize,
+}
+
+impl Blocks {
+    fn new(first: &[(usize, Mat3)]) -> Self {
+        let mut blocks = Blocks {
+            items: [(0, Mat3::ZERO); MAX_BLOCKS],
+            len: 0,
+        };
+        for &b in first {
+            blocks.push(b);
+        }
+        blocks
+    }
+
+    /// Adds a block; there is room for one per variable group.
+    fn push(&mut self, block: (usize, Mat3)) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            *slot = block;
+            self.len += 1;
+        }
+    }
+
+    fn as_slice(&self) -> &[(usize, Mat3)] {
+        &self.items[..self.len]
     }
 }
 
@@ -332,6 +379,7 @@ impl<'a> Refiner<'a> {
             fit_samples_in_object,
             hull_in_object,
             centre_in_object,
+            box_in_object: (aabb.min, aabb.max),
             radius,
             subtree_weight,
             limits: joint_limits(),
@@ -616,9 +664,24 @@ impl<'a> Refiner<'a> {
             }
         }
         for &v in context.near {
+            // A vertex outside the object's box is not inside it, so it adds no depth.
+            let outside = self
+                .body
+                .contact
+                .skin_vertex(&joints, v as usize)
+                .is_none_or(|p| self.outside_box(object_from_world.transform_point(p)));
+            if outside {
+                continue;
+            }
             depth = depth.max(-distance(v));
         }
         (gap, depth)
+    }
+
+    /// Whether `point_in_object` lies outside the object's bounding box.
+    fn outside_box(&self, point_in_object: Vec3) -> bool {
+        point_in_object.cmplt(self.box_in_object.0).any()
+            || point_in_object.cmpgt(self.box_in_object.1).any()
     }
 
     /// The loss and its normal equations at `state`.
@@ -659,7 +722,7 @@ impl<'a> Refiner<'a> {
         // Human E_fit and E_vel on the fitted joints.
         for (slot, &j) in FIT_JOINTS.iter().enumerate() {
             let x = joints.world_positions[j];
-            let mut blocks: Vec<(usize, Mat3)> = vec![(ROOT_TRANSLATION, Mat3::IDENTITY)];
+            let mut blocks = Blocks::new(&[(ROOT_TRANSLATION, Mat3::IDENTITY)]);
             for (a, &arm) in ARM_JOINTS.iter().enumerate() {
                 if self.ancestor[arm][j] {
                     blocks.push((
@@ -673,13 +736,18 @@ impl<'a> Refiner<'a> {
             normal.add(
                 offset,
                 w,
-                &blocks,
+                blocks.as_slice(),
                 f64::from(0.5 * w * offset.length_squared()),
             );
             if let Some(previous) = context.target.previous_joint_offsets {
                 let r = offset - previous[slot];
                 let w = c.human_velocity;
-                normal.add(r, w, &blocks, f64::from(0.5 * w * r.length_squared()));
+                normal.add(
+                    r,
+                    w,
+                    blocks.as_slice(),
+                    f64::from(0.5 * w * r.length_squared()),
+                );
             }
         }
         // Pose prior on the accumulated arm rotations.
@@ -704,7 +772,12 @@ impl<'a> Refiner<'a> {
             let q_in_object = match anchor {
                 Some(a) => a,
                 None => {
-                    let projection = self.object.project(object_from_world.transform_point(p));
+                    let q = object_from_world.transform_point(p);
+                    // A vertex outside the object's box cannot be inside the object.
+                    if self.outside_box(q) {
+                        return;
+                    }
+                    let projection = self.object.project(q);
                     if projection.distance >= 0.0 {
                         return;
                     }
@@ -718,11 +791,11 @@ impl<'a> Refiner<'a> {
                 .get(v as usize)
                 .copied()
                 .unwrap_or_default();
-            let mut blocks: Vec<(usize, Mat3)> = vec![
+            let mut blocks = Blocks::new(&[
                 (ROOT_TRANSLATION, Mat3::IDENTITY),
                 (OBJECT_ROTATION, -rotation_block(q, centre, 1.0)),
                 (OBJECT_TRANSLATION, -Mat3::IDENTITY),
-            ];
+            ]);
             for (a, &arm) in ARM_JOINTS.iter().enumerate() {
                 if weights[a] > 0.0 {
                     blocks.push((
@@ -736,7 +809,12 @@ impl<'a> Refiner<'a> {
             } else {
                 c.penetration
             };
-            normal.add(r, w, &blocks, f64::from(0.5 * w * r.length_squared()));
+            normal.add(
+                r,
+                w,
+                blocks.as_slice(),
+                f64::from(0.5 * w * r.length_squared()),
+            );
         };
         for &(v, anchor) in context.contact {
             add_vertex(&mut normal, v, Some(anchor));

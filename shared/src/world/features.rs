@@ -205,14 +205,14 @@ fn contact_distances(
     let least = |best: &mut Vec<f32>, object_from_world: &RigidTransform, frame: isize| {
         for (i, p) in points.at(frame).iter().enumerate() {
             let q = object_from_world.transform_point(*p);
-            let outside = (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO);
-            if outside.length() > CONTACT_RADIUS {
+            let outside = (aabb.min - q).max(q - aabb.max).max(Vec3::ZERO).length();
+            let Some(b) = best.get_mut(i) else { continue };
+            // Outside the box, |SDF| is at least the distance to it: a frame that cannot beat
+            // the least so far (with a margin for rounding) is skipped.
+            if outside > CONTACT_RADIUS || outside > *b + 1e-4 {
                 continue;
             }
-            let d = object.signed_distance(q).abs();
-            if let Some(b) = best.get_mut(i) {
-                *b = b.min(d);
-            }
+            *b = b.min(object.signed_distance(q).abs());
         }
     };
     let mut past = vec![f32::INFINITY; points.rest.len()];
