@@ -227,6 +227,7 @@ struct State {
 
 /// Normal equations of one linearisation.
 struct Normal {
+    /// JᵀWJ, filled at and below the diagonal (the upper triangle is not kept up to date).
     h: [[f64; VARIABLES]; VARIABLES],
     g: [f64; VARIABLES],
     loss: f64,
@@ -243,8 +244,8 @@ impl Normal {
 
     /// Adds `weight · |r|²/2` with Jacobian blocks `(first variable, 3×3 matrix)`; `loss` is the
     /// term's true value (it differs from the quadratic for robust terms).
-    /// The blocks' first variables must differ. `Jaᵀ·Jb` is the transpose of `Jbᵀ·Ja` term for
-    /// term, so each pair is multiplied once and written to both halves of `h`.
+    /// The blocks' first variables must differ. Each pair is multiplied once: `h` holds only
+    /// its lower triangle (with the diagonal), which is all [`solve_damped`] reads.
     fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)], loss: f64) {
         let r = r.as_dvec3();
         let w = f64::from(weight);
@@ -262,13 +263,22 @@ impl Normal {
                 self.g[a + i] += w * jtr[i];
             }
             for &(b, jb) in &wide[x..] {
+                // Element (a + i, b + k) of the pair is `jtj.col(k)[i]`; only the half at or
+                // below the diagonal is stored.
                 let jtj = jat * jb;
-                for i in 0..3 {
+                if b > a {
                     for k in 0..3 {
-                        let term = w * jtj.col(k)[i];
-                        self.h[a + i][b + k] += term;
-                        if b != a {
-                            self.h[b + k][a + i] += term;
+                        let col = jtj.col(k).to_array();
+                        for (h, c) in self.h[b + k][a..a + 3].iter_mut().zip(col) {
+                            *h += w * c;
+                        }
+                    }
+                } else {
+                    let rows = jtj.transpose();
+                    for i in 0..3 {
+                        let row = rows.col(i).to_array();
+                        for (h, c) in self.h[a + i][b..b + 3].iter_mut().zip(row) {
+                            *h += w * c;
                         }
                     }
                 }
