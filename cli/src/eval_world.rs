@@ -7,13 +7,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::Context;
 use interdreamer_core::body::BodyModel;
-use interdreamer_core::dataset::{HoiFiles, HoiSequence};
-use interdreamer_core::nn::OnnxModel;
+use interdreamer_core::dataset::HoiSequence;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::world::eval::{
     EvalModel, Reference, ReferencePredictor, WindowScore, evaluate_sequence_with_truth,
 };
 use interdreamer_core::world::{ActionVariant, ModelShape};
+use interdreamer_io::dataset::{SequenceDir, sequence_dirs};
+use interdreamer_io::models::load_model;
 use serde::Serialize;
 
 /// The row of the true object poses, scored like a prediction.
@@ -155,41 +156,6 @@ pub struct Report {
     pub frames: usize,
 }
 
-fn read_sequence(dir: &Path) -> anyhow::Result<HoiSequence> {
-    let read = |name: &str| {
-        let path = dir.join(name);
-        std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
-    };
-    let files = HoiFiles {
-        info: read(HoiFiles::NAMES[0])?,
-        smpl: read(HoiFiles::NAMES[1])?,
-        object: read(HoiFiles::NAMES[2])?,
-        contacts: read(HoiFiles::NAMES[3])?,
-    };
-    HoiSequence::from_files(&files).with_context(|| format!("in {}", dir.display()))
-}
-
-/// The sequence folders of `data` in `split`, in name order.
-fn split_dirs(data: &Path, split: &str) -> anyhow::Result<Vec<PathBuf>> {
-    let mut dirs = Vec::new();
-    let entries =
-        std::fs::read_dir(data).with_context(|| format!("cannot read {}", data.display()))?;
-    for entry in entries {
-        let path = entry?.path();
-        let info = path.join("info.json");
-        if !info.is_file() {
-            continue;
-        }
-        let value: serde_json::Value = serde_json::from_slice(&std::fs::read(&info)?)
-            .with_context(|| format!("cannot parse {}", info.display()))?;
-        if value.get("split").and_then(|s| s.as_str()) == Some(split) {
-            dirs.push(path);
-        }
-    }
-    dirs.sort();
-    Ok(dirs)
-}
-
 /// The variants named by `ids` (`contact_vertices`, ...), or all of them when none is named.
 pub fn parse_variants(ids: &[String]) -> anyhow::Result<Vec<ActionVariant>> {
     if ids.is_empty() {
@@ -308,12 +274,7 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
             files.truncate(1);
         }
         for file in files {
-            let bytes = std::fs::read(&file.path)
-                .with_context(|| format!("cannot read {}", file.path.display()))?;
-            models.push(
-                OnnxModel::from_bytes(&bytes, shape)
-                    .with_context(|| format!("loading {}", file.path.display()))?,
-            );
+            models.push(load_model(&file.path, shape)?);
             rows.push((vi, file));
         }
     }
@@ -325,7 +286,7 @@ pub fn eval_world_model(args: EvalWorldArgs, body: &BodyModel) -> anyhow::Result
     let reference_names: Vec<&str> = Reference::ALL.iter().map(|r| r.id()).collect();
     let groups = rows.len() + reference_names.len() + 1;
     let truth_row = groups - 1;
-    let mut dirs = split_dirs(&args.data, &args.split)?;
+    let mut dirs = sequence_dirs(&args.data, &args.split)?;
     if let Some(l) = args.limit {
         dirs.truncate(l);
     }
@@ -550,7 +511,7 @@ fn score_sequence(
     eval_models: &[EvalModel<'_>],
     frames: usize,
 ) -> anyhow::Result<ScoredSequence> {
-    let seq = read_sequence(dir)?;
+    let seq = HoiSequence::read_dir(dir)?;
     let id = seq.info.category.clone();
     if !objects.contains_key(&id) {
         let path = objects_dir.join(format!("{id}.idob"));

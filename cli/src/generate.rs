@@ -1,7 +1,6 @@
 //! `interdreamer generate`: text to a human-object interaction sequence, through the whole
 //! pipeline (plan, motion, world-model rollout with refinement), with stage timings.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -13,14 +12,16 @@ use interdreamer_core::metrics::Quality;
 use interdreamer_core::metrics::interaction::{
     ContactReference, contact_map_distance, part_contact_fractions,
 };
-use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, quality, score};
+use interdreamer_core::pipeline::{Generated, Stage, generate, quality, score};
 use interdreamer_core::plan::Plan;
 use interdreamer_core::retrieval::ContactMapDb;
-use interdreamer_core::world::{ActionVariant, ModelShape};
+use interdreamer_core::world::ActionVariant;
 use serde::Serialize;
+
+pub use interdreamer_io::assets::ObjectCache;
+pub use interdreamer_io::models::VariantModels;
 
 use interdreamer_server::planning::{LlmConfig, Planner, PlannerChoice};
 
@@ -71,100 +72,9 @@ impl AssetArgs {
         if self.no_retrieval {
             return Ok(None);
         }
-        let path = &self.contact_maps;
-        let bytes = std::fs::read(path).with_context(|| {
-            format!(
-                "cannot read the contact maps {} (build them with `interdreamer-train retrieval-db`, or pass --no-retrieval)",
-                path.display()
-            )
-        })?;
-        Ok(Some(
-            ContactMapDb::decode(&bytes).with_context(|| format!("decoding {}", path.display()))?,
-        ))
-    }
-}
-
-/// The loaded models of one variant.
-pub struct VariantModels {
-    pub variant: ActionVariant,
-    pub initial: Option<OnnxModel>,
-    pub rollout: OnnxModel,
-}
-
-impl VariantModels {
-    /// Loads `world_<variant>_h4f12.onnx` and, if present, `world_<variant>_h1f15.onnx`.
-    pub fn load(models: &Path, variant: ActionVariant) -> anyhow::Result<Self> {
-        let load = |shape: ModelShape| -> anyhow::Result<Option<OnnxModel>> {
-            let path = models.join(format!("{}.onnx", variant.model_stem(shape)));
-            if !path.is_file() {
-                return Ok(None);
-            }
-            let bytes =
-                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            Ok(Some(
-                OnnxModel::from_bytes(&bytes, shape)
-                    .with_context(|| format!("loading {}", path.display()))?,
-            ))
-        };
-        let rollout = load(ModelShape::ROLLOUT)?.with_context(|| {
-            format!(
-                "no rollout model {}.onnx in {}",
-                variant.model_stem(ModelShape::ROLLOUT),
-                models.display()
-            )
-        })?;
-        Ok(VariantModels {
-            variant,
-            initial: load(ModelShape::INITIAL)?,
-            rollout,
-        })
-    }
-
-    pub fn world_models(&self) -> WorldModels<'_> {
-        WorldModels {
-            variant: self.variant,
-            initial: self
-                .initial
-                .as_ref()
-                .map(|m| m as &dyn interdreamer_core::world::StepPredictor),
-            rollout: &self.rollout,
-        }
-    }
-}
-
-/// Objects loaded on demand.
-pub struct ObjectCache {
-    dir: PathBuf,
-    objects: BTreeMap<String, ObjectModel>,
-}
-
-impl ObjectCache {
-    pub fn new(dir: &Path) -> Self {
-        ObjectCache {
-            dir: dir.to_path_buf(),
-            objects: BTreeMap::new(),
-        }
-    }
-
-    /// The object `id`, `None` for none (a plan without an object).
-    pub fn get_opt(&mut self, id: Option<&str>) -> anyhow::Result<Option<&ObjectModel>> {
-        match id {
-            Some(id) => Ok(Some(self.get(id)?)),
-            None => Ok(None),
-        }
-    }
-
-    pub fn get(&mut self, id: &str) -> anyhow::Result<&ObjectModel> {
-        if !self.objects.contains_key(id) {
-            let path = self.dir.join(format!("{id}.idob"));
-            let bytes =
-                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            self.objects
-                .insert(id.to_string(), ObjectModel::builtin(id, &bytes)?);
-        }
-        self.objects
-            .get(id)
-            .with_context(|| format!("object {id} missing"))
+        interdreamer_io::assets::load_contact_maps(&self.contact_maps)
+            .map(Some)
+            .context("loading the contact maps (--no-retrieval skips the retrieval)")
     }
 }
 

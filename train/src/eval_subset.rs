@@ -11,8 +11,7 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::sequence::{HoiSequence, SequenceDir};
-use crate::world_data::sequence_dirs;
+use crate::sequence::{HoiSequence, SequenceDir, sequence_dirs};
 
 /// One test sequence, as far as the selection needs it.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -37,7 +37,7 @@ pub fn build(
             anyhow::bail!("`{text}` touches no object: it has no contact reference");
         };
         if !objects.contains_key(&object) {
-            let model = crate::assets::load_object(assets, &object)?;
+            let model = crate::assets::load_object(&assets.join("objects"), &object)?;
             let physics = ObjectPhysics::new(&model)?;
             objects.insert(object.clone(), (model, physics));
         }

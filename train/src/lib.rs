@@ -3,10 +3,11 @@
 //! ([`sequence`]), a BEHAVE loader ([`behave`]), a text viewer ([`view`]) and the export to the
 //! core's `Sequence` document ([`export`]), which the web app plays at a share link.
 //!
+//! Files are read and written through `interdreamer-io` ([`assets`], [`sequence`]).
+//!
 //! This crate is a shell: it reads and writes files and uses threads, and its physics dependency
 //! stays out of the core, the server and the wasm build.
 
-pub mod assets;
 pub mod behave;
 pub mod eval_subset;
 pub mod export;
@@ -14,9 +15,11 @@ pub mod generate;
 pub mod interaction_reference;
 pub mod npz;
 pub mod retrieval_db;
-pub mod sequence;
 pub mod sim;
 pub mod view;
 pub mod world_data;
 pub mod world_job;
 pub mod world_model;
+
+pub use interdreamer_io::assets;
+pub use interdreamer_io::dataset as sequence;

@@ -146,12 +146,12 @@ pub fn build(
     let dirs = if split == "all" {
         let mut all = Vec::new();
         for s in ["train", "val", "test"] {
-            all.extend(crate::world_data::sequence_dirs(data, s)?);
+            all.extend(crate::sequence::sequence_dirs(data, s)?);
         }
         all.sort();
         all
     } else {
-        crate::world_data::sequence_dirs(data, split)?
+        crate::sequence::sequence_dirs(data, split)?
     };
     let mut objects: BTreeMap<String, ObjectModel> = BTreeMap::new();
     let mut by_category: BTreeMap<String, Vec<ContactMap>> = BTreeMap::new();
@@ -161,7 +161,7 @@ pub fn build(
         stats.sequences += 1;
         let category = seq.info.category.clone();
         if !objects.contains_key(&category) {
-            let object = crate::assets::load_object(assets, &category)
+            let object = crate::assets::load_object(&assets.join("objects"), &category)
                 .with_context(|| format!("object of {}", dir.display()))?;
             objects.insert(category.clone(), object);
         }

@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use glam::{Quat, Vec3};
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::geometry::RigidTransform;
@@ -14,7 +13,7 @@ use interdreamer_core::world::{
     ActionPoints, ActionVariant, ModelShape, WorldError, encode_step, encode_target,
 };
 
-use crate::sequence::{HoiSequence, SequenceDir};
+use crate::sequence::{HoiSequence, SequenceDir, sequence_dirs};
 use crate::world_model::WorldSample;
 
 /// How samples are drawn from a sequence.
@@ -49,28 +48,6 @@ pub struct SampleConfig {
 /// Rotation noise (radians) per metre of [`SampleConfig::history_offset_m`] and
 /// [`SampleConfig::history_noise_m`].
 pub const ROTATION_NOISE_PER_M: f32 = 5.0;
-
-/// The sequence folders of `dir` whose `info.json` split is `split` (`train`, `val`, `test`),
-/// in id order.
-pub fn sequence_dirs(dir: &Path, split: &str) -> anyhow::Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    let entries = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
-    for entry in entries {
-        let path = entry?.path();
-        let info = path.join("info.json");
-        if !info.is_file() {
-            continue;
-        }
-        let text = std::fs::read_to_string(&info)?;
-        let value: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("parsing {}", info.display()))?;
-        if value.get("split").and_then(|s| s.as_str()) == Some(split) {
-            out.push(path);
-        }
-    }
-    out.sort();
-    Ok(out)
-}
 
 /// Whether the object is still over frames `a..=b` (under 1 mm and 0.2° from frame `a`) and
 /// nothing touches it.

@@ -18,8 +18,8 @@ use interdreamer_core::world::{
 use serde::Serialize;
 
 use crate::assets::{load_body, load_object};
-use crate::sequence::{HoiSequence, SequenceDir};
-use crate::world_data::{SampleConfig, build_samples, sequence_dirs, step_sample};
+use crate::sequence::{HoiSequence, SequenceDir, sequence_dirs};
+use crate::world_data::{SampleConfig, build_samples, step_sample};
 use crate::world_model::{
     FitConfig, FitHooks, LrSchedule, StopReason, WorldModelError, WorldModelNet, WorldSample,
     export_onnx, fit_with, predict, save_weights,
@@ -184,7 +184,7 @@ pub fn object_cache(assets: &Path) -> impl Fn(&str) -> anyhow::Result<Arc<Object
         {
             return Ok(o.clone());
         }
-        let object = Arc::new(load_object(&assets, id)?);
+        let object = Arc::new(load_object(&assets.join("objects"), id)?);
         object.grid();
         cache
             .lock()

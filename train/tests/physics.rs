@@ -45,7 +45,7 @@ fn run_seeded(
 ) -> Case {
     let dir = default_assets_dir();
     let body = load_body(&dir).unwrap();
-    let object = load_object(&dir, object_id).unwrap();
+    let object = load_object(&dir.join("objects"), object_id).unwrap();
     let mut motion = motion_for(&body, &object, actions, seed);
     edit(&mut motion);
     let colliders = BodyColliders::new(&body).unwrap();
@@ -860,7 +860,7 @@ fn every_object_left_alone_stays_put() {
     let colliders = BodyColliders::new(&body).unwrap();
     let mut failures = Vec::new();
     for category in interdreamer_core::object::CATEGORIES.iter() {
-        let object = load_object(&dir, category.id).unwrap();
+        let object = load_object(&dir.join("objects"), category.id).unwrap();
         let motion = motion_for(&body, &object, r#"[{"type":"idle","duration_s":10.0}]"#, 3);
         let out = simulate_default(&body, &colliders, &object, &motion);
         let first = out.world_from_object[0];

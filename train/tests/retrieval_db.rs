@@ -31,7 +31,7 @@ fn records_pair_touching_vertices_at_the_established_contact() {
     let body = load_body(&assets).unwrap();
     let masks = body.contact.coarse_masks();
     for c in &db.categories {
-        let object = load_object(&assets, &c.category).unwrap();
+        let object = load_object(&assets.join("objects"), &c.category).unwrap();
         for r in &c.records {
             let seq = HoiSequence::read_dir(&data.path().join(format!("{:06}", r.source))).unwrap();
             assert_eq!(seq.info.category, c.category);

@@ -431,7 +431,7 @@ pub fn generate(assets: &Path, cfg: &GenConfig) -> anyhow::Result<usize> {
     let colliders = BodyColliders::new(&body)?;
     let mut objects = Vec::with_capacity(CATEGORIES.len());
     for c in CATEGORIES.iter() {
-        let model = crate::assets::load_object(assets, c.id)?;
+        let model = crate::assets::load_object(&assets.join("objects"), c.id)?;
         let physics = ObjectPhysics::new(&model)?;
         objects.push((model, physics));
     }
