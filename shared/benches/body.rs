@@ -1,5 +1,6 @@
 //! Body benchmarks on the committed body asset: skinning the contact mesh for 180 frames
-//! (target < 5 ms) and the render mesh (positions and normals) for one frame (target < 1 ms).
+//! (target < 5 ms), the render mesh (positions and normals) for one frame (target < 1 ms), and
+//! the contact SDF, built and re-posed.
 
 use std::hint::black_box;
 
@@ -62,6 +63,29 @@ fn bench(c: &mut Criterion) {
     c.bench_function("forward kinematics + contact SDF build, 1 frame", |b| {
         b.iter(|| body.posed_sdf(black_box(&frames[2])).expect("sdf"))
     });
+
+    // What scoring does per frame, in its heaviest case: re-pose the contact SDF built once,
+    // then test 1,024 points in and in front of the chest (half of them inside the body).
+    let mut sdf = body.posed_sdf(&frames[0]).expect("sdf");
+    let mut posed = vec![Vec3::ZERO; body.contact.vertex_count()];
+    body.contact
+        .skin_positions_into(&frames[3], &mut posed)
+        .expect("buffer sized");
+    let chest = frames[3].world_positions[9];
+    let points: Vec<Vec3> = (0..1024)
+        .map(|_| {
+            chest + Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32()) * 0.4
+        })
+        .collect();
+    c.bench_function(
+        "re-pose the contact SDF + 1,024 containment tests, 1 frame",
+        |b| {
+            b.iter(|| {
+                sdf.update(black_box(&posed)).expect("same mesh");
+                black_box(points.iter().filter(|p| sdf.contains(**p)).count())
+            })
+        },
+    );
 }
 
 criterion_group!(benches, bench);
