@@ -18,6 +18,10 @@ use crate::geometry::{Feature, closest_feature};
 /// Most triangles in a leaf of the tree.
 const LEAF_TRIANGLES: usize = 4;
 
+/// The traversal stacks' size: a median-split tree over fewer than 2³² triangles is at most 32
+/// levels deep, and a depth-first walk holds at most one pending sibling per level.
+const STACK: usize = 64;
+
 /// A node of the bounding-volume tree; children follow their parent in the node list.
 #[derive(Debug, Clone, Copy)]
 enum Node {
@@ -177,43 +181,57 @@ impl BodySdf {
             feature: Feature::Face,
         };
         // Depth first, the nearer child first, pruned by the distance to each box.
-        let mut stack: Vec<(u32, f32)> = Vec::with_capacity(64);
-        stack.push((0, box_distance2(self.boxes[0], point_in_world)));
-        while let Some((node, bound)) = stack.pop() {
+        let mut stack = [(0u32, 0.0f32); STACK];
+        stack[0] = (0, box_distance2(self.boxes[0], point_in_world));
+        let mut depth = 1;
+        while depth > 0 {
+            depth -= 1;
+            let (node, bound) = stack[depth];
             if bound >= best.d2 {
                 continue;
             }
             match self.nodes[node as usize] {
                 Node::Leaf { start, count } => {
-                    for &t in &self.leaf_triangles[start as usize..(start + count) as usize] {
-                        let [a, b, c] =
-                            self.triangles[t as usize].map(|v| self.positions_in_world[v as usize]);
-                        let (q, feature) = closest_feature(point_in_world, a, b, c);
-                        let d2 = q.distance_squared(point_in_world);
-                        if d2 < best.d2 {
-                            best = Nearest {
-                                d2,
-                                point: q,
-                                triangle: t,
-                                feature,
-                            };
-                        }
-                    }
+                    let ids = &self.leaf_triangles[start as usize..(start + count) as usize];
+                    self.try_triangles(point_in_world, ids, &mut best);
                 }
                 Node::Inner { left, right } => {
+                    if depth + 2 > STACK {
+                        // Deeper than a median-split tree can be: answer by a full scan.
+                        self.try_triangles(point_in_world, &self.leaf_triangles, &mut best);
+                        break;
+                    }
                     let dl = box_distance2(self.boxes[left as usize], point_in_world);
                     let dr = box_distance2(self.boxes[right as usize], point_in_world);
-                    if dl <= dr {
-                        stack.push((right, dr));
-                        stack.push((left, dl));
+                    let (near, far) = if dl <= dr {
+                        ((left, dl), (right, dr))
                     } else {
-                        stack.push((left, dl));
-                        stack.push((right, dr));
-                    }
+                        ((right, dr), (left, dl))
+                    };
+                    stack[depth] = far;
+                    stack[depth + 1] = near;
+                    depth += 2;
                 }
             }
         }
         (best.triangle != u32::MAX).then_some(best)
+    }
+
+    /// Keeps the nearest of triangles `ids` to `point_in_world` in `best`.
+    fn try_triangles(&self, point_in_world: Vec3, ids: &[u32], best: &mut Nearest) {
+        for &t in ids {
+            let [a, b, c] = self.triangles[t as usize].map(|v| self.positions_in_world[v as usize]);
+            let (q, feature) = closest_feature(point_in_world, a, b, c);
+            let d2 = q.distance_squared(point_in_world);
+            if d2 < best.d2 {
+                *best = Nearest {
+                    d2,
+                    point: q,
+                    triangle: t,
+                    feature,
+                };
+            }
+        }
     }
 
     /// Whether `point_in_world` lies behind the pseudo-normal of its nearest feature (a point
@@ -304,7 +322,7 @@ impl BodySdf {
                     lo[axis] <= p[axis]
                 }
         };
-        let mut stack: [u32; 64] = [0; 64];
+        let mut stack = [0u32; STACK];
         let mut depth = 1;
         while depth > 0 {
             depth -= 1;
