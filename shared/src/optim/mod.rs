@@ -657,16 +657,6 @@ impl<'a> Refiner<'a> {
         let object_from_world = state.world_from_object.inverse();
         let mut gap: f32 = 0.0;
         let mut depth: f32 = 0.0;
-        let distance = |v: u32| {
-            self.body
-                .contact
-                .skin_vertex(&joints, v as usize)
-                .map(|p| {
-                    self.object
-                        .signed_distance(object_from_world.transform_point(p))
-                })
-                .unwrap_or(0.0)
-        };
         for &(v, anchor) in context.contact {
             if let Some(p) = self.body.contact.skin_vertex(&joints, v as usize) {
                 let q = state.world_from_object.transform_point(anchor);
@@ -674,16 +664,14 @@ impl<'a> Refiner<'a> {
             }
         }
         for &v in context.near {
-            // A vertex outside the object's box is not inside it, so it adds no depth.
-            let outside = self
-                .body
-                .contact
-                .skin_vertex(&joints, v as usize)
-                .is_none_or(|p| self.outside_box(object_from_world.transform_point(p)));
-            if outside {
+            let Some(p) = self.body.contact.skin_vertex(&joints, v as usize) else {
                 continue;
+            };
+            let q = object_from_world.transform_point(p);
+            // A vertex outside the object's box is not inside it, so it adds no depth.
+            if !self.outside_box(q) {
+                depth = depth.max(-self.object.signed_distance(q));
             }
-            depth = depth.max(-distance(v));
         }
         (gap, depth)
     }
