@@ -98,7 +98,7 @@ fn summarise(work: &mut [f64], interval: &mut [f64], window: u32) -> Option<Fram
 }
 
 /// The `q` quantile of sorted `xs` (nearest rank).
-fn quantile(xs: &[f64], q: f64) -> f64 {
+pub fn quantile(xs: &[f64], q: f64) -> f64 {
     let rank = ((q * xs.len() as f64).ceil() as usize).clamp(1, xs.len());
     xs.get(rank - 1).copied().unwrap_or(0.0)
 }

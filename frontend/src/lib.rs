@@ -15,6 +15,7 @@ pub mod regenerate;
 pub mod scene;
 pub mod seed;
 pub mod stages;
+pub mod worker_wire;
 
 #[cfg(target_arch = "wasm32")]
 mod web;

@@ -30,6 +30,9 @@ pub struct Playback {
     position_frames: f64,
     /// The clock reading of the last [`Self::advance`], seconds; `None` before the first.
     last_clock_s: Option<f64>,
+    /// Frames that exist so far (`frame_count` once the clip is complete): while a clip is still
+    /// being generated, playback waits at its last ready frame instead of passing it.
+    available: usize,
 }
 
 impl Playback {
@@ -48,7 +51,22 @@ impl Playback {
             speed: 1.0,
             position_frames: 0.0,
             last_clock_s: None,
+            available: frame_count,
         }
+    }
+
+    /// Says how many frames from the start exist (clamped to the clip); the playhead never passes
+    /// the last of them.
+    pub fn set_available(&mut self, frames: usize) {
+        self.available = frames.min(self.frame_count);
+        self.position_frames = self
+            .position_frames
+            .min(self.available.saturating_sub(1) as f64);
+    }
+
+    /// Frames from the start that exist.
+    pub fn available(&self) -> usize {
+        self.available
     }
 
     /// Number of frames in the clip.
@@ -113,9 +131,9 @@ impl Playback {
         self.speed
     }
 
-    /// The frame to show: `0..frame_count` (0 for an empty clip).
+    /// The frame to show: `0..available` (0 for an empty clip).
     pub fn frame(&self) -> usize {
-        let last = self.frame_count.saturating_sub(1);
+        let last = self.available.saturating_sub(1);
         // The tolerance keeps a clock step of exactly k frames (0.1 s at 30 fps) on frame k
         // despite rounding in the seconds it is measured in.
         ((self.position_frames.max(0.0) + FRAME_TOLERANCE).floor() as usize).min(last)
@@ -128,7 +146,7 @@ impl Playback {
 
     /// Moves to `frame`, clamped to the clip (negative values give frame 0). Returns the frame.
     pub fn seek(&mut self, frame: i64) -> usize {
-        let last = self.frame_count.saturating_sub(1) as i64;
+        let last = self.available.saturating_sub(1) as i64;
         self.position_frames = frame.clamp(0, last.max(0)) as f64;
         self.frame()
     }
@@ -164,7 +182,10 @@ impl Playback {
         if self.playing && self.frame_count > 0 {
             let count = self.frame_count as f64;
             let next = self.position_frames + step * self.fps * self.speed;
-            if next < count {
+            if self.available < self.frame_count {
+                // Still being generated: wait at the last ready frame.
+                self.position_frames = next.min(self.available.saturating_sub(1) as f64);
+            } else if next < count {
                 self.position_frames = next;
             } else if self.looping {
                 self.position_frames = next % count;
@@ -428,5 +449,35 @@ mod tests {
         assert!(p.is_playing());
         TimelineKey::TogglePlay.apply(&mut p);
         assert!(!p.is_playing());
+    }
+
+    #[test]
+    fn a_clip_still_being_generated_plays_up_to_its_last_ready_frame_and_then_on() {
+        let mut p = Playback::new(90, FPS);
+        p.set_available(10);
+        assert_eq!(p.available(), 10);
+        p.play();
+        p.advance(0.0);
+        // Two seconds of clock: the playhead waits at frame 9 (no wrap, still playing).
+        for i in 1..=8 {
+            p.advance(f64::from(i) * 0.25);
+        }
+        assert_eq!(p.frame(), 9);
+        assert!(p.is_playing());
+        assert_eq!(p.seek(50), 9, "seeking stops at the ready frames");
+        // More frames arrive: it plays on from where it waited.
+        p.set_available(40);
+        p.advance(2.0 + 0.1);
+        assert_eq!(p.frame(), 12);
+        // Complete: it loops again.
+        p.set_available(1000);
+        assert_eq!(p.available(), 90);
+        assert_eq!(p.seek(89), 89);
+        p.advance(2.2);
+        assert_eq!(p.frame(), 2);
+        // Fewer frames than the playhead (a new run): the playhead comes back.
+        p.seek(60);
+        p.set_available(5);
+        assert_eq!(p.frame(), 4);
     }
 }

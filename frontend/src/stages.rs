@@ -3,7 +3,7 @@
 /// Each stage run for one generation, in order, with its time in milliseconds.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StageTimes {
-    stages: Vec<(&'static str, f64)>,
+    stages: Vec<(String, f64)>,
 }
 
 /// A stage's name as the progress line shows it.
@@ -28,13 +28,13 @@ impl StageTimes {
     /// Records that `stage` (a short key: `plan`, `object`, `models`, `motion`, `interaction`,
     /// `sequence`) took `ms` milliseconds.
     /// A negative or non-finite time (a clock that went wrong) is recorded as 0.
-    pub fn record(&mut self, stage: &'static str, ms: f64) {
+    pub fn record(&mut self, stage: &str, ms: f64) {
         let ms = if ms.is_finite() { ms.max(0.0) } else { 0.0 };
-        self.stages.push((stage, ms));
+        self.stages.push((stage.to_string(), ms));
     }
 
     /// The stages and times, in the order they ran.
-    pub fn stages(&self) -> &[(&'static str, f64)] {
+    pub fn stages(&self) -> &[(String, f64)] {
         &self.stages
     }
 

@@ -9,7 +9,9 @@ use interdreamer_core::metrics::InteractionMetrics;
 use interdreamer_core::nn::OnnxModel;
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::optim::{FrameTarget, OptimConfig, OptimError, Refiner};
-use interdreamer_core::pipeline::{Generated, Stage, WorldModels, generate, quality, score};
+use interdreamer_core::pipeline::{
+    Generated, GenerationRun, Stage, WorldModels, generate, quality, score,
+};
 use interdreamer_core::plan::plan_builtin;
 use interdreamer_core::retrieval::ContactMapDb;
 use interdreamer_core::world::{ActionVariant, ModelShape, StepPredictor};
@@ -215,6 +217,73 @@ fn the_same_text_and_seed_give_the_same_bytes() {
     assert_eq!(a, b);
     let c = run(text, 8, &body, &models).sequence.to_json();
     assert_ne!(a, c, "another seed gives another sequence");
+}
+
+/// What a host streams while the run goes on (the page plays settled frames before the run ends)
+/// must be what the run ends with: a frame reported settled never changes afterwards.
+#[test]
+fn settled_frames_are_final_while_the_run_goes_on() {
+    let body = body();
+    let models = models();
+    let maps = contact_maps();
+    let text = "walk to the box, pick it up with both hands, carry it to the left and put it down";
+    let plan = plan_builtin(text).expect("plans");
+    let object = object(plan.object_id());
+    let world = WorldModels {
+        variant: ActionVariant::ContactVertices,
+        initial: Some(&models.initial as &dyn StepPredictor),
+        rollout: &models.rollout,
+    };
+    let mut run = GenerationRun::new(
+        text,
+        3,
+        &plan,
+        &body,
+        Some(&object),
+        Some(&maps),
+        world,
+        OptimConfig::default(),
+    );
+    assert!(run.frames_so_far().is_none(), "no frames before the motion");
+    let mut seen: Vec<(Pose, RigidTransform)> = Vec::new();
+    let mut snapshots = 0;
+    while run.stage().is_some() {
+        run.step().expect("steps");
+        let settled = run.progress().settled_frames;
+        let frames = run.frames_so_far().expect("frames once the motion exists");
+        assert_eq!(frames.poses.len(), frames.world_from_object.len());
+        assert!(settled <= frames.poses.len());
+        assert!(settled >= seen.len(), "settled frames only grow");
+        for (f, (pose, world_from_object)) in seen.iter().enumerate() {
+            assert_eq!(&frames.poses[f], pose, "frame {f} changed after it settled");
+            assert_eq!(&frames.world_from_object[f], world_from_object, "frame {f}");
+        }
+        for f in seen.len()..settled {
+            seen.push((frames.poses[f], frames.world_from_object[f]));
+        }
+        snapshots += 1;
+    }
+    assert!(snapshots > 5, "the interaction ran in steps ({snapshots})");
+    let generated = run.finish().expect("finishes");
+    assert_eq!(seen.len(), generated.sequence.frame_count());
+    for (f, (pose, world_from_object)) in seen.iter().enumerate() {
+        assert_eq!(&generated.interaction.poses[f], pose, "frame {f}");
+        assert_eq!(
+            &generated.interaction.world_from_object[f], world_from_object,
+            "frame {f}"
+        );
+        // The sequence stores them rounded to 5 decimals.
+        let stored = generated.sequence.pose(f).expect("frame");
+        let gap = (stored.root_translation - pose.root_translation).length();
+        assert!(gap < 1e-5, "frame {f}: {gap}");
+    }
+    // The same run in one call gives the same bytes.
+    assert_eq!(
+        generated.sequence.to_json(),
+        run_with(text, 3, &body, &models, Some(&maps))
+            .sequence
+            .to_json()
+    );
 }
 
 fn hand_and_box() -> (BodyModel, ObjectModel, Pose, RigidTransform, Vec<u32>) {

@@ -19,6 +19,13 @@ before(async () => { server = await startServer(); browser = await launchBrowser
 after(async () => { await browser?.close(); await server?.stop(); });
 
 const CARRY = 'a person picks up the small box with both hands and carries it to the left';
+// About 31 s of motion: its interaction stage runs long enough to watch it stream and cancel it.
+const LONG = 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down, '
+  + 'sit on it, stand up, walk forward four steps, turn around and walk back four steps';
+// About 57 s of motion: two seconds or more of worker time, long enough to cancel it midway.
+const LONGER = 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down, '
+  + 'sit on it, stand up, walk forward four steps, turn around, walk back four steps, pick up the box, '
+  + 'carry it forward five steps, put it down, sit on it, stand up, walk backward three steps and turn around';
 // The benchmark's prompts (cli/src/generate.rs, BENCH_PROMPTS).
 const BENCH = [
   ['6s', 'A person picks up the small box with both hands and puts it down.'],
@@ -29,6 +36,11 @@ const BENCH = [
 async function generate(page, text) {
   await page.fill('#prompt-text', text);
   await page.click('#generate');
+  return finished(page);
+}
+
+/** Waits for the generation under way; returns the page's signals and sequence. */
+async function finished(page) {
   await page.waitForFunction(
     () => document.body.dataset.motionFrames || document.body.dataset.motionError,
     null,
@@ -142,14 +154,31 @@ test('generation benchmark: the page reports each stage time', async (t) => {
     for (const [name, prompt] of BENCH) {
       const samples = [];
       for (let i = 0; i <= runs; i += 1) {
-        const { data, sequence } = await generate(page, prompt);
+        const { sequence } = await generate(page, prompt);
+        // The worker's quality check follows the sequence; the next run starts after it.
+        await page.waitForFunction(() => document.body.dataset.quality, null, { timeout: 60_000 });
+        const data = await page.evaluate(() => ({ ...document.body.dataset }));
         const times = stageTimes(data.stageTimes);
         for (const k of ['plan', 'object', 'models', 'motion', 'retrieval', 'interaction', 'sequence']) {
           assert.ok(Number.isFinite(times[k]) && times[k] >= 0, `${k} in ${data.stageTimes}`);
         }
         assert.ok(times.interaction > 0, data.stageTimes);
+        const work = JSON.parse(data.generationFrameWork);
+        assert.ok(work.frames > 0 && work.work_ms_p50 <= work.work_ms_p95, data.generationFrameWork);
+        const firstFrame = Number(data.firstFrameMs);
+        const wall = Number(data.generationMs);
+        assert.ok(firstFrame > 0 && firstFrame <= wall, `first frame ${firstFrame} ms, sequence ${wall} ms`);
         // The first run fetches the object and the models; the rest are timed.
-        if (i > 0) samples.push({ ...times, frames: sequence.human.length });
+        if (i > 0) {
+          samples.push({
+            ...times,
+            frames: sequence.human.length,
+            first_frame: firstFrame,
+            wall,
+            work_p95: work.work_ms_p95,
+            work_max: work.work_ms_max,
+          });
+        }
       }
       const pick = (k) => median(samples.map((s) => s[k]));
       rows[name] = {
@@ -160,6 +189,12 @@ test('generation benchmark: the page reports each stage time', async (t) => {
         interaction_ms: pick('interaction'),
         sequence_ms: pick('sequence'),
         total_ms: median(samples.map((s) => s.plan + s.motion + s.retrieval + s.interaction + s.sequence)),
+        // From pressing Generate: the first frame presented, and the whole sequence installed.
+        first_frame_ms: pick('first_frame'),
+        generate_to_sequence_ms: pick('wall'),
+        // The main thread's work per animation frame while the worker generated.
+        frame_work_p95_ms: pick('work_p95'),
+        frame_work_max_ms: Math.max(...samples.map((s) => s.work_max)),
       };
     }
     const bin = process.env.INTERDREAMER_BENCH_BIN || process.env.INTERDREAMER_BIN;
@@ -220,13 +255,12 @@ test('generation never freezes the page, shows its progress, and can be cancelle
   try {
     await waitForFrame(page);
     // Load the object and models once, so that the run below is all pipeline work.
-    await generate(page, BENCH[1][1]);
-    await page.fill('#prompt-text', BENCH[1][1]);
+    await generate(page, LONGER);
+    await page.fill('#prompt-text', LONGER);
     await page.fill('#seed', '2');
-    // The interaction stage of this prompt takes about 600 ms here, and the checks below take
-    // about 300 ms before they press Cancel: on a loaded machine the run could end first (the
-    // click then found the hidden button under the form). A 4x slower CPU gives it 2 s or more;
-    // the page's slices are timed, so it still yields as often.
+    // The interaction stage of this prompt takes about two seconds here (in the worker), and the
+    // checks below take about 300 ms before they press Cancel. The main thread runs 4x slower
+    // (CDP throttles the page, not its worker): it must still draw while the worker generates.
     const cdp = await context.newCDPSession(page);
     await cdp.send('Emulation.setCPUThrottlingRate', { rate: 4 });
     await page.click('#generate');
@@ -242,9 +276,15 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     const progress = await page.evaluate(() => document.body.dataset.generationProgress);
     const [settled, total] = (progress ?? '0/0').split('/').map(Number);
     assert.ok(frames >= 5, `only ${frames} animation frames in 250 ms while generating`);
-    const running = await page.evaluate(() => document.body.dataset.generationProgress !== undefined);
+    const workersBefore = page.workers().length;
+    // Checked and pressed in one task, so the generation cannot end in between (a Playwright
+    // click on the throttled page takes long enough for it to).
+    const running = await page.evaluate(() => {
+      const under = document.body.dataset.generationProgress !== undefined;
+      if (under) document.getElementById('cancel').click();
+      return under;
+    });
     assert.ok(running, 'the generation ended before Cancel could be pressed');
-    await page.click('#cancel', { timeout: 10_000 });
     await cdp.send('Emulation.setCPUThrottlingRate', { rate: 1 });
     await page.waitForFunction(() => document.body.dataset.generationCancelled === '1', null, { timeout: 10_000 });
     assert.match(await page.locator('#status').textContent(), /cancelled/i);
@@ -253,11 +293,65 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     const after = await page.evaluate(() => ({ ...document.body.dataset }));
     assert.equal(after.motionFrames, undefined, 'a cancelled generation still installed its result');
     assert.equal(after.generationProgress, undefined);
+    assert.equal(after.streamedFrames, undefined, 'what streamed before Cancel is gone');
+    // Cancel terminated the worker and started a fresh one.
+    assert.equal(page.workers().length, workersBefore, 'one generation worker after Cancel');
     // Generating again after a cancel works.
     const again = await generate(page, BENCH[0][1]);
     assert.ok(again.sequence.human.length > 100);
     assert.deepEqual(errors, []);
     assert.ok(total > 0 && settled <= total, progress);
+  } finally {
+    await context.close();
+  }
+});
+
+test('generation streams: the first frames play while the worker makes the rest, then the sequence takes over', async (t) => {
+  const { context, page, errors } = await openPage(browser, `${server.url}/?seed=1`);
+  try {
+    await waitForFrame(page);
+    assert.equal(page.workers().length, 1, 'the page runs one generation worker');
+    // Warm: the object, the models and the maps are in the worker's caches.
+    await generate(page, LONG);
+    await page.fill('#seed', '3');
+    await page.fill('#prompt-text', LONG);
+    await page.click('#generate');
+    await page.waitForFunction(
+      () => document.body.dataset.streamedFrames && !document.body.dataset.motionFrames,
+      null,
+      { timeout: 60_000 },
+    );
+    const first = await page.evaluate(() => ({ ...document.body.dataset }));
+    // The playhead moves while the rest is generated, and never past the frames that exist.
+    await page.waitForFunction(
+      (before) => Number(document.body.dataset.motionFrame) > before || document.body.dataset.motionFrames,
+      Number(first.motionFrame ?? 0),
+      { timeout: 30_000 },
+    );
+    const during = await page.evaluate(() => ({
+      ...document.body.dataset,
+      generating: document.getElementById('scrub').classList.contains('generating'),
+      max: Number(document.getElementById('scrub').max),
+    }));
+    const done = await finished(page);
+    const native = nativeGenerate(LONG, 3);
+    assert.ok(done.json === native.json, 'the streamed generation ended with the CLI\'s bytes');
+    t.diagnostic(JSON.stringify({
+      streamed_at_first: Number(first.streamedFrames),
+      first_frame_ms: Number(first.firstFrameMs ?? done.data.firstFrameMs),
+      during: { frame: Number(during.motionFrame), streamed: Number(during.streamedFrames), complete: !!during.motionFrames },
+      frames: done.sequence.human.length,
+    }));
+    assert.ok(Number(first.streamedFrames) < done.sequence.human.length, 'the first frames came before the rest');
+    if (!during.motionFrames) {
+      assert.ok(Number(during.motionFrame) < Number(during.streamedFrames), JSON.stringify(during));
+      assert.equal(during.generating, true, 'the scrub bar shows how far generation has got');
+      assert.equal(during.max, done.sequence.human.length - 1, 'the scrub bar spans the whole motion');
+    }
+    const after = await page.evaluate(() => document.getElementById('scrub').classList.contains('generating'));
+    assert.equal(after, false);
+    assert.ok(Number(done.data.firstFrameMs) < Number(done.data.generationMs), JSON.stringify(done.data));
+    assert.deepEqual(errors, []);
   } finally {
     await context.close();
   }

@@ -12,7 +12,6 @@ use interdreamer_core::body::{BodyModel, JOINT_COUNT, Pose};
 use interdreamer_core::geometry::RigidTransform;
 use interdreamer_core::motion::{FPS, HumanMotion, ObjectSpec};
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::pipeline;
 use interdreamer_core::sequence::{FrameContacts, Sequence};
 
 use super::controls::{install_input, install_keyboard, install_timeline, install_view_toggles};
@@ -25,15 +24,14 @@ use super::generation::{
 use super::gpu::{self, Tier};
 use super::history::NewEntry;
 use super::loading::{load_body, scene_mesh};
-use super::local_history::{capture_thumbnail, install_history, keep_in_history};
+use super::local_history::{install_history, keep_in_history, snapshot, thumbnail_of};
 use super::plan_card;
 use super::planning::check_server;
 use super::renderer::{Layer, Renderer};
-use super::retrieval::PageContactMaps;
 use super::sharing::{
     install_share, open_regenerate_link, open_shared_link, regenerate_url, set_share_enabled,
 };
-use super::world::PageWorldModels;
+use super::stream::{self, PageWorker, Streaming};
 use crate::camera::OrbitCamera;
 use crate::frame_stats::FrameStats;
 use crate::motion_view;
@@ -122,6 +120,7 @@ impl Timeline {
         self.play
             .set_text_content(Some(if playing { "Pause" } else { "Play" }));
         let last = player.playback.frame_count().saturating_sub(1);
+        self.show_generated(player.playback.available(), player.playback.frame_count());
         self.scrub.set_disabled(false);
         if self.scrub.max() != last.to_string() {
             self.scrub.set_max(&last.to_string());
@@ -130,8 +129,25 @@ impl Timeline {
         dom::set_text("time-readout", &motion_view::readout(&player.motion, frame));
     }
 
+    /// Shades the part of the scrub bar that exists while a motion is still being generated
+    /// (`available` of `frames`).
+    fn show_generated(&self, available: usize, frames: usize) {
+        let list = self.scrub.class_list();
+        if available < frames {
+            let _ = list.add_1("generating");
+            let percent = 100.0 * available as f64 / frames.max(1) as f64;
+            let _ = self
+                .scrub
+                .style()
+                .set_property("--generated", &format!("{percent:.1}%"));
+        } else {
+            let _ = list.remove_1("generating");
+        }
+    }
+
     /// Disables the controls: there is no motion to play.
     pub(super) fn clear(&self, readout: &str) {
+        self.show_generated(0, 0);
         self.play.set_disabled(true);
         self.step_back.set_disabled(true);
         self.step_forward.set_disabled(true);
@@ -160,11 +176,11 @@ pub(super) struct Viewer {
     pub(super) motion: Option<MotionPlayer>,
     /// Counts motion requests; a finished synthesis is used only while it is the newest.
     pub(super) motion_request: u64,
-    /// The world models, fetched on the first generation.
-    pub(super) world: Option<Rc<PageWorldModels>>,
-    /// The contact maps of each object category generated with so far.
-    pub(super) contact_maps: PageContactMaps,
-    /// The object of the last generation, with its grid SDF built, for the next one.
+    /// The generation worker (the pipeline after planning runs there).
+    pub(super) worker: Option<PageWorker>,
+    /// The generation under way, if any.
+    pub(super) generation: Option<Streaming>,
+    /// The object of the last generation, for the next one.
     pub(super) last_object: Option<ObjectModel>,
     /// The sequence shown (generated or opened from a link), as JSON, for the Share button.
     pub(super) sequence_json: Option<String>,
@@ -401,6 +417,24 @@ impl Viewer {
         contacts: Vec<FrameContacts>,
         autoplay: bool,
     ) -> Result<(), String> {
+        dom::set_body_data("motionFrames", &motion.frame_count().to_string());
+        dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
+        dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
+        dom::set_body_data("motionFingerprint", &motion.fingerprint());
+        self.install_player(object, spec, motion, contacts, autoplay, true)
+    }
+
+    /// [`Self::install_motion`] without the page's motion signals (a motion still being
+    /// generated); `frame_camera` says whether the camera frames it.
+    pub(super) fn install_player(
+        &mut self,
+        object: Option<&ObjectModel>,
+        spec: &ObjectSpec,
+        motion: HumanMotion,
+        contacts: Vec<FrameContacts>,
+        autoplay: bool,
+        frame_camera: bool,
+    ) -> Result<(), String> {
         let mut playback = Playback::new(motion.frame_count(), f64::from(FPS));
         playback.set_speed(self.timeline.chosen_speed());
         playback.set_looping(self.timeline.looping.checked());
@@ -408,7 +442,7 @@ impl Viewer {
             playback.play();
         }
         playback.advance(dom::now_s());
-        if let Some((lo, hi)) = motion_view::motion_bounds(&motion, spec) {
+        if frame_camera && let Some((lo, hi)) = motion_view::motion_bounds(&motion, spec) {
             let (w, h) = self.renderer.size();
             self.home_camera = OrbitCamera::framing(lo, hi, w as f32 / h.max(1) as f32);
             self.camera = self.home_camera;
@@ -429,10 +463,6 @@ impl Viewer {
             }
             None => Vec::new(),
         };
-        dom::set_body_data("motionFrames", &motion.frame_count().to_string());
-        dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
-        dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
-        dom::set_body_data("motionFingerprint", &motion.fingerprint());
         self.object = object.map(|o| (o.id.clone(), ObjectShape::new(&o.mesh, OBJECT_COLOR)));
         self.motion = Some(MotionPlayer {
             motion,
@@ -449,64 +479,114 @@ impl Viewer {
         self.rebuild_scene()
     }
 
-    /// Plays a generated sequence with `object`: sets `data-sequence-fingerprint`,
-    /// `data-contact-frames` and `window.interdreamerSequence` (the JSON, for the tests).
-    /// Returns a status line.
-    pub(super) fn install_generated(
-        &mut self,
-        generated: pipeline::Generated,
-        object: Option<&ObjectModel>,
-        seed: u64,
-        elapsed_ms: f64,
-        autoplay: bool,
-    ) -> Result<String, String> {
-        if generated.motion.poses.is_empty() {
-            return Err("the generated sequence has no frames".to_string());
-        }
-        let touching = generated
-            .sequence
-            .contacts
-            .iter()
-            .filter(|c| !c.human_vertices.is_empty())
-            .count();
-        let touches = if object.is_some() {
-            format!("the body touches the object in {touching} frames")
+    /// The page's state and signals for a generated sequence: `data-sequence-fingerprint`,
+    /// `data-contact-frames`, `window.interdreamerSequence` (the JSON, for the tests), the
+    /// regenerate link, Share, and the history entry kept once the next frame is presented.
+    /// Returns the status line.
+    pub(super) fn publish_generated(&mut self, facts: GeneratedFacts) -> String {
+        let touches = if facts.object.is_some() {
+            format!("the body touches the object in {} frames", facts.touching)
         } else {
             "no object".to_string()
         };
         let summary = format!(
-            "Generated {} frames ({:.1} s), seed {seed}, in {elapsed_ms:.0} ms; {touches}",
-            generated.motion.frame_count(),
-            generated.motion.duration_s()
+            "Generated {} frames ({:.1} s), seed {}, in {:.0} ms; {touches}",
+            facts.frames,
+            facts.frames as f32 / FPS as f32,
+            facts.seed,
+            facts.elapsed_ms,
         );
-        dom::set_body_data("sequenceFingerprint", &generated.sequence.fingerprint());
-        dom::set_body_data("contactFrames", &touching.to_string());
-        let json = generated.sequence.to_json();
-        dom::set_window_string("interdreamerSequence", &json);
-        if let Some(link) = regenerate_url(&generated.sequence.prompt, generated.sequence.seed) {
+        dom::set_body_data("sequenceFingerprint", &facts.fingerprint);
+        dom::set_body_data("contactFrames", &facts.touching.to_string());
+        dom::set_window_string("interdreamerSequence", &facts.json);
+        if let Some(link) = regenerate_url(&facts.prompt, facts.seed) {
             dom::set_body_data("regenerateUrl", &link);
         }
         self.history_pending = Some((
             NewEntry {
-                prompt: generated.sequence.prompt.clone(),
-                seed: generated.sequence.seed,
-                object: generated.sequence.object.clone().unwrap_or_default(),
-                frames: generated.sequence.frame_count() as u32,
+                prompt: facts.prompt,
+                seed: facts.seed,
+                object: facts.object.unwrap_or_default(),
+                frames: facts.frames as u32,
                 created_ms: js_sys::Date::now(),
                 thumbnail: String::new(),
             },
-            json.clone(),
+            facts.json.clone(),
         ));
-        self.sequence_json = Some(json);
+        self.sequence_json = Some(facts.json);
         set_share_enabled(true);
+        summary
+    }
+
+    /// Plays a generated `sequence` (its `motion` with the synthesised steps) with `object`, in
+    /// place of what played: see [`Self::publish_generated`]; `frame_camera` as in
+    /// [`Self::install_player`]. Returns the status line.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn install_generated(
+        &mut self,
+        sequence: Sequence,
+        motion: HumanMotion,
+        synthesis_fingerprint: &str,
+        object: Option<&ObjectModel>,
+        elapsed_ms: f64,
+        autoplay: bool,
+        frame_camera: bool,
+    ) -> Result<String, String> {
+        if motion.poses.is_empty() {
+            return Err("the generated sequence has no frames".to_string());
+        }
+        let touching = sequence
+            .contacts
+            .iter()
+            .filter(|c| !c.human_vertices.is_empty())
+            .count();
+        let summary = self.publish_generated(GeneratedFacts {
+            fingerprint: sequence.fingerprint(),
+            json: sequence.to_json(),
+            prompt: sequence.prompt.clone(),
+            seed: sequence.seed,
+            object: sequence.object.clone(),
+            frames: sequence.frame_count(),
+            touching,
+            elapsed_ms,
+        });
         let spec = object.map_or_else(ObjectSpec::body_only, ObjectSpec::from_model);
-        let fingerprint = generated.synthesis_fingerprint.clone();
-        let contacts = generated.sequence.contacts.clone();
-        self.install_motion(object, &spec, generated.motion, contacts, autoplay)?;
-        // The synthesised motion's fingerprint (install_motion sets the played one's).
-        dom::set_body_data("motionFingerprint", &fingerprint);
+        publish_motion_signals(&motion, synthesis_fingerprint);
+        self.install_player(
+            object,
+            &spec,
+            motion,
+            sequence.contacts,
+            autoplay,
+            frame_camera,
+        )?;
         Ok(summary)
     }
+}
+
+/// What the page shows of a generated sequence besides its frames.
+pub(super) struct GeneratedFacts {
+    /// The sequence JSON and its fingerprint.
+    pub(super) json: String,
+    pub(super) fingerprint: String,
+    pub(super) prompt: String,
+    pub(super) seed: u64,
+    /// The object's id, `None` without one.
+    pub(super) object: Option<String>,
+    pub(super) frames: usize,
+    /// Frames in which the body touches the object.
+    pub(super) touching: usize,
+    /// The time it took, milliseconds.
+    pub(super) elapsed_ms: f64,
+}
+
+/// `data-motion-frames`, `data-motion-steps`, `data-motion-spans` and `data-motion-fingerprint`
+/// (the synthesised motion's, `synthesis_fingerprint`) of a generated motion.
+pub(super) fn publish_motion_signals(motion: &HumanMotion, synthesis_fingerprint: &str) {
+    dom::set_body_data("motionFrames", &motion.frame_count().to_string());
+    dom::set_body_data("motionSteps", &motion_view::step_list(motion));
+    dom::set_body_data("motionSpans", &motion_view::span_list(motion));
+    dom::set_body_data("motionFingerprint", synthesis_fingerprint);
 }
 
 impl Viewer {
@@ -529,6 +609,7 @@ impl Viewer {
         dom::set_body_data("planObject", sequence.plan.object_id());
         plan_card::show(&crate::plan_view::PlanView::new(&sequence.plan))?;
         self.motion_request = self.motion_request.wrapping_add(1);
+        self.generation = None;
         show_cancel(false);
         let spec = object.map_or_else(ObjectSpec::body_only, ObjectSpec::from_model);
         self.install_motion(
@@ -594,8 +675,8 @@ pub async fn run() -> Result<(), String> {
         object: None,
         motion: None,
         motion_request: 0,
-        world: None,
-        contact_maps: PageContactMaps::default(),
+        worker: None,
+        generation: None,
         last_object: None,
         sequence_json: None,
         timeline: Timeline::find()?,
@@ -612,6 +693,8 @@ pub async fn run() -> Result<(), String> {
         last_present_s: None,
     }));
     viewer.borrow_mut().rebuild_scene()?;
+    let worker = stream::spawn(&viewer)?;
+    viewer.borrow_mut().worker = Some(worker);
     install_input(&viewer)?;
     install_prompt(&viewer)?;
     install_cancel(&viewer)?;
@@ -674,7 +757,9 @@ pub(super) fn start_render_loop(viewer: Rc<RefCell<Viewer>>) -> Result<(), Strin
     let slot: FrameCallback = Rc::new(RefCell::new(None));
     let slot_in_loop = slot.clone();
     *slot.borrow_mut() = Some(Closure::new(move || {
+        let started = dom::now_s();
         tick(&viewer);
+        stream::note_frame_work(&mut viewer.borrow_mut(), (dom::now_s() - started) * 1000.0);
         if let Some(callback) = slot_in_loop.borrow().as_ref() {
             request_frame(callback);
         }
@@ -758,10 +843,16 @@ pub(super) fn tick(viewer: &Rc<RefCell<Viewer>>) {
         if let Some(frame) = v.motion_frame_after_present.take() {
             dom::set_body_data("motionFrame", &frame.to_string());
         }
+        stream::note_presented(&mut v);
         if let Some((mut entry, json)) = v.history_pending.take() {
             // A missing thumbnail does not stop the entry from being kept.
-            entry.thumbnail = capture_thumbnail(v.renderer.canvas()).unwrap_or_default();
-            wasm_bindgen_futures::spawn_local(keep_in_history(entry, json));
+            let snapshot = snapshot(v.renderer.canvas());
+            wasm_bindgen_futures::spawn_local(async move {
+                if let Ok(snapshot) = snapshot {
+                    entry.thumbnail = thumbnail_of(snapshot).await.unwrap_or_default();
+                }
+                keep_in_history(entry, json).await;
+            });
         }
         if v.frames_presented == FRAMES_BEFORE_DRAWN_SIGNAL {
             dom::set_body_data("frameDrawn", "1");

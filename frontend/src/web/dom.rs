@@ -69,9 +69,10 @@ pub fn remove_body_data(key: &str) {
 
 /// The page clock, `performance.now()`, in seconds (0 when there is no clock).
 pub fn now_s() -> f64 {
-    window()
+    // The window's or the worker's `performance`.
+    js_sys::Reflect::get(&js_sys::global(), &"performance".into())
         .ok()
-        .and_then(|w| w.performance())
+        .and_then(|p| p.dyn_into::<web_sys::Performance>().ok())
         .map_or(0.0, |p| p.now() / 1000.0)
 }
 

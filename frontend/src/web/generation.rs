@@ -1,19 +1,16 @@
-//! Generation: the prompt form, the seed, the examples, Cancel, and the pipeline run in slices between frames.
+//! Generation: the prompt form, the seed, the examples, Cancel, and the request to the
+//! generation worker ([`super::stream`]).
 
 use super::app::{DEFAULT_MOTION_SEED, Viewer, listen};
 use super::dom;
 use super::loading::load_object_model;
 use super::plan_card;
-use super::planning::{plan_prompt, warm_offline_cache};
-use super::quality;
-use super::retrieval::fetch_maps;
+use super::planning::plan_prompt;
 use super::sharing::set_share_enabled;
-use super::world::PageWorldModels;
+use super::stream::{self, Streaming};
 use crate::seed;
 use crate::stages::StageTimes;
-use interdreamer_core::object::ObjectModel;
-use interdreamer_core::optim::OptimConfig;
-use interdreamer_core::pipeline::{self, WorldModels};
+use crate::worker_wire::ToWorker;
 use interdreamer_core::plan::Plan;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -45,7 +42,7 @@ pub(super) fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
             Ok(plan) => {
                 dom::set_body_data("planObject", plan.object_id());
                 let shown = plan_card::show(&crate::plan_view::PlanView::new(&plan));
-                start_motion(&viewer, text, plan, seed, stages);
+                start_motion(&viewer, text, plan, seed, stages, started);
                 shown
             }
             Err(error) => {
@@ -59,24 +56,26 @@ pub(super) fn generate_from_prompt(viewer: &Rc<RefCell<Viewer>>) {
     });
 }
 
-/// Loads the plan's object, synthesises the motion with `seed` and plays it, looping;
-/// `?autoplay=0` leaves it paused on frame 0. `stages` (planning so far) gains the object load
-/// and the synthesis, shown in the progress line and `data-stage-times`.
-/// Sets `data-motion-frames`, `data-motion-steps` and `data-motion-spans` on `<body>` when it
-/// is ready (and `data-motion-frame` each time a frame of it is presented), or
-/// `data-motion-error` when it fails.
+/// Loads the plan's object (to draw it) and asks the generation worker for the sequence, which
+/// plays as it streams in, looping; `?autoplay=0` leaves it paused on frame 0. `stages` holds
+/// planning's time; `requested_s` is when Generate was pressed. Sets `data-motion-frames`,
+/// `data-motion-steps` and `data-motion-spans` on `<body>` when the sequence is complete (and
+/// `data-motion-frame` each time a frame of it is presented), or `data-motion-error` when it
+/// fails.
 pub(super) fn start_motion(
     viewer: &Rc<RefCell<Viewer>>,
     prompt: String,
     plan: Plan,
     seed: u64,
-    mut stages: StageTimes,
+    stages: StageTimes,
+    requested_s: f64,
 ) {
     let ticket = {
         let mut v = viewer.borrow_mut();
         v.motion_request = v.motion_request.wrapping_add(1);
-        // The old motion stops where it is (the body keeps its pose) until the new one is ready.
+        // The old motion stops where it is (the body keeps its pose) until the new one streams.
         v.motion = None;
+        v.generation = None;
         v.sequence_json = None;
         v.motion_frame_after_present = None;
         v.timeline.clear("synthesising…");
@@ -94,6 +93,10 @@ pub(super) fn start_motion(
         "qualityFailures",
         "generationCancelled",
         "regenerateUrl",
+        "firstFrameMs",
+        "generationMs",
+        "generationFrameWork",
+        "streamedFrames",
     ] {
         dom::remove_body_data(key);
     }
@@ -103,216 +106,73 @@ pub(super) fn start_motion(
     show_cancel(true);
     set_share_enabled(false);
     dom::remove_body_data("shareUrl");
+    let plan_ms = stages
+        .stages()
+        .iter()
+        .find(|(stage, _)| stage == "plan")
+        .map_or(0.0, |(_, ms)| *ms);
+    show_stages(&stages, Some("object"));
     wasm_bindgen_futures::spawn_local(async move {
         let current = |viewer: &Rc<RefCell<Viewer>>| viewer.borrow().motion_request == ticket;
-        let outcome =
-            generate_in_slices(&viewer, &prompt, &plan, seed, &mut stages, &current).await;
+        // The object to draw: the last generation's when it is the same.
+        let object = match plan.object.as_deref() {
+            None => Ok(None),
+            Some(id) => {
+                let cached = viewer
+                    .borrow()
+                    .last_object
+                    .as_ref()
+                    .filter(|o| o.id == id)
+                    .cloned();
+                match cached {
+                    Some(object) => Ok(Some(object)),
+                    None => load_object_model(id).await.map(Some),
+                }
+            }
+        };
         if !current(&viewer) {
-            // Cancelled, or replaced by a newer request (which owns the page's signals now).
             return;
         }
-        show_cancel(false);
-        dom::remove_body_data("generationProgress");
-        let (installed, body) = {
-            let mut v = viewer.borrow_mut();
-            let installed = outcome.and_then(|(generated, object, elapsed_ms)| {
-                let checked = generated.clone();
-                v.install_generated(generated, object.as_ref(), seed, elapsed_ms, autoplay)
-                    .map(|summary| (summary, checked, object))
-            });
-            if installed.is_err() {
-                v.timeline.clear("no motion");
-            }
-            (installed, v.body.clone())
-        };
-        match installed {
-            Ok((summary, generated, object)) => {
-                dom::set_text("status", &summary);
-                warm_offline_cache();
-                // The quality gates cost about as much as the interaction stage: they follow
-                // once the sequence plays.
-                yield_to_page().await;
-                if !current(&viewer) {
-                    return;
-                }
-                let phrase = quality::check(&body, object.as_ref(), &plan, &generated);
-                dom::set_text("status", &format!("{summary}; {phrase}"));
-            }
+        let object = match object {
+            Ok(object) => object,
             Err(message) => {
+                show_cancel(false);
                 let message = format!("cannot generate the interaction: {message}");
                 dom::set_text("status", &message);
                 dom::set_body_data("motionError", &message);
+                return;
             }
+        };
+        let request = ToWorker::Generate {
+            ticket,
+            prompt: prompt.clone(),
+            plan: plan.to_json(false),
+            seed,
+        };
+        {
+            let mut v = viewer.borrow_mut();
+            if let Some(o) = &object {
+                v.last_object = Some(o.clone());
+            }
+            v.generation = Some(Streaming::new(
+                ticket,
+                prompt,
+                plan,
+                seed,
+                object,
+                autoplay,
+                plan_ms,
+                requested_s,
+            ));
+        }
+        if let Err(message) = stream::send(&viewer, &request) {
+            viewer.borrow_mut().generation = None;
+            show_cancel(false);
+            let message = format!("cannot generate the interaction: {message}");
+            dom::set_text("status", &message);
+            dom::set_body_data("motionError", &message);
         }
     });
-}
-
-/// Longest stretch of pipeline work between two yields to the event loop, seconds.
-pub(super) const SLICE_S: f64 = 0.012;
-
-/// Lets the event loop run (input, rendering) before going on.
-pub(super) async fn yield_to_page() {
-    let promise = js_sys::Promise::new(&mut |resolve, _| {
-        if let Ok(window) = dom::window() {
-            let _ = window.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, 0);
-        }
-    });
-    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
-}
-
-/// The pipeline after planning, in slices of at most [`SLICE_S`] with yields between them, so
-/// that the page keeps drawing and the Cancel button works: loads the object and the world
-/// models (once), synthesises the motion, runs the interaction stage step by step (progress in
-/// the progress line and `data-generation-progress`) and assembles the sequence. Stage times
-/// are the work alone, without the yields. `current` says whether the request still stands;
-/// when it does not, this returns early with an error nobody shows.
-pub(super) async fn generate_in_slices(
-    viewer: &Rc<RefCell<Viewer>>,
-    prompt: &str,
-    plan: &Plan,
-    seed: u64,
-    stages: &mut StageTimes,
-    current: &dyn Fn(&Rc<RefCell<Viewer>>) -> bool,
-) -> Result<(pipeline::Generated, Option<ObjectModel>, f64), String> {
-    let cancelled = || "cancelled".to_string();
-    let started = dom::now_s();
-    // The object: fetched and decoded, and its grid SDF built here (retrieval and refinement
-    // query it), or the last generation's when it is the same; none for a plan without one.
-    let object = match plan.object.as_deref() {
-        None => Ok(None),
-        Some(id) => {
-            let cached = viewer
-                .borrow()
-                .last_object
-                .as_ref()
-                .filter(|o| o.id == id)
-                .cloned();
-            match cached {
-                Some(object) => Ok(Some(object)),
-                None => load_object_model(id).await.map(|o| {
-                    o.grid();
-                    Some(o)
-                }),
-            }
-        }
-    };
-    if let Ok(Some(o)) = &object {
-        viewer.borrow_mut().last_object = Some(o.clone());
-    }
-    stages.record("object", (dom::now_s() - started) * 1000.0);
-    show_stages(stages, object.is_ok().then_some("models"));
-    let object = object?;
-    // The world models: fetched once, then reused; a plan without an object runs none.
-    let t = dom::now_s();
-    let cached = viewer.borrow().world.clone();
-    let models = match (cached, &object) {
-        (_, None) => None,
-        (Some(models), Some(_)) => Some(models),
-        (None, Some(_)) => {
-            let models = Rc::new(PageWorldModels::load().await?);
-            viewer.borrow_mut().world = Some(models.clone());
-            Some(models)
-        }
-    };
-    stages.record("models", (dom::now_s() - t) * 1000.0);
-    if !current(viewer) {
-        return Err(cancelled());
-    }
-    // The contact maps of this category: fetched once. Without them (the server is unreachable)
-    // the object's pose at first contact is the motion's placement, and the progress line and
-    // `data-retrieval` say so.
-    let t = dom::now_s();
-    let maps = match &object {
-        None => Err("the plan has no object".to_string()),
-        Some(object) => {
-            let cached = viewer.borrow().contact_maps.cached(&object.id);
-            match cached {
-                Some(maps) => Ok(maps),
-                None => fetch_maps(&object.id).await.inspect(|maps| {
-                    viewer
-                        .borrow_mut()
-                        .contact_maps
-                        .insert(&object.id, maps.clone());
-                }),
-            }
-        }
-    };
-    let maps_fetch_s = dom::now_s() - t;
-    if !current(viewer) {
-        return Err(cancelled());
-    }
-    let body = viewer.borrow().body.clone();
-    let world = match &models {
-        Some(m) => m.world_models(),
-        None => WorldModels::for_body_only(),
-    };
-    // The core's driver sequences the stages; the page runs it in slices between frames.
-    let mut run = pipeline::GenerationRun::new(
-        prompt,
-        seed,
-        plan,
-        &body,
-        object.as_ref(),
-        maps.as_ref().ok().map(|m| m.as_ref()),
-        world,
-        OptimConfig::default(),
-    );
-    let mut work_s = 0.0;
-    let mut stage_s = 0.0;
-    while let Some(stage) = run.stage() {
-        show_stages(stages, Some(stage.id()));
-        let slice = dom::now_s();
-        let mut ended = false;
-        while !ended && dom::now_s() - slice < SLICE_S {
-            ended = run.step().map_err(|e| e.to_string())?;
-        }
-        let spent = dom::now_s() - slice;
-        work_s += spent;
-        stage_s += spent;
-        if ended {
-            // The retrieval's time includes fetching the contact maps.
-            let fetch_s = if stage == pipeline::Stage::Retrieval {
-                maps_fetch_s
-            } else {
-                0.0
-            };
-            stages.record(stage.id(), (stage_s + fetch_s) * 1000.0);
-            stage_s = 0.0;
-            if stage == pipeline::Stage::Retrieval {
-                match (&maps, run.retrieval().flatten()) {
-                    (Err(e), _) => dom::set_body_data("retrieval", &format!("unavailable: {e}")),
-                    (Ok(_), Some(r)) => dom::set_body_data("retrieval", &r.source),
-                    (Ok(_), None) => dom::set_body_data("retrieval", "intended"),
-                }
-            }
-        }
-        if stage == pipeline::Stage::Interaction {
-            let progress = run.progress();
-            let (settled, frames) = (progress.settled_frames, progress.frames);
-            dom::set_body_data("generationProgress", &format!("{settled}/{frames}"));
-            dom::set_text(
-                "progress",
-                &format!(
-                    "{} {}%",
-                    stages.line(Some(stage.id())),
-                    100 * settled / frames.max(1)
-                ),
-            );
-        }
-        if run.stage().is_some() {
-            yield_to_page().await;
-            if !current(viewer) {
-                return Err(cancelled());
-            }
-        }
-    }
-    let generated = run.finish().map_err(|e| e.to_string())?;
-    show_stages(stages, None);
-    Ok((
-        generated,
-        object,
-        (dom::now_s() - started).max(work_s) * 1000.0,
-    ))
 }
 
 /// Shows or hides the Cancel button (shown while a generation runs). It keeps its place in the
@@ -326,8 +186,7 @@ pub(super) fn show_cancel(shown: bool) {
     }
 }
 
-/// The Cancel button: drops the running generation (the page keeps what it showed before) and
-/// says so.
+/// The Cancel button: stops the running generation, drops what streamed, and says so.
 pub(super) fn install_cancel(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> {
     let button: web_sys::EventTarget = dom::element::<web_sys::HtmlButtonElement>("cancel")?.into();
     let v = viewer.clone();
@@ -335,10 +194,16 @@ pub(super) fn install_cancel(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String>
         {
             let mut viewer = v.borrow_mut();
             viewer.motion_request = viewer.motion_request.wrapping_add(1);
+            viewer.generation = None;
+            // What streamed so far goes too.
+            viewer.motion = None;
             viewer.timeline.clear("cancelled");
         }
+        // The worker's work stops at once; a fresh worker loads the body and models again.
+        stream::restart(&v);
         show_cancel(false);
         dom::remove_body_data("generationProgress");
+        dom::remove_body_data("streamedFrames");
         dom::set_body_data("generationCancelled", "1");
         dom::set_text("progress", "");
         dom::set_text("status", "Generation cancelled.");

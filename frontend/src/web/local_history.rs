@@ -53,11 +53,23 @@ pub(super) async fn keep_in_history(entry: NewEntry, json: String) {
     refresh_history().await;
 }
 
-/// A 160×90 JPEG `data:` URL of the canvas, cropped to fill. Called right after a frame is
-/// presented, in the same task, while the canvas still holds it.
-pub(super) fn capture_thumbnail(source: &HtmlCanvasElement) -> Result<String, String> {
+/// Starts a snapshot of the canvas as it was just presented (`createImageBitmap`, which the
+/// browser completes off the page's task), for [`thumbnail_of`].
+pub(super) fn snapshot(source: &HtmlCanvasElement) -> Result<js_sys::Promise, String> {
+    dom::window()?
+        .create_image_bitmap_with_html_canvas_element(source)
+        .map_err(|_| "cannot snapshot the canvas".to_string())
+}
+
+/// A 160×90 JPEG data URL of a [`snapshot`], cropped to fill.
+pub(super) async fn thumbnail_of(snapshot: js_sys::Promise) -> Result<String, String> {
     const W: f64 = 160.0;
     const H: f64 = 90.0;
+    let source: web_sys::ImageBitmap = wasm_bindgen_futures::JsFuture::from(snapshot)
+        .await
+        .map_err(|_| "the canvas snapshot failed")?
+        .dyn_into()
+        .map_err(|_| "not an image")?;
     let canvas: HtmlCanvasElement = dom::document()?
         .create_element("canvas")
         .map_err(|_| "cannot create a canvas")?
@@ -79,8 +91,8 @@ pub(super) fn capture_thumbnail(source: &HtmlCanvasElement) -> Result<String, St
     let scale = (W / sw).max(H / sh);
     let (cw, ch) = (W / scale, H / scale);
     context
-        .draw_image_with_html_canvas_element_and_sw_and_sh_and_dx_and_dy_and_dw_and_dh(
-            source,
+        .draw_image_with_image_bitmap_and_sw_and_sh_and_dx_and_dy_and_dw_and_dh(
+            &source,
             (sw - cw) / 2.0,
             (sh - ch) / 2.0,
             cw,
@@ -91,6 +103,7 @@ pub(super) fn capture_thumbnail(source: &HtmlCanvasElement) -> Result<String, St
             H,
         )
         .map_err(|_| "cannot draw the canvas")?;
+    source.close();
     canvas
         .to_data_url_with_type_and_encoder_options("image/jpeg", &JsValue::from_f64(0.8))
         .map_err(|_| "cannot encode the thumbnail".to_string())

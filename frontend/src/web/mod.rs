@@ -19,6 +19,8 @@ mod quality;
 mod renderer;
 mod retrieval;
 mod sharing;
+mod stream;
+mod worker;
 mod world;
 
 use wasm_bindgen::prelude::*;
@@ -26,6 +28,13 @@ use wasm_bindgen::prelude::*;
 /// Entry point, run by the wasm-bindgen glue once the module is instantiated.
 #[wasm_bindgen(start)]
 pub fn start() {
+    if worker::is_worker_scope() {
+        // The generation worker: the same module, another entry point.
+        if let Err(message) = worker::run() {
+            web_sys::console::error_1(&message.into());
+        }
+        return;
+    }
     if dom::query_param("bench").as_deref() == Some("world") {
         // The world-model benchmark page runs instead of the app, so nothing else is timed.
         wasm_bindgen_futures::spawn_local(bench::run_world());

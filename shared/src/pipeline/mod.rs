@@ -10,7 +10,7 @@
 pub mod assets_fingerprint;
 mod run;
 
-pub use run::{GenerationRun, Progress};
+pub use run::{FramesSoFar, GenerationRun, Progress};
 
 use std::borrow::Cow;
 
@@ -642,6 +642,17 @@ impl<'a> InteractionRun<'a> {
         } else {
             ((self.t + 1).min(frames), frames)
         }
+    }
+
+    /// Every frame's pose and object pose as they stand (see [`Self::progress`] for how many are
+    /// final).
+    pub(crate) fn frames_so_far(&self) -> (&Vec<Pose>, &Vec<RigidTransform>) {
+        (&self.poses, &self.world_from_object)
+    }
+
+    /// The motion the stage runs on.
+    pub(crate) fn motion(&self) -> &HumanMotion {
+        &self.motion
     }
 
     /// Whether every frame is settled.

@@ -9,7 +9,8 @@ use super::{
     Generated, InteractionRun, PipelineError, Prepared, Stage, WorldModels, assemble,
     retrieve_initial_pose, synthesize_motion,
 };
-use crate::body::BodyModel;
+use crate::body::{BodyModel, Pose};
+use crate::geometry::RigidTransform;
 use crate::motion::HumanMotion;
 use crate::object::ObjectModel;
 use crate::optim::OptimConfig;
@@ -25,6 +26,16 @@ pub struct Progress {
     /// exists).
     pub settled_frames: usize,
     pub frames: usize,
+}
+
+/// The motion of a [`GenerationRun`] as it stands: every frame's current pose and object pose, of
+/// which the first [`Progress::settled_frames`] are final (the rest are the synthesised motion's).
+#[derive(Debug, Clone, Copy)]
+pub struct FramesSoFar<'r> {
+    /// The motion the stages work on (its steps and contact intervals).
+    pub motion: &'r HumanMotion,
+    pub poses: &'r [Pose],
+    pub world_from_object: &'r [RigidTransform],
 }
 
 /// What the next step does, with what the earlier stages made.
@@ -125,6 +136,30 @@ impl<'a> GenerationRun<'a> {
             Next::Done(g) => Some(g.retrieval.as_ref()),
             _ => None,
         }
+    }
+
+    /// The frames as they stand, for a host that shows them while the run goes on; `None` before
+    /// the motion exists and after a failure.
+    pub fn frames_so_far(&self) -> Option<FramesSoFar<'_>> {
+        let (motion, poses, world_from_object) = match &self.next {
+            Next::Motion | Next::Failed => return None,
+            Next::Retrieval(motion) => (motion, &motion.poses, &motion.intended_world_from_object),
+            Next::Interaction { run, .. } => {
+                let (poses, world_from_object) = run.frames_so_far();
+                (run.motion(), poses, world_from_object)
+            }
+            Next::Sequence(s) => (&s.0.motion, &s.1.poses, &s.1.world_from_object),
+            Next::Done(g) => (
+                &g.motion,
+                &g.motion.poses,
+                &g.motion.intended_world_from_object,
+            ),
+        };
+        Some(FramesSoFar {
+            motion,
+            poses: poses.as_slice(),
+            world_from_object: world_from_object.as_slice(),
+        })
     }
 
     /// Does the next piece of work: a whole stage, or one world-model step of the interaction
