@@ -134,7 +134,8 @@ pub fn steps_from_wire(steps: &[[usize; 3]], plan: &Plan) -> Result<Vec<StepSpan
         .collect()
 }
 
-/// `poses` and `world_from_object` (the same length) as one flat array.
+/// `poses` and `world_from_object` (the same length, or empty for a motion without an object) as
+/// one flat array.
 pub fn pack_frames(poses: &[Pose], world_from_object: &[RigidTransform]) -> Vec<f32> {
     let mut out = Vec::with_capacity(poses.len() * (POSE_FLOATS + TRANSFORM_FLOATS));
     for pose in poses {
@@ -150,15 +151,18 @@ pub fn pack_frames(poses: &[Pose], world_from_object: &[RigidTransform]) -> Vec<
     out
 }
 
-/// The `count` poses and object poses of [`pack_frames`], bit for bit.
+/// The `count` poses and object poses (none for a motion without an object) of
+/// [`pack_frames`], bit for bit.
 pub fn unpack_frames(
     data: &[f32],
     count: usize,
 ) -> Result<(Vec<Pose>, Vec<RigidTransform>), String> {
-    let expected = count * (POSE_FLOATS + TRANSFORM_FLOATS);
-    if data.len() != expected {
+    let with_object = count * (POSE_FLOATS + TRANSFORM_FLOATS);
+    let body_only = count * POSE_FLOATS;
+    if data.len() != with_object && data.len() != body_only {
         return Err(format!(
-            "{count} frames need {expected} numbers, the worker sent {}",
+            "{count} frames need {with_object} numbers ({body_only} without an object), the \
+             worker sent {}",
             data.len()
         ));
     }
@@ -254,6 +258,10 @@ mod tests {
         );
         assert!(unpack_frames(&data[1..], 2).is_err());
         assert_eq!(unpack_frames(&[], 0), Ok((Vec::new(), Vec::new())));
+        // A motion without an object has no object poses.
+        let body_only = pack_frames(&[a, b], &[]);
+        assert_eq!(body_only.len(), 2 * POSE_FLOATS);
+        assert_eq!(unpack_frames(&body_only, 2), Ok((vec![a, b], Vec::new())));
     }
 
     #[test]

@@ -14,7 +14,9 @@ use interdreamer_core::motion::{FPS, HumanMotion, ObjectSpec};
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::sequence::{FrameContacts, Sequence};
 
-use super::controls::{install_input, install_keyboard, install_timeline, install_view_toggles};
+use super::controls::{
+    Timeline, install_input, install_keyboard, install_timeline, install_view_toggles,
+};
 use super::debug::install_debug_controls;
 use super::dom;
 use super::export::install_export;
@@ -81,82 +83,6 @@ pub(super) struct MotionPlayer {
     pub(super) playback: Playback,
     /// The frame whose body and object are in the GPU buffers.
     pub(super) uploaded: Option<usize>,
-}
-
-/// The timeline controls under the viewport.
-pub(super) struct Timeline {
-    pub(super) play: web_sys::HtmlButtonElement,
-    pub(super) step_back: web_sys::HtmlButtonElement,
-    pub(super) step_forward: web_sys::HtmlButtonElement,
-    pub(super) scrub: web_sys::HtmlInputElement,
-    pub(super) speed: web_sys::HtmlSelectElement,
-    pub(super) looping: web_sys::HtmlInputElement,
-}
-
-impl Timeline {
-    pub(super) fn find() -> Result<Self, String> {
-        Ok(Self {
-            play: dom::element("play-pause")?,
-            step_back: dom::element("step-back")?,
-            step_forward: dom::element("step-forward")?,
-            scrub: dom::element("scrub")?,
-            speed: dom::element("speed")?,
-            looping: dom::element("loop")?,
-        })
-    }
-
-    /// The speed chosen in the speed menu (1 when it cannot be read).
-    pub(super) fn chosen_speed(&self) -> f64 {
-        self.speed.value().parse::<f64>().unwrap_or(1.0)
-    }
-
-    /// Shows `player`'s state: the play button's label, the slider range and position, the
-    /// readout.
-    pub(super) fn show(&self, player: &MotionPlayer, frame: usize) {
-        let playing = player.playback.is_playing();
-        self.play.set_disabled(false);
-        self.step_back.set_disabled(false);
-        self.step_forward.set_disabled(false);
-        self.play
-            .set_text_content(Some(if playing { "Pause" } else { "Play" }));
-        let last = player.playback.frame_count().saturating_sub(1);
-        self.show_generated(player.playback.available(), player.playback.frame_count());
-        self.scrub.set_disabled(false);
-        if self.scrub.max() != last.to_string() {
-            self.scrub.set_max(&last.to_string());
-        }
-        self.scrub.set_value_as_number(frame as f64);
-        dom::set_text("time-readout", &motion_view::readout(&player.motion, frame));
-    }
-
-    /// Shades the part of the scrub bar that exists while a motion is still being generated
-    /// (`available` of `frames`).
-    fn show_generated(&self, available: usize, frames: usize) {
-        let list = self.scrub.class_list();
-        if available < frames {
-            let _ = list.add_1("generating");
-            let percent = 100.0 * available as f64 / frames.max(1) as f64;
-            let _ = self
-                .scrub
-                .style()
-                .set_property("--generated", &format!("{percent:.1}%"));
-        } else {
-            let _ = list.remove_1("generating");
-        }
-    }
-
-    /// Disables the controls: there is no motion to play.
-    pub(super) fn clear(&self, readout: &str) {
-        self.show_generated(0, 0);
-        self.play.set_disabled(true);
-        self.step_back.set_disabled(true);
-        self.step_forward.set_disabled(true);
-        self.play.set_text_content(Some("Play"));
-        self.scrub.set_disabled(true);
-        self.scrub.set_max("0");
-        self.scrub.set_value_as_number(0.0);
-        dom::set_text("time-readout", readout);
-    }
 }
 
 pub(super) struct Viewer {
@@ -417,10 +343,7 @@ impl Viewer {
         contacts: Vec<FrameContacts>,
         autoplay: bool,
     ) -> Result<(), String> {
-        dom::set_body_data("motionFrames", &motion.frame_count().to_string());
-        dom::set_body_data("motionSteps", &motion_view::step_list(&motion));
-        dom::set_body_data("motionSpans", &motion_view::span_list(&motion));
-        dom::set_body_data("motionFingerprint", &motion.fingerprint());
+        publish_motion_signals(&motion, &motion.fingerprint());
         self.install_player(object, spec, motion, contacts, autoplay, true)
     }
 
@@ -581,12 +504,12 @@ pub(super) struct GeneratedFacts {
 }
 
 /// `data-motion-frames`, `data-motion-steps`, `data-motion-spans` and `data-motion-fingerprint`
-/// (the synthesised motion's, `synthesis_fingerprint`) of a generated motion.
-pub(super) fn publish_motion_signals(motion: &HumanMotion, synthesis_fingerprint: &str) {
+/// (`fingerprint`: of a generated motion, the synthesised motion's) of a motion played.
+pub(super) fn publish_motion_signals(motion: &HumanMotion, fingerprint: &str) {
     dom::set_body_data("motionFrames", &motion.frame_count().to_string());
     dom::set_body_data("motionSteps", &motion_view::step_list(motion));
     dom::set_body_data("motionSpans", &motion_view::span_list(motion));
-    dom::set_body_data("motionFingerprint", synthesis_fingerprint);
+    dom::set_body_data("motionFingerprint", fingerprint);
 }
 
 impl Viewer {

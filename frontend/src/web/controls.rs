@@ -1,7 +1,8 @@
 //! Viewer controls: the timeline, the keyboard, the view toggles and the pointer on the canvas.
 
-use super::app::{Viewer, listen};
+use super::app::{MotionPlayer, Viewer, listen};
 use super::dom;
+use crate::motion_view;
 use crate::playback::TimelineKey;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -248,4 +249,80 @@ pub(super) fn install_input(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String> 
         v.borrow_mut().dirty = true;
     })?;
     Ok(())
+}
+
+/// The timeline controls under the viewport.
+pub(super) struct Timeline {
+    pub(super) play: web_sys::HtmlButtonElement,
+    pub(super) step_back: web_sys::HtmlButtonElement,
+    pub(super) step_forward: web_sys::HtmlButtonElement,
+    pub(super) scrub: web_sys::HtmlInputElement,
+    pub(super) speed: web_sys::HtmlSelectElement,
+    pub(super) looping: web_sys::HtmlInputElement,
+}
+
+impl Timeline {
+    pub(super) fn find() -> Result<Self, String> {
+        Ok(Self {
+            play: dom::element("play-pause")?,
+            step_back: dom::element("step-back")?,
+            step_forward: dom::element("step-forward")?,
+            scrub: dom::element("scrub")?,
+            speed: dom::element("speed")?,
+            looping: dom::element("loop")?,
+        })
+    }
+
+    /// The speed chosen in the speed menu (1 when it cannot be read).
+    pub(super) fn chosen_speed(&self) -> f64 {
+        self.speed.value().parse::<f64>().unwrap_or(1.0)
+    }
+
+    /// Shows `player`'s state: the play button's label, the slider range and position, the
+    /// readout.
+    pub(super) fn show(&self, player: &MotionPlayer, frame: usize) {
+        let playing = player.playback.is_playing();
+        self.play.set_disabled(false);
+        self.step_back.set_disabled(false);
+        self.step_forward.set_disabled(false);
+        self.play
+            .set_text_content(Some(if playing { "Pause" } else { "Play" }));
+        let last = player.playback.frame_count().saturating_sub(1);
+        self.show_generated(player.playback.available(), player.playback.frame_count());
+        self.scrub.set_disabled(false);
+        if self.scrub.max() != last.to_string() {
+            self.scrub.set_max(&last.to_string());
+        }
+        self.scrub.set_value_as_number(frame as f64);
+        dom::set_text("time-readout", &motion_view::readout(&player.motion, frame));
+    }
+
+    /// Shades the part of the scrub bar that exists while a motion is still being generated
+    /// (`available` of `frames`).
+    fn show_generated(&self, available: usize, frames: usize) {
+        let list = self.scrub.class_list();
+        if available < frames {
+            let _ = list.add_1("generating");
+            let percent = 100.0 * available as f64 / frames.max(1) as f64;
+            let _ = self
+                .scrub
+                .style()
+                .set_property("--generated", &format!("{percent:.1}%"));
+        } else {
+            let _ = list.remove_1("generating");
+        }
+    }
+
+    /// Disables the controls: there is no motion to play.
+    pub(super) fn clear(&self, readout: &str) {
+        self.show_generated(0, 0);
+        self.play.set_disabled(true);
+        self.step_back.set_disabled(true);
+        self.step_forward.set_disabled(true);
+        self.play.set_text_content(Some("Play"));
+        self.scrub.set_disabled(true);
+        self.scrub.set_max("0");
+        self.scrub.set_value_as_number(0.0);
+        dom::set_text("time-readout", readout);
+    }
 }

@@ -199,7 +199,7 @@ pub(super) fn install_cancel(viewer: &Rc<RefCell<Viewer>>) -> Result<(), String>
             viewer.motion = None;
             viewer.timeline.clear("cancelled");
         }
-        // The worker's work stops at once; a fresh worker loads the body and models again.
+        // The worker's work stops at once; a fresh worker loads what it needs again.
         stream::restart(&v);
         show_cancel(false);
         dom::remove_body_data("generationProgress");

@@ -113,7 +113,13 @@ pub(super) fn spawn(viewer: &Rc<RefCell<Viewer>>) -> Result<PageWorker, String> 
     listen(target, "error", false, move |e: web_sys::ErrorEvent| {
         let message = format!("the generation worker failed: {}", e.message());
         web_sys::console::error_1(&message.clone().into());
+        // A worker that ran and then failed (a trap) starts again; one that never started (its
+        // script cannot load) is not retried in a loop.
+        let had_started = v.borrow().worker.as_ref().is_some_and(|w| w.ready);
         fail(&v, &message);
+        if had_started {
+            restart(&v);
+        }
     })?;
     Ok(PageWorker {
         worker,
@@ -140,8 +146,8 @@ pub(super) fn send(viewer: &Rc<RefCell<Viewer>>, request: &ToWorker) -> Result<(
     }
 }
 
-/// Stops the worker's work at once (Cancel) and starts a fresh one, which loads the body and the
-/// world models again.
+/// Stops the worker's work at once (Cancel) and starts a fresh one, which loads the body again
+/// (and the world models with its first object).
 pub(super) fn restart(viewer: &Rc<RefCell<Viewer>>) {
     if let Some(old) = viewer.borrow_mut().worker.take() {
         old.worker.terminate();
@@ -355,22 +361,24 @@ fn extend_stream(
             player.motion.poses.len()
         ));
     }
-    for (k, (pose, world_from_object)) in poses.into_iter().zip(path).enumerate() {
+    for (k, pose) in poses.into_iter().enumerate() {
         let f = start + k;
-        player.pelvis_path[f] = body.forward_kinematics(&pose).world_positions[0];
+        if let Some(slot) = player.pelvis_path.get_mut(f) {
+            *slot = body.forward_kinematics(&pose).world_positions[0];
+        }
         player.motion.poses[f] = pose;
-        player.motion.intended_world_from_object[f] = world_from_object;
+    }
+    for (k, world_from_object) in path.into_iter().enumerate() {
+        let f = start + k;
+        if let Some(slot) = player.motion.intended_world_from_object.get_mut(f) {
+            *slot = world_from_object;
+        }
         if let (Some(centre), Some(slot)) = (object_centre, player.object_path.get_mut(f)) {
             *slot = world_from_object.transform_point(centre);
         }
     }
     player.playback.set_available(end);
     dom::set_body_data("streamedFrames", &end.to_string());
-    if v.show_trajectory {
-        // The trajectories are drawn from the paths just changed.
-        drop(guard);
-        return viewer.borrow_mut().rebuild_scene();
-    }
     Ok(())
 }
 
@@ -418,6 +426,10 @@ fn finish(viewer: &Rc<RefCell<Viewer>>, done: Done, contacts: &[u32]) -> Result<
             v.timeline.show(player, player.playback.frame());
             // Uploaded again next frame, with its contact labels in the overlay.
             player.uploaded = None;
+        }
+        if v.show_trajectory {
+            // The trajectories, drawn from the streamed paths, with their final frames.
+            v.rebuild_scene()?;
         }
         summary
     } else {

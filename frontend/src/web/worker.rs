@@ -1,6 +1,7 @@
 //! The generation worker: a dedicated Web Worker running this same wasm module, where the
 //! pipeline after planning runs, so that the page's main thread only renders. It loads the body
-//! and the world models as it starts, keeps the last object and each category's contact maps,
+//! as it starts and the world models with the first object, keeps them, the last object and each
+//! category's contact maps,
 //! and answers a request with the stage times, each stretch of frames as it becomes final, the
 //! sequence, then its quality check (see [`crate::worker_wire`]).
 
@@ -52,7 +53,7 @@ pub fn is_worker_scope() -> bool {
         .is_some()
 }
 
-/// Listens for requests, says it is ready, and loads the body and the world models.
+/// Listens for requests, says it is ready, and loads the body.
 pub fn run() -> Result<(), String> {
     let scope: web_sys::DedicatedWorkerGlobalScope = js_sys::global()
         .dyn_into()
@@ -133,12 +134,11 @@ fn post_with(
     }
 }
 
+/// Loads the body, which every request needs. The world models wait for the first plan with an
+/// object (one without needs none, and is not made to fetch them).
 async fn preload(state: Shared) {
     if let Ok(body) = load_body().await {
         state.borrow_mut().body = Some(Rc::new(body));
-    }
-    if let Ok(models) = PageWorldModels::load().await {
-        state.borrow_mut().models = Some(Rc::new(models));
     }
     state.borrow_mut().preloading = false;
 }

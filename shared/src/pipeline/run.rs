@@ -35,6 +35,7 @@ pub struct FramesSoFar<'r> {
     /// The motion the stages work on (its steps and contact intervals).
     pub motion: &'r HumanMotion,
     pub poses: &'r [Pose],
+    /// One per frame; empty for a motion without an object.
     pub world_from_object: &'r [RigidTransform],
 }
 
