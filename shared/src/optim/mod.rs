@@ -230,7 +230,6 @@ struct Normal {
     /// JᵀWJ, filled at and below the diagonal (the upper triangle is not kept up to date).
     h: [[f64; VARIABLES]; VARIABLES],
     g: [f64; VARIABLES],
-    loss: f64,
 }
 
 impl Normal {
@@ -238,18 +237,15 @@ impl Normal {
         Normal {
             h: [[0.0; VARIABLES]; VARIABLES],
             g: [0.0; VARIABLES],
-            loss: 0.0,
         }
     }
 
-    /// Adds `weight · |r|²/2` with Jacobian blocks `(first variable, 3×3 matrix)`; `loss` is the
-    /// term's true value (it differs from the quadratic for robust terms).
+    /// Adds `weight · |r|²/2` with Jacobian blocks `(first variable, 3×3 matrix)`.
     /// The blocks' first variables must differ. Each pair is multiplied once: `h` holds only
     /// its lower triangle (with the diagonal), which is all [`solve_damped`] reads.
-    fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)], loss: f64) {
+    fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)]) {
         let r = r.as_dvec3();
         let w = f64::from(weight);
-        self.loss += loss;
         let mut wide = [(0usize, DMat3::ZERO); MAX_BLOCKS];
         let n = blocks.len().min(MAX_BLOCKS);
         for (slot, &(a, j)) in wide.iter_mut().zip(blocks) {
@@ -315,6 +311,49 @@ impl Blocks {
 
     fn as_slice(&self) -> &[(usize, Mat3)] {
         &self.items[..self.len]
+    }
+}
+
+/// The loss's residuals at one state, in the order they are added, with the loss: the normal
+/// equations are formed from them only when a step will be solved from this state.
+struct Terms {
+    items: Vec<Term>,
+    loss: f64,
+}
+
+/// One residual of [`Terms`]: what [`Normal::add`] takes.
+struct Term {
+    r: Vec3,
+    weight: f32,
+    blocks: Blocks,
+}
+
+impl Terms {
+    fn new() -> Self {
+        Terms {
+            items: Vec::new(),
+            loss: 0.0,
+        }
+    }
+
+    /// Adds the residual `r` (see [`Normal::add`]); `loss` is the term's true value (it differs
+    /// from `weight · |r|²/2` for robust terms).
+    fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)], loss: f64) {
+        self.loss += loss;
+        self.items.push(Term {
+            r,
+            weight,
+            blocks: Blocks::new(blocks),
+        });
+    }
+
+    /// The normal equations of these residuals.
+    fn normal(&self) -> Normal {
+        let mut normal = Normal::new();
+        for t in &self.items {
+            normal.add(t.r, t.weight, t.blocks.as_slice());
+        }
+        normal
     }
 }
 
@@ -554,10 +593,11 @@ impl<'a> Refiner<'a> {
             ..FrameReport::default()
         };
         let needs = gap > self.config.skip_below_m || depth > self.config.skip_below_m;
-        let mut normal = self.assemble(&state, &context);
-        report.loss_before = normal.loss as f32;
+        let mut terms = self.assemble(&state, &context);
+        report.loss_before = terms.loss as f32;
         if needs {
             report.optimised = true;
+            let mut normal = terms.normal();
             let mut lambda = 1e-3;
             for iteration in 0..self.config.max_iterations {
                 let step = solve_damped(&normal, lambda).ok_or_else(|| OptimError::Diverged {
@@ -579,14 +619,17 @@ impl<'a> Refiner<'a> {
                         what: "non-finite loss".into(),
                     });
                 }
-                if next.loss < normal.loss {
-                    let gain = (normal.loss - next.loss) / normal.loss.max(1e-12);
+                if next.loss < terms.loss {
+                    let gain = (terms.loss - next.loss) / terms.loss.max(1e-12);
                     state = candidate;
-                    normal = next;
+                    terms = next;
                     report.iterations += 1;
                     lambda = (lambda * 0.3).max(1e-7);
                     if gain < 1e-4 {
                         break;
+                    }
+                    if iteration + 1 < self.config.max_iterations {
+                        normal = terms.normal();
                     }
                 } else {
                     lambda *= 10.0;
@@ -606,7 +649,7 @@ impl<'a> Refiner<'a> {
                 });
             }
         }
-        report.loss_after = normal.loss as f32;
+        report.loss_after = terms.loss as f32;
         report.floor_lift_m = self.lift_out_of_floor(&mut state.world_from_object);
         let (gap, depth) = self.gaps(&state, &context);
         report.max_contact_gap_m = gap;
@@ -682,10 +725,10 @@ impl<'a> Refiner<'a> {
             || point_in_object.cmpgt(self.box_in_object.1).any()
     }
 
-    /// The loss and its normal equations at `state`.
-    fn assemble(&self, state: &State, context: &Context<'_>) -> Normal {
+    /// The loss and its residuals at `state`.
+    fn assemble(&self, state: &State, context: &Context<'_>) -> Terms {
         let c = &self.config;
-        let mut normal = Normal::new();
+        let mut terms = Terms::new();
         let joints = self.body.forward_kinematics(&state.pose);
         let world_from_object = state.world_from_object;
         let object_from_world = world_from_object.inverse();
@@ -708,13 +751,13 @@ impl<'a> Refiner<'a> {
             } else {
                 (scale * delta / d, scale * delta * (d - 0.5 * delta))
             };
-            normal.add(r, weight, &blocks, f64::from(loss));
+            terms.add(r, weight, &blocks, f64::from(loss));
             if let [Some(t1), Some(t2)] = context.target.previous_world_from_object {
                 let p1 = t1.transform_point(*s);
                 let p2 = t2.transform_point(*s);
                 let r = p - (2.0 * p1 - p2);
                 let w = c.object_velocity / k;
-                normal.add(r, w, &blocks, f64::from(0.5 * w * r.length_squared()));
+                terms.add(r, w, &blocks, f64::from(0.5 * w * r.length_squared()));
             }
         }
         // Human E_fit and E_vel on the fitted joints.
@@ -731,7 +774,7 @@ impl<'a> Refiner<'a> {
             }
             let offset = x - context.preliminary_fit[slot];
             let w = if j == 0 { c.root_fit } else { c.human_fit };
-            normal.add(
+            terms.add(
                 offset,
                 w,
                 blocks.as_slice(),
@@ -740,7 +783,7 @@ impl<'a> Refiner<'a> {
             if let Some(previous) = context.target.previous_joint_offsets {
                 let r = offset - previous[slot];
                 let w = c.human_velocity;
-                normal.add(
+                terms.add(
                     r,
                     w,
                     blocks.as_slice(),
@@ -751,7 +794,7 @@ impl<'a> Refiner<'a> {
         // Pose prior on the accumulated arm rotations.
         for (a, applied) in state.applied.iter().enumerate() {
             let w = c.pose_prior;
-            normal.add(
+            terms.add(
                 *applied,
                 w,
                 &[(FIRST_ARM + 3 * a, Mat3::IDENTITY)],
@@ -762,7 +805,7 @@ impl<'a> Refiner<'a> {
         let contact_weight = c.contact / context.contact.len().max(1) as f32;
         // `anchor`: where a contact vertex is held on the object; `None` for the other near
         // vertices, pushed out to the closest surface point when inside.
-        let add_vertex = |normal: &mut Normal, v: u32, anchor: Option<Vec3>| {
+        let add_vertex = |terms: &mut Terms, v: u32, anchor: Option<Vec3>| {
             let Some(p) = self.body.contact.skin_vertex(&joints, v as usize) else {
                 return;
             };
@@ -807,7 +850,7 @@ impl<'a> Refiner<'a> {
             } else {
                 c.penetration
             };
-            normal.add(
+            terms.add(
                 r,
                 w,
                 blocks.as_slice(),
@@ -815,14 +858,14 @@ impl<'a> Refiner<'a> {
             );
         };
         for &(v, anchor) in context.contact {
-            add_vertex(&mut normal, v, Some(anchor));
+            add_vertex(&mut terms, v, Some(anchor));
         }
         for &v in context.near {
             if context.contact.binary_search_by_key(&v, |c| c.0).is_err() {
-                add_vertex(&mut normal, v, None);
+                add_vertex(&mut terms, v, None);
             }
         }
-        normal
+        terms
     }
 
     /// `state` moved by the step `x`.
