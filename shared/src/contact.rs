@@ -176,6 +176,26 @@ impl<'a> ContactLabeller<'a> {
         if self.skin(pose).is_err() {
             return FrameContacts::default();
         }
+        self.label_skinned_buffer(world_from_object)
+    }
+
+    /// [`Self::label`] for a frame whose contact mesh is already skinned (`skinned`, world frame,
+    /// as [`Self::skin`] makes it): the same labels without skinning again. A buffer of another
+    /// length gives no contacts.
+    pub fn label_skinned(
+        &mut self,
+        skinned: &[Vec3],
+        world_from_object: &RigidTransform,
+    ) -> FrameContacts {
+        if skinned.len() != self.skinned.len() {
+            return FrameContacts::default();
+        }
+        self.skinned.copy_from_slice(skinned);
+        self.label_skinned_buffer(world_from_object)
+    }
+
+    /// The labels of the contact mesh in the labeller's buffer.
+    fn label_skinned_buffer(&mut self, world_from_object: &RigidTransform) -> FrameContacts {
         let object_from_world = world_from_object.inverse();
         let human_vertices = self.touching_vertices_from(&object_from_world);
         let touching_in_object: Vec<Vec3> = human_vertices

@@ -115,3 +115,25 @@ fn every_label_follows_the_rule_on_both_sides() {
     }
     assert!(labels.human_vertices.is_sorted() && labels.object_points.is_sorted());
 }
+
+#[test]
+fn labels_of_an_already_skinned_mesh_are_the_labels_of_its_pose() {
+    let body = BodyModel::from_bytes(BODY).unwrap();
+    let object = box_small();
+    let (_, p) = lowest_right_hand_vertex(&body);
+    let mut pose = Pose::rest();
+    pose.local_rotations[21] = Quat::from_rotation_z(0.4);
+    pose.root_translation = Vec3::new(0.01, -0.02, 0.0);
+    let world_from_object = box_under(&object, p, -0.005);
+    let mut labeller = ContactLabeller::new(&body, &object);
+    let from_pose = labeller.label(&pose, &world_from_object);
+    assert!(!from_pose.human_vertices.is_empty(), "{from_pose:?}");
+    let skinned = labeller.skinned().to_vec();
+    // Another frame in between, so that the buffer holds something else.
+    let elsewhere = labeller.label(&Pose::rest(), &box_under(&object, p, 50.0));
+    assert!(elsewhere.human_vertices.is_empty());
+    assert_eq!(labeller.label_skinned(&skinned, &world_from_object), from_pose);
+    // A buffer of another body's length labels nothing.
+    let short = labeller.label_skinned(&skinned[1..], &world_from_object);
+    assert!(short.human_vertices.is_empty() && short.object_points.is_empty());
+}

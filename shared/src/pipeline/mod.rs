@@ -817,11 +817,25 @@ impl<'a> InteractionRun<'a> {
     /// [`Self::finish`], handing back the motion the stage ran on.
     pub(crate) fn finish_with_motion(self) -> (Interaction, HumanMotion) {
         let mut labeller = ContactLabeller::new(self.body, self.object);
+        // The contact-vertex variant's points are the contact mesh skinned at each frame's
+        // final pose (kept up to date as frames are refined): labelled without skinning again.
+        let skinned = self
+            .points
+            .as_ref()
+            .filter(|p| p.variant == ActionVariant::ContactVertices)
+            .map(|p| p.world.as_slice())
+            .filter(|world| world.len() == self.poses.len());
         let contacts = self
             .poses
             .iter()
             .zip(&self.world_from_object)
-            .map(|(pose, pose_of_object)| labeller.label(pose, pose_of_object))
+            .enumerate()
+            .map(
+                |(f, (pose, pose_of_object))| match skinned.and_then(|w| w.get(f)) {
+                    Some(points) => labeller.label_skinned(points, pose_of_object),
+                    None => labeller.label(pose, pose_of_object),
+                },
+            )
             .collect();
         let interaction = Interaction {
             poses: self.poses,
