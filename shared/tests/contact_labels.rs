@@ -132,7 +132,10 @@ fn labels_of_an_already_skinned_mesh_are_the_labels_of_its_pose() {
     // Another frame in between, so that the buffer holds something else.
     let elsewhere = labeller.label(&Pose::rest(), &box_under(&object, p, 50.0));
     assert!(elsewhere.human_vertices.is_empty());
-    assert_eq!(labeller.label_skinned(&skinned, &world_from_object), from_pose);
+    assert_eq!(
+        labeller.label_skinned(&skinned, &world_from_object),
+        from_pose
+    );
     // A buffer of another body's length labels nothing.
     let short = labeller.label_skinned(&skinned[1..], &world_from_object);
     assert!(short.human_vertices.is_empty() && short.object_points.is_empty());

@@ -317,21 +317,18 @@ impl Blocks {
 /// The loss's residuals at one state, in the order they are added, with the loss: the normal
 /// equations are formed from them only when a step will be solved from this state.
 struct Terms {
-    items: Vec<Term>,
+    /// Each residual, its weight and its blocks' range in `blocks`.
+    items: Vec<(Vec3, f32, std::ops::Range<usize>)>,
+    blocks: Vec<(usize, Mat3)>,
     loss: f64,
 }
 
-/// One residual of [`Terms`]: what [`Normal::add`] takes.
-struct Term {
-    r: Vec3,
-    weight: f32,
-    blocks: Blocks,
-}
-
 impl Terms {
-    fn new() -> Self {
+    /// Room for `residuals` residuals of up to three blocks each without growing.
+    fn with_capacity(residuals: usize) -> Self {
         Terms {
-            items: Vec::new(),
+            items: Vec::with_capacity(residuals),
+            blocks: Vec::with_capacity(3 * residuals),
             loss: 0.0,
         }
     }
@@ -340,18 +337,19 @@ impl Terms {
     /// from `weight · |r|²/2` for robust terms).
     fn add(&mut self, r: Vec3, weight: f32, blocks: &[(usize, Mat3)], loss: f64) {
         self.loss += loss;
-        self.items.push(Term {
-            r,
-            weight,
-            blocks: Blocks::new(blocks),
-        });
+        let start = self.blocks.len();
+        self.blocks
+            .extend_from_slice(&blocks[..blocks.len().min(MAX_BLOCKS)]);
+        self.items.push((r, weight, start..self.blocks.len()));
     }
 
     /// The normal equations of these residuals.
     fn normal(&self) -> Normal {
         let mut normal = Normal::new();
-        for t in &self.items {
-            normal.add(t.r, t.weight, t.blocks.as_slice());
+        for (r, weight, range) in &self.items {
+            if let Some(blocks) = self.blocks.get(range.clone()) {
+                normal.add(*r, *weight, blocks);
+            }
         }
         normal
     }
@@ -728,7 +726,12 @@ impl<'a> Refiner<'a> {
     /// The loss and its residuals at `state`.
     fn assemble(&self, state: &State, context: &Context<'_>) -> Terms {
         let c = &self.config;
-        let mut terms = Terms::new();
+        let mut terms = Terms::with_capacity(
+            2 * (self.fit_samples_in_object.len() + FIT_JOINTS.len())
+                + ARM_JOINTS.len()
+                + context.contact.len()
+                + context.near.len(),
+        );
         let joints = self.body.forward_kinematics(&state.pose);
         let world_from_object = state.world_from_object;
         let object_from_world = world_from_object.inverse();
