@@ -616,8 +616,11 @@ pub async fn run() -> Result<(), String> {
         last_present_s: None,
     }));
     viewer.borrow_mut().rebuild_scene()?;
-    let worker = stream::spawn(&viewer)?;
-    viewer.borrow_mut().worker = Some(worker);
+    // Without a worker the page still shows shared sequences; Generate then says why it cannot.
+    match stream::spawn(&viewer) {
+        Ok(worker) => viewer.borrow_mut().worker = Some(worker),
+        Err(message) => web_sys::console::error_1(&message.into()),
+    }
     install_input(&viewer)?;
     install_prompt(&viewer)?;
     install_cancel(&viewer)?;

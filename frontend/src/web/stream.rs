@@ -286,7 +286,14 @@ fn handle(viewer: &Rc<RefCell<Viewer>>, message: FromWorker, frames: &[f32], con
                 return;
             };
             quality::publish(&verdict, &failures);
-            if let Some(summary) = &g.summary {
+            // Appended to the summary unless the status line says something newer by now (a
+            // share link, an export).
+            let shown = dom::element::<web_sys::HtmlElement>("status")
+                .ok()
+                .and_then(|e| e.text_content());
+            if let Some(summary) = &g.summary
+                && shown.as_deref() == Some(summary.as_str())
+            {
                 dom::set_text("status", &format!("{summary}; {phrase}"));
             }
         }
