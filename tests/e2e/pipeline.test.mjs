@@ -311,43 +311,41 @@ test('generation streams: the first frames play while the worker makes the rest,
   try {
     await waitForFrame(page);
     assert.equal(page.workers().length, 1, 'the page runs one generation worker');
-    // Warm: the object, the models and the maps are in the worker's caches.
-    await generate(page, LONG);
+    // Warm: the object, the models and the maps are in the worker's caches. The 57 s prompt
+    // streams for two seconds or more, so every check below sees it under way.
+    await generate(page, LONGER);
     await page.fill('#seed', '3');
-    await page.fill('#prompt-text', LONG);
+    await page.fill('#prompt-text', LONGER);
     await page.click('#generate');
-    await page.waitForFunction(
-      () => document.body.dataset.streamedFrames && !document.body.dataset.motionFrames,
-      null,
-      { timeout: 60_000 },
-    );
+    const streaming = () => document.body.dataset.streamedFrames && !document.body.dataset.motionFrames;
+    await page.waitForFunction(streaming, null, { timeout: 60_000 });
     const first = await page.evaluate(() => ({ ...document.body.dataset }));
-    // The playhead moves while the rest is generated, and never past the frames that exist.
-    await page.waitForFunction(
-      (before) => Number(document.body.dataset.motionFrame) > before || document.body.dataset.motionFrames,
-      Number(first.motionFrame ?? 0),
-      { timeout: 30_000 },
-    );
-    const during = await page.evaluate(() => ({
-      ...document.body.dataset,
-      generating: document.getElementById('scrub').classList.contains('generating'),
-      max: Number(document.getElementById('scrub').max),
-    }));
+    // While the rest is generated, the playhead moves, and never past the frames that exist.
+    const handle = await page.waitForFunction(() => {
+      const d = document.body.dataset;
+      if (!d.streamedFrames || d.motionFrames || !(Number(d.motionFrame) > 0)) return false;
+      const scrub = document.getElementById('scrub');
+      return {
+        frame: Number(d.motionFrame),
+        streamed: Number(d.streamedFrames),
+        generating: scrub.classList.contains('generating'),
+        max: Number(scrub.max),
+      };
+    }, null, { timeout: 30_000 });
+    const during = await handle.jsonValue();
     const done = await finished(page);
-    const native = nativeGenerate(LONG, 3);
+    const native = nativeGenerate(LONGER, 3);
     assert.ok(done.json === native.json, 'the streamed generation ended with the CLI\'s bytes');
     t.diagnostic(JSON.stringify({
       streamed_at_first: Number(first.streamedFrames),
-      first_frame_ms: Number(first.firstFrameMs ?? done.data.firstFrameMs),
-      during: { frame: Number(during.motionFrame), streamed: Number(during.streamedFrames), complete: !!during.motionFrames },
+      first_frame_ms: Number(done.data.firstFrameMs),
+      during,
       frames: done.sequence.human.length,
     }));
     assert.ok(Number(first.streamedFrames) < done.sequence.human.length, 'the first frames came before the rest');
-    if (!during.motionFrames) {
-      assert.ok(Number(during.motionFrame) < Number(during.streamedFrames), JSON.stringify(during));
-      assert.equal(during.generating, true, 'the scrub bar shows how far generation has got');
-      assert.equal(during.max, done.sequence.human.length - 1, 'the scrub bar spans the whole motion');
-    }
+    assert.ok(during.frame < during.streamed, JSON.stringify(during));
+    assert.equal(during.generating, true, 'the scrub bar shows how far generation has got');
+    assert.equal(during.max, done.sequence.human.length - 1, 'the scrub bar spans the whole motion');
     const after = await page.evaluate(() => document.getElementById('scrub').classList.contains('generating'));
     assert.equal(after, false);
     assert.ok(Number(done.data.firstFrameMs) < Number(done.data.generationMs), JSON.stringify(done.data));

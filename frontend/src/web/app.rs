@@ -440,51 +440,6 @@ impl Viewer {
         set_share_enabled(true);
         summary
     }
-
-    /// Plays a generated `sequence` (its `motion` with the synthesised steps) with `object`, in
-    /// place of what played: see [`Self::publish_generated`]; `frame_camera` as in
-    /// [`Self::install_player`]. Returns the status line.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn install_generated(
-        &mut self,
-        sequence: Sequence,
-        motion: HumanMotion,
-        synthesis_fingerprint: &str,
-        object: Option<&ObjectModel>,
-        elapsed_ms: f64,
-        autoplay: bool,
-        frame_camera: bool,
-    ) -> Result<String, String> {
-        if motion.poses.is_empty() {
-            return Err("the generated sequence has no frames".to_string());
-        }
-        let touching = sequence
-            .contacts
-            .iter()
-            .filter(|c| !c.human_vertices.is_empty())
-            .count();
-        let summary = self.publish_generated(GeneratedFacts {
-            fingerprint: sequence.fingerprint(),
-            json: sequence.to_json(),
-            prompt: sequence.prompt.clone(),
-            seed: sequence.seed,
-            object: sequence.object.clone(),
-            frames: sequence.frame_count(),
-            touching,
-            elapsed_ms,
-        });
-        let spec = object.map_or_else(ObjectSpec::body_only, ObjectSpec::from_model);
-        publish_motion_signals(&motion, synthesis_fingerprint);
-        self.install_player(
-            object,
-            &spec,
-            motion,
-            sequence.contacts,
-            autoplay,
-            frame_camera,
-        )?;
-        Ok(summary)
-    }
 }
 
 /// What the page shows of a generated sequence besides its frames.

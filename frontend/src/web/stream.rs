@@ -6,10 +6,9 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use interdreamer_core::motion::{HumanMotion, MotionSource, ObjectSpec, StepSpan};
+use interdreamer_core::motion::{HumanMotion, MotionSource, ObjectSpec};
 use interdreamer_core::object::ObjectModel;
 use interdreamer_core::plan::Plan;
-use interdreamer_core::sequence::Sequence;
 use wasm_bindgen::JsCast;
 
 use super::app::{GeneratedFacts, Viewer, listen, publish_motion_signals};
@@ -41,7 +40,6 @@ pub(super) struct Streaming {
     plan_ms: f64,
     /// When Generate was pressed (the page clock, seconds).
     requested_s: f64,
-    steps: Vec<StepSpan>,
     /// Whether a streamed frame has been presented yet.
     first_frame_shown: bool,
     /// The status line once the sequence is installed (the quality phrase follows it).
@@ -73,7 +71,6 @@ impl Streaming {
             autoplay,
             plan_ms,
             requested_s,
-            steps: Vec::new(),
             first_frame_shown: false,
             summary: None,
             frame_work_ms: Vec::new(),
@@ -319,12 +316,12 @@ fn start_stream(
     let Some(g) = v.generation.as_mut() else {
         return Ok(());
     };
-    g.steps = steps_from_wire(steps, &g.plan)?;
+    let steps = steps_from_wire(steps, &g.plan)?;
     let motion = HumanMotion {
         world_from_object_rest: path.first().copied().unwrap_or_default(),
         intended_world_from_object: path,
         poses,
-        steps: g.steps.clone(),
+        steps,
         contacts: Vec::new(),
         source: MotionSource::Builtin { seed: g.seed },
     };
@@ -398,9 +395,10 @@ struct Done {
     elapsed_ms: f64,
 }
 
-/// The sequence is made. When every frame streamed, the streamed motion is the sequence's (its
-/// poses unrounded) and gains only its contact labels; otherwise the sequence is read and
-/// replaces it. Either way the playhead stays, playing or not.
+/// The sequence is made. Every frame has streamed by now (the worker posts the last ones before
+/// the sequence), so the streamed motion is the sequence's (its poses unrounded) and gains only
+/// its contact labels; the playhead stays, playing or not. A sequence whose frames did not all
+/// stream is an error.
 fn finish(viewer: &Rc<RefCell<Viewer>>, done: Done, contacts: &[u32]) -> Result<(), String> {
     let started = dom::now_s();
     let contacts = unpack_contacts(contacts, done.frames)?;
@@ -409,6 +407,15 @@ fn finish(viewer: &Rc<RefCell<Viewer>>, done: Done, contacts: &[u32]) -> Result<
     let Some(g) = v.generation.as_ref() else {
         return Ok(());
     };
+    let complete = v.motion.as_ref().is_some_and(|p| {
+        p.playback.frame_count() == done.frames && p.playback.available() == done.frames
+    });
+    if !complete {
+        return Err(format!(
+            "the worker's {}-frame sequence came before all its frames",
+            done.frames
+        ));
+    }
     let facts = GeneratedFacts {
         json: done.json,
         fingerprint: done.fingerprint,
@@ -422,50 +429,18 @@ fn finish(viewer: &Rc<RefCell<Viewer>>, done: Done, contacts: &[u32]) -> Result<
             .count(),
         elapsed_ms: done.elapsed_ms,
     };
-    let complete = v.motion.as_ref().is_some_and(|p| {
-        p.playback.frame_count() == done.frames && p.playback.available() == done.frames
-    });
-    let summary = if complete {
-        let summary = v.publish_generated(facts);
-        if let Some(player) = v.motion.as_mut() {
-            player.contacts = contacts;
-            publish_motion_signals(&player.motion, &done.synthesis_fingerprint);
-            v.timeline.show(player, player.playback.frame());
-            // Uploaded again next frame, with its contact labels in the overlay.
-            player.uploaded = None;
-        }
-        if v.show_trajectory {
-            // The trajectories, drawn from the streamed paths, with their final frames.
-            v.rebuild_scene()?;
-        }
-        summary
-    } else {
-        let sequence = Sequence::from_json(&facts.json)
-            .map_err(|e| format!("the worker's sequence is invalid: {e}"))?;
-        let mut motion = sequence.to_motion();
-        motion.steps = g.steps.clone();
-        motion.source = MotionSource::Builtin { seed: g.seed };
-        let object = g.object.clone();
-        let autoplay = g.autoplay;
-        let streamed = v
-            .motion
-            .as_ref()
-            .map(|p| (p.playback.frame(), p.playback.is_playing()));
-        let summary = v.install_generated(
-            sequence,
-            motion,
-            &done.synthesis_fingerprint,
-            object.as_ref(),
-            done.elapsed_ms,
-            streamed.map_or(autoplay, |(_, playing)| playing),
-            streamed.is_none(),
-        )?;
-        if let (Some((frame, _)), Some(player)) = (streamed, v.motion.as_mut()) {
-            let frame = player.playback.seek(i64::try_from(frame).unwrap_or(0));
-            v.timeline.show(player, frame);
-        }
-        summary
-    };
+    let summary = v.publish_generated(facts);
+    if let Some(player) = v.motion.as_mut() {
+        player.contacts = contacts;
+        publish_motion_signals(&player.motion, &done.synthesis_fingerprint);
+        v.timeline.show(player, player.playback.frame());
+        // Uploaded again next frame, with its contact labels in the overlay.
+        player.uploaded = None;
+    }
+    if v.show_trajectory {
+        // The trajectories, drawn from the streamed paths, with their final frames.
+        v.rebuild_scene()?;
+    }
     dom::set_text("status", &summary);
     show_cancel(false);
     dom::remove_body_data("generationProgress");
