@@ -1,5 +1,6 @@
 //! `interdreamer`: the server and the command-line tool.
 
+mod activities;
 mod bench_world;
 mod cli;
 mod eval_world;
@@ -54,6 +55,10 @@ enum Command {
     /// Distil the sentence encoder into the page's verb table: every WordNet verb with the known
     /// verb nearest to it in meaning (`cargo xtask assets verbs` fetches both and runs this).
     DistilVerbs(verbs::DistilArgs),
+    /// Distil the sentence encoder into the page's table of activity nouns ("does a
+    /// cartwheel"): every WordNet noun of an act close to a known verb (`cargo xtask assets
+    /// activities` fetches both and runs this).
+    DistilActivities(activities::DistilArgs),
     /// Convert your own SMPL or SMPL-H model (`.npz` as distributed) into a body asset.
     ImportBody {
         /// The SMPL/SMPL-H `.npz` file.
@@ -267,6 +272,7 @@ async fn run() -> anyhow::Result<()> {
             ..
         }) => verbs::bench_encoder(args),
         Command::DistilVerbs(args) => verbs::distil(args),
+        Command::DistilActivities(args) => activities::distil(args),
         Command::Bench(BenchArgs { command, generate }) => {
             let args = match command {
                 Some(BenchCommand::Generate(args)) => args,

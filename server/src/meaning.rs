@@ -47,7 +47,16 @@ impl EncoderMeanings {
     /// The known verb nearest to `verb` seen with `gloss` (or alone), its similarity rounded as
     /// the distilled table stores it (3 decimals). Ties go to the first verb in sorted order.
     pub fn nearest_to(&self, verb: &str, gloss: Option<&str>) -> Option<Nearest> {
-        let query = query_phrase(verb, gloss);
+        let bar = if gloss.is_some() {
+            MIN_SIMILARITY
+        } else {
+            MIN_SIMILARITY_BARE
+        };
+        self.nearest_to_query(query_phrase(verb, gloss), bar)
+    }
+
+    /// The known verb nearest to the phrase `query` as the encoder embeds it, close from `bar`.
+    pub fn nearest_to_query(&self, query: String, bar: f32) -> Option<Nearest> {
         if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&query).cloned()) {
             return Some(hit);
         }
@@ -60,11 +69,6 @@ impl EncoderMeanings {
             },
         )?;
         let similarity = round3(similarity);
-        let bar = if gloss.is_some() {
-            MIN_SIMILARITY
-        } else {
-            MIN_SIMILARITY_BARE
-        };
         let nearest = Nearest {
             verb: best.to_string(),
             similarity,

@@ -420,3 +420,86 @@ fn the_wide_development_set_is_scored_against_the_papers_gpt4_figures() {
     assert!(s.q2_acc_star >= 0.964, "{s:?}");
     assert!(s.q1_acc_star >= 0.98, "{s:?}");
 }
+
+#[test]
+fn an_action_named_by_a_noun_after_a_light_verb_is_acted_out_and_listed() {
+    for (text, movement, phrase) in [
+        ("someone takes a bow", Movement::Bow, "takes a bow"),
+        (
+            "she breaks into a little dance",
+            Movement::Dance,
+            "breaks into a little dance",
+        ),
+        (
+            "a person does a few squats",
+            Movement::Squat,
+            "does a few squats",
+        ),
+        ("the man gives a wave", Movement::Wave, "gives a wave"),
+        (
+            "a person does a couple of jumping jacks",
+            Movement::JumpingJacks,
+            "does a couple of jumping jacks",
+        ),
+    ] {
+        let plan = plan_builtin(text).unwrap();
+        assert_eq!(plan.object, None, "{text}");
+        assert_eq!(moves(&plan), [movement], "{text}: {:?}", plan.actions);
+        let i = plan
+            .interpretations
+            .iter()
+            .find(|i| i.phrase == phrase)
+            .unwrap_or_else(|| panic!("{text}: {:?}", plan.interpretations));
+        // The lexicon knows the noun as a verb: nothing to measure.
+        assert_eq!(i.similarity, None, "{text}");
+        assert!(plan.ignored.is_empty(), "{text}: {:?}", plan.ignored);
+    }
+    // A noun the lexicon lacks is read by meaning (the verb table's "waltz"), with its
+    // similarity; one too far is listed as ignored with the nearest step named.
+    let plan = plan_builtin("a person does a waltz").unwrap();
+    assert_eq!(moves(&plan), [Movement::Dance]);
+    let i = &plan.interpretations[0];
+    assert_eq!(i.phrase, "does a waltz");
+    assert!(i.similarity.is_some_and(|s| s >= 0.7), "{i:?}");
+    let plan = plan_builtin("a person does a cartwheel").unwrap();
+    assert!(moves(&plan).is_empty());
+    let ignored = &plan.ignored[0];
+    assert_eq!(ignored.phrase, "does a cartwheel");
+    assert!(
+        ignored.reason.contains("nearest step"),
+        "{}",
+        ignored.reason
+    );
+    // A light verb's own gloss never stands in ("practices" reads as carrying in WordNet).
+    let plan = plan_builtin("the man practices tai chi").unwrap();
+    assert_eq!(plan.object, None);
+    assert!(
+        plan.interpretations.is_empty(),
+        "{:?}",
+        plan.interpretations
+    );
+}
+
+#[test]
+fn a_light_verb_before_a_verb_is_left_alone_and_a_stretch_is_never_dropped() {
+    // "having lifted it": the lift stays a pick-up before the shoulder.
+    let plan = plan_builtin(
+        "The man carries the yoga mat on his right shoulder, having lifted it with both hands.",
+    )
+    .unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "pick_up", "put_on_shoulder"]);
+    // A stretch with nothing to lie on is the body's own, before or after an object step.
+    for text in [
+        "a person stretches and then sits on the stool",
+        "a person does some stretches and then sits on the stool",
+    ] {
+        let plan = plan_builtin(text).unwrap();
+        assert_eq!(moves(&plan), [Movement::Stretch], "{text}");
+        assert_eq!(
+            plan.actions.last().map(|a| a.kind()),
+            Some("sit_on"),
+            "{text}"
+        );
+    }
+}

@@ -7,7 +7,7 @@
 //! - `cargo xtask e2e`               only the browser end-to-end tests (after `build-web`)
 //! - `cargo xtask setup [--check]`   install (or only list) what the tests read from outside the
 //!   repository: apt packages, rustup parts, the e2e node packages, the onnxruntime venv, data
-//! - `cargo xtask assets body|objects|verbs|all`  rebuild the committed processed assets from their
+//! - `cargo xtask assets body|objects|verbs|activities|all`  rebuild the committed processed assets from their
 //!   registry packages (the anny wheel from PyPI, Debian's sweethome3d-furniture)
 
 mod assets_body;
@@ -31,7 +31,7 @@ fn workspace_root() -> PathBuf {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | setup [--check] | assets body|objects|verbs|all>"
+    "usage: cargo xtask <serve [--addr ADDR] | build-web | test | e2e | setup [--check] | assets body|objects|verbs|activities|all>"
 }
 
 fn main() -> anyhow::Result<()> {
@@ -56,13 +56,15 @@ fn main() -> anyhow::Result<()> {
         "assets" => match rest.first().map(String::as_str) {
             Some("body") => assets_body::run(&root)?,
             Some("objects") => assets_objects::run(&root)?,
-            Some("verbs") => assets_verbs::run(&root)?,
+            Some("verbs") => assets_verbs::run(&root, assets_verbs::Table::Verbs)?,
+            Some("activities") => assets_verbs::run(&root, assets_verbs::Table::Activities)?,
             Some("all") => {
                 assets_body::run(&root)?;
                 assets_objects::run(&root)?;
-                assets_verbs::run(&root)?;
+                assets_verbs::run(&root, assets_verbs::Table::Verbs)?;
+                assets_verbs::run(&root, assets_verbs::Table::Activities)?;
             }
-            _ => bail!("usage: cargo xtask assets body|objects|verbs|all"),
+            _ => bail!("usage: cargo xtask assets body|objects|verbs|activities|all"),
         },
         other => bail!("unknown command `{other}`\n{}", usage()),
     }

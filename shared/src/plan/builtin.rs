@@ -49,6 +49,7 @@ pub fn plan_builtin(text: &str) -> Result<Plan, PlanError> {
 pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan, PlanError> {
     let text = check_text(text)?;
     let mut toks = tokenize(text);
+    super::activity::read_activity_nouns(&mut toks, meanings);
     meaning::read_unknown_verbs(&mut toks, meanings);
     let t = Toks(&toks);
     let mentions = mentions::find_mentions(&t);
@@ -465,7 +466,7 @@ fn interpretations_of(t: &Toks, acted: &[(&Event, Option<&'static str>)]) -> Vec
                 out.push(Interpretation {
                     phrase: m.written.clone(),
                     meaning: meaning.to_string(),
-                    similarity: Some((m.similarity * 100.0).round() / 100.0),
+                    similarity: (!m.exact).then(|| (m.similarity * 100.0).round() / 100.0),
                 });
             }
             continue;
@@ -648,9 +649,21 @@ fn unknown_verb_plan(t: &Toks, mentions: &[Mention]) -> Option<Plan> {
     // verb that has no step here.
     // "does push-ups": the action is a noun after "do".
     let done = matches!(t.wb(verb, 1), "do" | "does" | "did");
-    let (phrase, reason) = if done
-        && !DETERMINERS.contains(&t.w(verb))
-        && super::lexicon::verb(t.w(verb)).is_none()
+    // An activity noun read by meaning but not close enough ("does a cartwheel").
+    let far = (verb..(verb + 6).min(t.len())).find_map(|k| {
+        t.get(k)
+            .and_then(|x| x.meant.as_ref())
+            .filter(|m| m.noun && !m.close)
+    });
+    let (phrase, reason) = if let Some(m) = far {
+        (
+            m.written.clone(),
+            format!(
+                "an action with no step: the nearest step, {} (similarity {:.2}), is not close enough, so it is not acted out",
+                m.nearest, m.similarity
+            ),
+        )
+    } else if done && !DETERMINERS.contains(&t.w(verb)) && super::lexicon::verb(t.w(verb)).is_none()
     {
         (
             surface(t, verb - 1, verb + 1),

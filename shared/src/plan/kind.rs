@@ -298,8 +298,9 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
         }
         V::Rise => K::StandUp,
         V::Lie => {
+            // "stretches" with nothing to lie on is the body's own stretch.
             if e.lemma == "stretch" && e.target.is_none() {
-                return None;
+                return Some(K::Body(crate::plan::Movement::Stretch));
             }
             K::Lie
         }

@@ -34,6 +34,12 @@ pub fn query_phrase(verb: &str, gloss: Option<&str>) -> String {
     }
 }
 
+/// The text the encoder embeds for an activity noun ("does a handstand"): its dictionary gloss as
+/// something done, "to do a gymnastic feat in which the body is supported on the hands".
+pub fn activity_phrase(gloss: &str) -> String {
+    format!("to do {gloss}")
+}
+
 /// Lexicon verbs that never stand in for another verb: those whose meaning comes from the words
 /// around them ("get", "take") and abstract ones that would attract any verb of their domain
 /// ("feel", "stay", "return").
@@ -97,6 +103,17 @@ const NOT_STAND_INS: &[&str] = &[
     "pass",
     "plant",
     "launch",
+];
+
+/// Whether the lexicon verb `lemma` may stand in for another verb or an activity noun.
+pub(crate) fn is_stand_in(lemma: &str) -> bool {
+    !NOT_STAND_INS.contains(&lemma)
+}
+
+/// Verbs the lexicon lacks that are never read by meaning themselves: their object names the
+/// action ([`super::activity`]), and their own gloss would read "practises yoga" as carrying.
+const LIGHT_UNKNOWN: &[&str] = &[
+    "practice", "practise", "perform", "play", "execute", "attempt", "try", "complete", "bust",
 ];
 
 /// The known verbs an unknown verb may be read as, sorted: every lexicon verb but
@@ -252,7 +269,7 @@ const BEFORE_VERB: &[&str] = &[
 
 /// Whether the token at `i` sits where a verb would: first, after the subject, punctuation, an
 /// auxiliary, an adverb in -ly or a clause word.
-fn in_verb_slot(toks: &[Tok], i: usize) -> bool {
+pub(crate) fn in_verb_slot(toks: &[Tok], i: usize) -> bool {
     let Some(prev) = i.checked_sub(1).and_then(|j| toks.get(j)) else {
         return true;
     };
@@ -278,12 +295,16 @@ pub(crate) fn read_unknown_verbs(toks: &mut Vec<Tok>, meanings: &dyn VerbMeaning
             && tok.surface.chars().count() >= 3
             && tok.surface.chars().all(|c| c.is_ascii_lowercase())
             && !is_known(&tok.w)
+            && tok.meant.is_none()
             && in_verb_slot(toks, i);
         if !candidate {
             i += 1;
             continue;
         }
-        let Some(lemma) = meanings.lemma(&tok.surface) else {
+        let Some(lemma) = meanings
+            .lemma(&tok.surface)
+            .filter(|l| !LIGHT_UNKNOWN.contains(&l.as_str()))
+        else {
             i += 1;
             continue;
         };
@@ -322,6 +343,8 @@ pub(crate) fn read_unknown_verbs(toks: &mut Vec<Tok>, meanings: &dyn VerbMeaning
                 nearest: nearest.verb,
                 similarity: nearest.similarity,
                 close: accepted,
+                exact: false,
+                noun: false,
             });
         }
         if accepted && words == 2 {

@@ -11,6 +11,7 @@
 //! `kind` (what each event does), `choice` (the object and first-contact parts), `script` (the
 //! steps, written by each event's action family), and `builtin`, which runs them in order.
 
+pub(crate) mod activity;
 pub(crate) mod builtin;
 pub(crate) mod choice;
 mod error;

@@ -35,6 +35,10 @@ pub(crate) struct Meant {
     pub similarity: f32,
     /// Close enough to stand in.
     pub close: bool,
+    /// Read through the lexicon, not by meaning ("takes a bow" is bow): no similarity to show.
+    pub exact: bool,
+    /// An activity noun after a light verb ("does a cartwheel"), not a verb.
+    pub noun: bool,
 }
 
 impl Tok {
