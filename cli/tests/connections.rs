@@ -189,13 +189,22 @@ fn the_server_answers_while_two_thousand_idle_connections_are_open() {
             .unwrap()
             .contains("Too many open files")
     );
-    // The gauge counts them (and the request that asks).
-    let metrics = get(server.addr, "/metrics", Duration::from_secs(5)).unwrap();
-    let open: i64 = metrics
-        .lines()
-        .find_map(|l| l.strip_prefix("interdreamer_open_connections "))
-        .and_then(|n| n.trim().parse().ok())
-        .unwrap_or_else(|| panic!("no gauge in {metrics}"));
+    // The gauge counts them (and the request that asks) once the server has accepted them all:
+    // on a loaded machine that can take longer than the half second above (and well under the
+    // header timeout that would close them).
+    let deadline = Instant::now() + Duration::from_secs(8);
+    let open = loop {
+        let metrics = get(server.addr, "/metrics", Duration::from_secs(5)).unwrap();
+        let open: i64 = metrics
+            .lines()
+            .find_map(|l| l.strip_prefix("interdreamer_open_connections "))
+            .and_then(|n| n.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no gauge in {metrics}"));
+        if open > 2000 || Instant::now() > deadline {
+            break open;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
     assert!(open > 2000, "{open}");
 }
 

@@ -117,7 +117,6 @@ fn objects_only_passed_or_pointed_at_are_listed_as_ignored() {
     for text in [
         "a person points at the chair",
         "someone jogs past the square table",
-        "a person jumps over the small box",
     ] {
         let plan = plan_builtin(text).expect(text);
         assert_eq!(plan.object, None, "{text}");
@@ -400,9 +399,12 @@ fn eval_lines_with_no_object_are_scored_and_errors_are_counted() {
     assert_eq!(s.hard_errors, 1, "the empty line is an error");
     assert!((s.q1_acc - 0.5).abs() < 1e-9, "{s:?}");
     assert!((s.q2_acc - 0.5).abs() < 1e-9, "{s:?}");
-    // An empty part set belongs with the object null only.
-    let mixed = r#"{"text": "x", "object": ["boxsmall"], "parts": [[]], "ambiguous": false}"#;
-    assert!(parse_eval_jsonl(mixed).is_err());
+    // The object null goes with an empty part set; an object may be untouched (jumped over).
+    let touched =
+        r#"{"text": "x", "object": [null], "parts": [["left_hand"]], "ambiguous": false}"#;
+    assert!(parse_eval_jsonl(touched).is_err());
+    let untouched = r#"{"text": "x", "object": ["boxsmall"], "parts": [[]], "ambiguous": false}"#;
+    assert!(parse_eval_jsonl(untouched).is_ok());
 }
 
 #[test]
@@ -502,4 +504,43 @@ fn a_light_verb_before_a_verb_is_left_alone_and_a_stretch_is_never_dropped() {
             "{text}"
         );
     }
+}
+
+#[test]
+fn a_jump_over_a_low_object_places_it_and_a_tall_one_says_why_not() {
+    for (text, object) in [
+        ("a person jumps over the small box", "boxsmall"),
+        ("someone leaps over the stool", "stool"),
+        ("a person hurdles the basketball", "basketball"),
+    ] {
+        let plan = plan_builtin(text).unwrap();
+        assert_eq!(plan.object.as_deref(), Some(object), "{text}");
+        assert_eq!(
+            plan.actions,
+            [Action::JumpOver { duration_s: None }],
+            "{text}"
+        );
+        assert!(
+            plan.body_parts.is_empty() && plan.ignored.is_empty(),
+            "{text}: {plan:?}"
+        );
+        plan.validate().unwrap();
+    }
+    // "it" is the object named before.
+    let plan = plan_builtin("a person walks to the small box and jumps over it").unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "jump_over"]);
+    // A chair is too tall: the person jumps, and the plan says why the chair is not placed.
+    let plan = plan_builtin("a person jumps over the chair").unwrap();
+    assert_eq!(plan.object, None);
+    assert_eq!(moves(&plan), [Movement::Jump]);
+    assert!(
+        plan.ignored[0].reason.starts_with("too tall to jump over"),
+        "{:?}",
+        plan.ignored
+    );
+    // An object plan with a step that touches it still needs its first contact.
+    let mut touching = plan_builtin("a person kicks the basketball").unwrap();
+    touching.body_parts.clear();
+    assert!(touching.validate().is_err());
 }

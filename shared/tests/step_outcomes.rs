@@ -4,10 +4,10 @@
 use glam::Vec3;
 use interdreamer_core::body::BodyModel;
 use interdreamer_core::geometry::RigidTransform;
-use interdreamer_core::metrics::{Outcome, check_outcomes};
+use interdreamer_core::metrics::{Outcome, check_outcomes, check_steps};
 use interdreamer_core::motion::{HumanMotion, ObjectSpec, Rig, synthesize};
 use interdreamer_core::object::ObjectModel;
-use interdreamer_core::plan::{Plan, plan_builtin};
+use interdreamer_core::plan::{Action, Plan, plan_builtin};
 
 const BODY: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -17,6 +17,7 @@ const BODY: &[u8] = include_bytes!(concat!(
 struct Case {
     body: BodyModel,
     plan: Plan,
+    object: ObjectModel,
     spec: ObjectSpec,
     motion: HumanMotion,
 }
@@ -37,6 +38,7 @@ fn case(text: &str) -> Case {
     Case {
         body,
         plan,
+        object,
         spec,
         motion,
     }
@@ -165,4 +167,76 @@ fn a_thrown_object_must_land_ahead() {
     let dropped = c.frozen_from(a);
     let throw = outcome(&c.outcomes(&dropped), "throw").clone();
     assert!(!throw.ok, "an object never let go passed: {throw:?}");
+}
+
+#[test]
+fn a_jump_over_a_low_object_clears_it_and_leaves_it_where_it_was() {
+    for text in [
+        "a person jumps over the small box",
+        "someone leaps over the stool",
+        "a person hurdles the basketball",
+        "the man jumps over the large box",
+    ] {
+        let c = case(text);
+        assert_eq!(
+            c.plan.actions,
+            [Action::JumpOver { duration_s: None }],
+            "{text}"
+        );
+        assert!(c.plan.body_parts.is_empty(), "{text}: nothing touches it");
+        let rig = Rig::new(&c.body.skeleton).expect("rig");
+        let checks = check_steps(&rig, &c.plan, &c.spec, &c.motion);
+        assert!(checks[0].passed, "{text}: {}", checks[0].detail);
+        assert!(
+            outcome(&c.outcomes(&c.intended()), "jump_over").ok,
+            "{text}"
+        );
+        // No vertex of the body ever comes inside the object (1 cm of slack for the mesh).
+        let mut skinned = vec![Vec3::ZERO; c.body.contact.vertex_count()];
+        let mut deepest = f32::INFINITY;
+        for (pose, world_from_object) in c
+            .motion
+            .poses
+            .iter()
+            .zip(&c.motion.intended_world_from_object)
+        {
+            let joints = c.body.forward_kinematics(pose);
+            c.body
+                .contact
+                .skin_positions_into(&joints, &mut skinned)
+                .expect("skins");
+            let object_from_world = world_from_object.inverse();
+            for p in &skinned {
+                let d = c
+                    .object
+                    .signed_distance(object_from_world.transform_point(*p));
+                deepest = deepest.min(d);
+            }
+        }
+        assert!(
+            deepest >= -0.01,
+            "{text}: a body vertex {:.3} m inside the object",
+            -deepest
+        );
+        // The person ends on the far side: the pelvis passes the object's centre.
+        let centre = c.motion.intended_world_from_object[0].translation;
+        let first = c.motion.poses.first().unwrap().root_translation;
+        let last = c.motion.poses.last().unwrap().root_translation;
+        let way = (centre - first).with_y(0.0).normalize();
+        assert!(
+            (last - centre).dot(way) > 0.2,
+            "{text}: ended {:.2} m past the centre",
+            (last - centre).dot(way)
+        );
+    }
+}
+
+#[test]
+fn a_jump_check_fails_on_a_walk_up_that_does_not_jump() {
+    let c = case("a person jumps over the small box");
+    let walk = case("a person walks up to the small box");
+    let rig = Rig::new(&c.body.skeleton).expect("rig");
+    // The jump's step checked on a motion that only walks up to the box.
+    let checks = check_steps(&rig, &c.plan, &walk.spec, &walk.motion);
+    assert!(!checks[0].passed, "{}", checks[0].detail);
 }

@@ -17,6 +17,7 @@ use crate::plan::script::{Said, ScriptBuilder};
 pub(crate) mod body;
 pub(crate) mod gesture;
 pub(crate) mod hold;
+pub(crate) mod obstacle;
 pub(crate) mod posture;
 pub(crate) mod push;
 pub(crate) mod seat;
@@ -52,6 +53,7 @@ pub(crate) const FAMILIES: &[Family] = &[
     seat::FAMILY,
     push::FAMILY,
     strike::FAMILY,
+    obstacle::FAMILY,
     wear::FAMILY,
     gesture::FAMILY,
     body::FAMILY,

@@ -266,14 +266,16 @@ pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan
             (parts, why)
         }
     };
-    reasoning.push(format!(
-        "First contact: {} ({parts_note}).",
+    let parts_named = if body_parts.is_empty() {
+        "none".to_string()
+    } else {
         body_parts
             .iter()
             .map(|p| p.id())
             .collect::<Vec<_>>()
             .join(" + ")
-    ));
+    };
+    reasoning.push(format!("First contact: {parts_named} ({parts_note})."));
 
     // The action script.
     let mut b = ScriptBuilder::new(cat);
@@ -549,10 +551,27 @@ fn body_only_plan(
     }
     let ignored: Vec<Ignored> = mentions
         .iter()
-        .filter(|m| !m.excluded)
-        .map(|m| Ignored {
-            phrase: mention_text(t, m),
-            reason: NOT_TOUCHED.to_string(),
+        .enumerate()
+        .filter(|(_, m)| !m.excluded)
+        .map(|(i, m)| {
+            // "jumps over the chair": too tall to clear, so the person jumps in place.
+            let too_tall = active
+                .iter()
+                .filter(|(e, _)| e.target == Some(i) && super::kind::is_jump_over(e))
+                .find_map(|(e, _)| super::kind::jumped_object(e, mentions));
+            let reason = match too_tall {
+                Some(c) => format!(
+                    "too tall to jump over: the {} is {:.2} m high and a jump clears at most {:.2} m",
+                    c.display_name.to_lowercase(),
+                    c.size[1],
+                    super::kind::JUMP_OVER_MAX_HEIGHT_M
+                ),
+                None => NOT_TOUCHED.to_string(),
+            };
+            Ignored {
+                phrase: mention_text(t, m),
+                reason,
+            }
         })
         .collect();
     let plan = Plan {

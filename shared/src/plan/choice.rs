@@ -232,6 +232,10 @@ pub(crate) fn contact_parts(
 ) -> (Vec<BodyPart>, String) {
     let feet_all = spec.hands_excluded == [true, true];
     let (parts, why): (Vec<BodyPart>, String) = match k {
+        K::JumpOver => (
+            Vec::new(),
+            "nothing touches it: the person jumps over it".into(),
+        ),
         // Where the object ends up (the head, a shoulder, the back) is not what grabs it first:
         // the hands lift it there.
         K::HeadBalance | K::Shoulder | K::Wear => {

@@ -26,6 +26,8 @@ pub(crate) enum K {
     StepOn,
     Lean,
     Kick,
+    /// A jump over a low object, touching nothing.
+    JumpOver,
     Push,
     Pull,
     Drag,
@@ -147,7 +149,47 @@ fn own_body_movement(lemma: &str) -> Option<crate::plan::Movement> {
     })
 }
 
+/// The tallest object a jump clears, metres (the catalogue's boxes, balls, stools and low
+/// tables; a chair or a tall table is jumped beside, not over).
+pub(crate) const JUMP_OVER_MAX_HEIGHT_M: f32 = 0.5;
+
+/// "jumps over the box", "leaps the stool", "hurdles the ball": a jump with a named catalogue
+/// object low enough to clear ([`JUMP_OVER_MAX_HEIGHT_M`]).
+fn jumps_over(e: &Event, mentions: &[Mention]) -> bool {
+    let low = jumped_object(e, mentions).is_some_and(|c| c.size[1] <= JUMP_OVER_MAX_HEIGHT_M);
+    is_jump_over(e) && low
+}
+
+/// A jump or hop with an object after it, or after "over": what it would jump over.
+pub(crate) fn is_jump_over(e: &Event) -> bool {
+    use crate::plan::Movement;
+    let jump = match e.v {
+        V::Climb => matches!(e.lemma.as_str(), "jump" | "leap" | "hop"),
+        V::Body(m) => matches!(m, Movement::Jump | Movement::Hop),
+        _ => false,
+    };
+    jump && matches!(e.target_prep.as_deref(), None | Some("over"))
+}
+
+/// The catalogue object a jump names: its target, or for "it" the last object named before it.
+pub(crate) fn jumped_object(
+    e: &Event,
+    mentions: &[Mention],
+) -> Option<&'static catalogue::Category> {
+    let mention = match e.target {
+        Some(i) => mentions.get(i),
+        None if e.pronoun => mentions.iter().rfind(|m| m.start < e.verb_idx),
+        None => None,
+    };
+    mention
+        .filter(|m| !m.excluded)
+        .and_then(|m| catalogue::by_id(m.id))
+}
+
 pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<K> {
+    if jumps_over(e, mentions) {
+        return Some(K::JumpOver);
+    }
     if let Some(m) = body_alone(t, e, mentions) {
         return Some(K::Body(m));
     }

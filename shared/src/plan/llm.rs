@@ -56,7 +56,7 @@ pub(crate) const ACTION_SCHEMA: &str = r#"Action steps (JSON objects tagged by "
 - {"type":"turn","angle_deg":A,"clockwise":true|false}                 clockwise seen from above
 - {"type":"walk_circle","clockwise":true|false,"radius_m"?:M,"laps"?:L}
 - {"type":"sit_on"}  {"type":"stand_up"}  {"type":"lie_on"}  {"type":"stand_on"}  {"type":"lean_on"}
-- {"type":"kick","foot":"left|right"}
+- {"type":"kick","foot":"left|right"}  {"type":"jump_over"}   jump over a low object without touching it
 - {"type":"push","hands":H,"direction":D,"distance_m"?:M}   also "pull" and "drag" with the same fields
 - {"type":"roll","hands"?:H,"foot"?:"left|right","direction":D,"distance_m"?:M}   exactly one of hands/foot
 - {"type":"lift_overhead","hands":H}  {"type":"throw","hands":H,"direction":D,"distance_m"?:M}  {"type":"catch","hands":H}
@@ -130,7 +130,7 @@ pub fn build_llm_prompt(text: &str) -> Vec<ChatMessage> {
     let system = format!(
         "You plan human-object interactions for a motion synthesiser. Read a description of a person interacting with an object and answer three questions, thinking step by step:\n\
 1. Which object category from the list below is involved? If the described object is not in the list, choose the nearest category by how it is handled (its class) and say so. If the person touches no object (dancing, waving, jumping, walking past something), the object is null.\n\
-2. Which body parts touch the object FIRST (none when the object is null)? Choose only from: {parts}. Use both hands for two-handed objects unless the text names a hand, the right hand for a single unspecified hand, feet for kicks, the pelvis for sitting or lying, and what the text names as touching first. An object put onto the back, a shoulder or the head is grabbed by the hands first. A hand-over starts in the giving hand. A tool working on a floor or a table (a mop, a vacuum) is the object, not the surface.\n\
+2. Which body parts touch the object FIRST (none when the object is null or no step touches it, as in a jump over it)? Choose only from: {parts}. Use both hands for two-handed objects unless the text names a hand, the right hand for a single unspecified hand, feet for kicks, the pelvis for sitting or lying, and what the text names as touching first. An object put onto the back, a shoulder or the head is grabbed by the hands first. A hand-over starts in the giving hand. A tool working on a floor or a table (a mop, a vacuum) is the object, not the surface.\n\
 3. Rewrite the description in plain motion language, without object names, in the style \"a person picks up an object with both hands and walks forward.\"\n\
 Then write the action script: every step in the order it happens (\"after X, Y\" means X first; \"before X, Y\" means Y first), leaving out negated steps, with distances in metres, angles in degrees and counts as numbers.\n\n\
 Object categories (id, name, class, examples):\n{cats}\n{schema}\n\n\

@@ -42,12 +42,13 @@ pub fn parse_eval_jsonl(data: &str) -> Result<Vec<EvalLine>, PlanError> {
                 reason: "object and parts must list at least one answer".to_string(),
             });
         }
+        // Without an object nothing is touched; an object may be untouched too (jumped over).
         let no_object = e.object.iter().any(Option::is_none);
         let no_parts = e.parts.iter().any(Vec::is_empty);
-        if no_object != no_parts {
+        if no_object && !no_parts {
             return Err(PlanError::EvalData {
                 line: n + 1,
-                reason: "an empty part set goes with the object null, and only with it".to_string(),
+                reason: "the object null goes with an empty part set".to_string(),
             });
         }
         out.push(e);

@@ -351,6 +351,7 @@ pub(crate) fn rewrite(actions: &[Action]) -> String {
             Action::LieOn { .. } => format!("lies down on {}", obj()),
             Action::StandOn { .. } => format!("steps up onto {}", obj()),
             Action::LeanOn { .. } => format!("leans against {}", obj()),
+            Action::JumpOver { .. } => format!("jumps over {}", obj()),
             Action::Kick { foot, .. } => {
                 format!("kicks {} with the {} foot", obj(), side_word(*foot))
             }

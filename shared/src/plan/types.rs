@@ -202,6 +202,12 @@ pub enum Action {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         duration_s: Option<f32>,
     },
+    /// Jump over the object from both feet without touching it (a low object: a box, a ball, a
+    /// stool), landing on its far side.
+    JumpOver {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f32>,
+    },
     /// Kick the object with one foot.
     Kick {
         foot: Side,
@@ -505,6 +511,7 @@ impl Action {
             Action::LieOn { .. } => "lie_on",
             Action::StandOn { .. } => "stand_on",
             Action::LeanOn { .. } => "lean_on",
+            Action::JumpOver { .. } => "jump_over",
             Action::Kick { .. } => "kick",
             Action::Push { .. } => "push",
             Action::Pull { .. } => "pull",
@@ -545,6 +552,7 @@ impl Action {
             | Action::LieOn { duration_s }
             | Action::StandOn { duration_s }
             | Action::LeanOn { duration_s }
+            | Action::JumpOver { duration_s }
             | Action::Kick { duration_s, .. }
             | Action::Push { duration_s, .. }
             | Action::Pull { duration_s, .. }
@@ -579,6 +587,12 @@ impl Action {
                 | Action::Move { .. }
                 | Action::Idle { .. }
         )
+    }
+
+    /// Whether the step touches the plan's object: every step that needs one but walking up to
+    /// it and jumping over it.
+    pub fn touches_object(&self) -> bool {
+        self.needs_object() && !matches!(self, Action::Approach { .. } | Action::JumpOver { .. })
     }
 
     /// Checks every number of the step against its allowed range.
@@ -734,7 +748,9 @@ impl Plan {
                 if catalogue::by_id(object).is_none() {
                     return Err(PlanError::UnknownCategory(object.clone()));
                 }
-                if self.body_parts.is_empty() {
+                // Only a plan whose steps never touch the object ("jumps over the box") has no
+                // first contact.
+                if self.body_parts.is_empty() && self.actions.iter().any(Action::touches_object) {
                     return Err(PlanError::InvalidPlan("body_parts is empty".to_string()));
                 }
             }

@@ -21,6 +21,8 @@ use crate::plan::{Action, Movement, Side};
 
 mod motion;
 
+pub(crate) use motion::{flight_frames, jump_phase};
+
 /// Verb lemmas whose meaning belongs to this family.
 pub(crate) const VERBS: &[(&str, V)] = &[
     ("dance", V::Body(Movement::Dance)),

@@ -774,7 +774,7 @@ impl Builder<'_> {
 /// of landing: how deep the knees bend (down, extending through the first part of the flight,
 /// bending again for the landing, rising; no jump between frames), how high the feet are as a
 /// fraction of the rise, and how far along its travel the jump is.
-fn jump_phase(k: usize, dip: usize, flight: usize) -> (f32, f32, f32) {
+pub(crate) fn jump_phase(k: usize, dip: usize, flight: usize) -> (f32, f32, f32) {
     let k = k as f32;
     let (dip, flight) = (dip.max(1) as f32, flight.max(1) as f32);
     let t = (k - dip) / flight;
@@ -795,7 +795,7 @@ fn jump_phase(k: usize, dip: usize, flight: usize) -> (f32, f32, f32) {
 }
 
 /// Frames in the air for a jump that lifts the feet `rise` metres: up and down under gravity.
-fn flight_frames(rise: f32) -> usize {
+pub(crate) fn flight_frames(rise: f32) -> usize {
     let t = 2.0 * libm::sqrtf(2.0 * rise / crate::motion::synth::moves::GRAVITY);
     ((t * FPS as f32).round() as usize).max(4)
 }
