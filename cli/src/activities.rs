@@ -10,6 +10,8 @@ use anyhow::Context;
 use interdreamer_core::plan::meaning::{MIN_SIMILARITY, activity_phrase, target_verbs};
 use interdreamer_server::meaning::EncoderMeanings;
 
+use crate::verbs::{read_dict, synset_at};
+
 /// WordNet's lexicographer file of acts and actions (`noun.act`).
 const NOUN_ACT: &str = "04";
 
@@ -61,21 +63,8 @@ pub fn wordnet_activities(index: &str, data: &str) -> Vec<(String, String)> {
     out
 }
 
-/// The lexicographer file and the definition (before the examples) of the `data.noun` line at
-/// byte `offset`.
-fn synset_at(data: &str, offset: usize) -> Option<(&str, String)> {
-    let line = data.get(offset..)?.lines().next()?;
-    let file = line.split(' ').nth(1)?;
-    let (_, gloss) = line.split_once(" | ")?;
-    let definition = gloss.split(';').next()?.trim();
-    (!definition.is_empty()).then(|| (file, definition.to_string()))
-}
-
 pub fn distil(args: DistilArgs) -> anyhow::Result<()> {
-    let read = |name: &str| {
-        let path = args.wordnet.join(name);
-        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
-    };
+    let read = |name: &str| read_dict(&args.wordnet, name);
     let nouns = wordnet_activities(&read("index.noun")?, &read("data.noun")?);
     anyhow::ensure!(
         nouns.len() > 1000,

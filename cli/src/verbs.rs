@@ -58,17 +58,27 @@ pub fn wordnet_verbs(index: &str, data: &str) -> Vec<(String, Option<String>)> {
 /// The definition part of the gloss of the `data.verb` line at byte `offset` (before the first
 /// `;`, which starts the examples).
 fn gloss_at(data: &str, offset: usize) -> Option<String> {
+    synset_at(data, offset).map(|(_, gloss)| gloss)
+}
+
+/// The lexicographer file (`04` is `noun.act`) and the definition (before the examples, which
+/// start at the first `;`) of the WordNet data line at byte `offset`.
+pub fn synset_at(data: &str, offset: usize) -> Option<(&str, String)> {
     let line = data.get(offset..)?.lines().next()?;
+    let file = line.split(' ').nth(1)?;
     let (_, gloss) = line.split_once(" | ")?;
     let definition = gloss.split(';').next()?.trim();
-    (!definition.is_empty()).then(|| definition.to_string())
+    (!definition.is_empty()).then(|| (file, definition.to_string()))
+}
+
+/// Reads the file `name` of WordNet's `dict` folder.
+pub fn read_dict(dict: &std::path::Path, name: &str) -> anyhow::Result<String> {
+    let path = dict.join(name);
+    std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
 }
 
 pub fn distil(args: DistilArgs) -> anyhow::Result<()> {
-    let read = |name: &str| {
-        let path = args.wordnet.join(name);
-        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
-    };
+    let read = |name: &str| read_dict(&args.wordnet, name);
     let verbs = wordnet_verbs(&read("index.verb")?, &read("data.verb")?);
     anyhow::ensure!(
         verbs.len() > 1000,

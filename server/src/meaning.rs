@@ -57,7 +57,9 @@ impl EncoderMeanings {
 
     /// The known verb nearest to the phrase `query` as the encoder embeds it, close from `bar`.
     pub fn nearest_to_query(&self, query: String, bar: f32) -> Option<Nearest> {
-        if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&query).cloned()) {
+        // The same text may be asked with another bar.
+        let key = format!("{bar}|{query}");
+        if let Some(hit) = self.cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
             return Some(hit);
         }
         let v = self.encoder.encode(&query);
@@ -78,7 +80,7 @@ impl EncoderMeanings {
             if cache.len() >= 65_536 {
                 cache.clear();
             }
-            cache.insert(query, nearest.clone());
+            cache.insert(key, nearest.clone());
         }
         Some(nearest)
     }

@@ -544,3 +544,12 @@ fn a_jump_over_a_low_object_places_it_and_a_tall_one_says_why_not() {
     touching.body_parts.clear();
     assert!(touching.validate().is_err());
 }
+
+#[test]
+fn a_jump_over_a_tall_object_is_refused_in_any_plan() {
+    // An LLM's plan is held to the same rule as the built-in planner's.
+    let mut plan = plan_builtin("a person jumps over the stool").unwrap();
+    plan.object = Some("chairwood".to_string());
+    let err = plan.validate().unwrap_err().to_string();
+    assert!(err.contains("jump_over needs an object at most"), "{err}");
+}

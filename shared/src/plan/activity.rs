@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use super::lexicon::{ADJ_SKIP, DETERMINERS, PREPOSITIONS, object_words};
-use super::meaning::{MIN_SIMILARITY, VerbMeanings, is_stand_in};
+use super::meaning::{MIN_SIMILARITY, VerbMeanings, in_verb_slot, is_stand_in};
 use super::text::{Meant, Tok, base_form_candidates};
 
 /// Verbs whose object names the action ("does a jig", "takes a walk", "practises yoga").
@@ -106,20 +106,15 @@ fn action_named_by(lemma: &str, surface: &str, meanings: &dyn VerbMeanings) -> O
     })
 }
 
-/// Whether the token at `i` sits where a verb would.
-fn in_verb_slot(toks: &[Tok], i: usize) -> bool {
-    super::meaning::in_verb_slot(toks, i)
-}
-
 /// Reads every light verb followed by an activity noun as the action the noun names: a close
 /// reading replaces the phrase with that verb ("does a cartwheel" → one token); a far one marks
 /// the noun with its nearest verb, so that the plan can say what it was not close enough to.
 pub(crate) fn read_activity_nouns(toks: &mut Vec<Tok>, meanings: &dyn VerbMeanings) {
     let mut i = 0;
     while i < toks.len() {
-        let light = toks
-            .get(i)
-            .is_some_and(|t| t.punct.is_none() && is_light(t) && in_verb_slot(toks, i));
+        let light = toks.get(i).is_some_and(|t| {
+            t.punct.is_none() && light_lemma(t).is_some() && in_verb_slot(toks, i)
+        });
         if !light {
             i += 1;
             continue;
@@ -207,11 +202,6 @@ pub(crate) fn read_activity_nouns(toks: &mut Vec<Tok>, meanings: &dyn VerbMeanin
         }
         i += 1;
     }
-}
-
-/// Whether `t` is a form of a light verb.
-fn is_light(t: &Tok) -> bool {
-    light_lemma(t).is_some()
 }
 
 /// The light verb `t` is a form of ("breaks": the lexicon lemmatises only its own words).

@@ -564,7 +564,7 @@ fn body_only_plan(
                     "too tall to jump over: the {} is {:.2} m high and a jump clears at most {:.2} m",
                     c.display_name.to_lowercase(),
                     c.size[1],
-                    super::kind::JUMP_OVER_MAX_HEIGHT_M
+                    super::JUMP_OVER_MAX_HEIGHT_M
                 ),
                 None => NOT_TOUCHED.to_string(),
             };

@@ -149,14 +149,11 @@ fn own_body_movement(lemma: &str) -> Option<crate::plan::Movement> {
     })
 }
 
-/// The tallest object a jump clears, metres (the catalogue's boxes, balls, stools and low
-/// tables; a chair or a tall table is jumped beside, not over).
-pub(crate) const JUMP_OVER_MAX_HEIGHT_M: f32 = 0.5;
-
 /// "jumps over the box", "leaps the stool", "hurdles the ball": a jump with a named catalogue
-/// object low enough to clear ([`JUMP_OVER_MAX_HEIGHT_M`]).
+/// object low enough to clear ([`crate::plan::JUMP_OVER_MAX_HEIGHT_M`]).
 fn jumps_over(e: &Event, mentions: &[Mention]) -> bool {
-    let low = jumped_object(e, mentions).is_some_and(|c| c.size[1] <= JUMP_OVER_MAX_HEIGHT_M);
+    let low = jumped_object(e, mentions)
+        .is_some_and(|c| c.size[1] <= crate::plan::JUMP_OVER_MAX_HEIGHT_M);
     is_jump_over(e) && low
 }
 

@@ -41,7 +41,7 @@ pub use score::{
     parse_eval_jsonl, scores_of,
 };
 pub use types::{
-    Action, Axis, BodyPart, Direction, Hands, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES,
-    MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, Movement,
-    OLDEST_PLAN_VERSION, PLAN_VERSION, Pace, Plan, PlannerInfo, Side,
+    Action, Axis, BodyPart, Direction, Hands, Ignored, Interpretation, JUMP_OVER_MAX_HEIGHT_M,
+    MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES, MAX_REWRITTEN_CHARS,
+    MAX_TEXT_CHARS, Movement, OLDEST_PLAN_VERSION, PLAN_VERSION, Pace, Plan, PlannerInfo, Side,
 };

@@ -104,6 +104,10 @@ fn is_false(b: &bool) -> bool {
     !*b
 }
 
+/// The tallest object a `jump_over` step clears, metres (the catalogue's boxes, balls, stools and
+/// low tables; a chair or a tall table is not jumped over).
+pub const JUMP_OVER_MAX_HEIGHT_M: f32 = 0.5;
+
 /// One step of the action script. JSON: an object tagged by `"type"`, e.g.
 /// `{"type":"walk","direction":"left","distance_m":2.0}`.
 ///
@@ -745,8 +749,22 @@ impl Plan {
         }
         match &self.object {
             Some(object) => {
-                if catalogue::by_id(object).is_none() {
+                let Some(category) = catalogue::by_id(object) else {
                     return Err(PlanError::UnknownCategory(object.clone()));
+                };
+                if category.size[1] > JUMP_OVER_MAX_HEIGHT_M
+                    && let Some(index) = self
+                        .actions
+                        .iter()
+                        .position(|a| matches!(a, Action::JumpOver { .. }))
+                {
+                    return Err(PlanError::InvalidAction {
+                        index,
+                        reason: format!(
+                            "jump_over needs an object at most {JUMP_OVER_MAX_HEIGHT_M} m high; {object} is {:.2} m",
+                            category.size[1]
+                        ),
+                    });
                 }
                 // Only a plan whose steps never touch the object ("jumps over the box") has no
                 // first contact.
