@@ -553,3 +553,20 @@ fn a_jump_over_a_tall_object_is_refused_in_any_plan() {
     let err = plan.validate().unwrap_err().to_string();
     assert!(err.contains("jump_over needs an object at most"), "{err}");
 }
+
+#[test]
+fn the_hand_named_first_is_the_first_contact_when_a_later_grip_follows() {
+    for text in [
+        "a person drags the chair with the left hand and later switches to both hands",
+        "someone pushes the small box with the left hand, then with both hands",
+    ] {
+        let plan = plan_builtin(text).unwrap();
+        assert_eq!(plan.body_parts, [BodyPart::LeftHand], "{text}");
+    }
+    // Two hands named together are both, and a sequence word before any hand changes nothing.
+    let plan = plan_builtin("a person lifts the small box with the left and right hands").unwrap();
+    assert_eq!(plan.body_parts, [BodyPart::LeftHand, BodyPart::RightHand]);
+    let plan =
+        plan_builtin("a person walks, then lifts the small box with the right hand").unwrap();
+    assert_eq!(plan.body_parts, [BodyPart::RightHand]);
+}

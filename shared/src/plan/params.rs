@@ -332,10 +332,20 @@ pub(crate) fn limb_spec(t: &Toks, i: usize) -> Option<HandSpec> {
 pub(crate) fn read_parts(t: &Toks, from: usize, to: usize, vi: usize) -> PartSpec {
     let mut s = PartSpec::default();
     let mut neg = false;
+    // "with the left hand, then with both hands": after a word of sequence the hands named are a
+    // later grip; the first contact is the first named.
+    let mut later = false;
     for i in from..to {
         let w = t.w(i);
         if is_negation(t, i) {
             neg = true;
+            continue;
+        }
+        if matches!(
+            w,
+            "then" | "later" | "afterwards" | "switch" | "change" | "next"
+        ) {
+            later = s.hands.is_some();
             continue;
         }
         if w == "but" || w == "only" || t.is_punct(i) {
@@ -376,7 +386,7 @@ pub(crate) fn read_parts(t: &Toks, from: usize, to: usize, vi: usize) -> PartSpe
                         HandSpec::Right => s.hands_excluded[1] = true,
                         HandSpec::Both | HandSpec::One => s.hands_excluded = [true, true],
                     }
-                } else {
+                } else if !later {
                     s.hands = Some(merge(s.hands, spec));
                 }
             }
