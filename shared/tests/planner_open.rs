@@ -570,3 +570,36 @@ fn the_hand_named_first_is_the_first_contact_when_a_later_grip_follows() {
         plan_builtin("a person walks, then lifts the small box with the right hand").unwrap();
     assert_eq!(plan.body_parts, [BodyPart::RightHand]);
 }
+
+#[test]
+fn a_walk_with_the_object_on_the_head_or_a_shoulder_puts_it_there_first() {
+    let plan =
+        plan_builtin("the woman walks forward slowly with the tiny box on her head").unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "balance_on_head", "carry"]);
+    let plan = plan_builtin(
+        "a person walks three steps to the left with the yoga mat on his right shoulder",
+    )
+    .unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "put_on_shoulder", "carry"]);
+    assert!(matches!(
+        plan.actions[1],
+        Action::PutOnShoulder {
+            side: interdreamer_core::plan::Side::Right,
+            ..
+        }
+    ));
+    assert!(matches!(
+        plan.actions[2],
+        Action::Carry {
+            direction: interdreamer_core::plan::Direction::Left,
+            ..
+        }
+    ));
+    // In a hand it stays a carry.
+    let plan =
+        plan_builtin("a person walks to the door with the backpack in the left hand").unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "pick_up", "carry"]);
+}

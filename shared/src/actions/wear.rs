@@ -70,6 +70,7 @@ pub(crate) fn script(sb: &mut ScriptBuilder, said: &Said) {
             sb.approach();
             sb.out.push(Action::BalanceOnHead { duration_s: dur });
             sb.held = true;
+            sb.after_lift_move(e);
         }
         _ => {}
     }

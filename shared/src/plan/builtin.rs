@@ -69,9 +69,13 @@ pub fn plan_builtin_with(text: &str, meanings: &dyn VerbMeanings) -> Result<Plan
         // "walks forward holding the box": the holding starts first.
         let mut j = 1;
         while j < in_clause.len() {
-            let state = in_clause
-                .get(j)
-                .is_some_and(|(e, k)| e.participle && matches!(k, K::Hold | K::Carry | K::Hug));
+            let state = in_clause.get(j).is_some_and(|(e, k)| {
+                e.participle
+                    && matches!(
+                        k,
+                        K::Hold | K::Carry | K::Hug | K::HeadBalance | K::Shoulder
+                    )
+            });
             if state {
                 let mut item = in_clause.remove(j);
                 item.1 = held_state(&item);

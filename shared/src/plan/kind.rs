@@ -237,8 +237,15 @@ pub(crate) fn resolve_kind(t: &Toks, e: &Event, mentions: &[Mention]) -> Option<
         } else if e.target.is_some() && e.target_prep.as_deref() == Some("around") {
             K::Circle
         } else if walks_with_object(t, e, mentions) {
-            // "walks to the door with the backpack in the left hand": it goes along, held.
-            K::Carry
+            // "walks to the door with the backpack in the left hand": it goes along, held; "walks
+            // with the box on her head": it goes along there.
+            if e.parts.head {
+                K::HeadBalance
+            } else if e.parts.shoulder.is_some() {
+                K::Shoulder
+            } else {
+                K::Carry
+            }
         } else {
             K::Walk
         }

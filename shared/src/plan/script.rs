@@ -113,7 +113,9 @@ impl<'c> ScriptBuilder<'c> {
     /// "lifts the box and ... to the left": a lift with a direction also carries it.
     pub(crate) fn after_lift_move(&mut self, e: &Event) {
         let p = &e.params;
-        if let Some(direction) = p.direction {
+        // A walk that takes the object along ("walks with the box on her head") goes forward.
+        let walks = e.v == V::Walk;
+        if let Some(direction) = p.direction.or(walks.then_some(Direction::Forward)) {
             self.out.push(Action::Carry {
                 hands: self.hands,
                 direction,
