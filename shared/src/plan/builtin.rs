@@ -5,6 +5,7 @@
 //! script, a plain-motion rewrite and a short chain of reasoning.
 
 use super::PlanError;
+use super::action::Action;
 use super::choice::{
     borrow_hand_spec, class_default_parts, class_name, contact_parts, contextual_id,
     describe_mention, nearest_by_verb,
@@ -17,8 +18,8 @@ use super::parse::{self, Event, Link};
 use super::script::{ScriptBuilder, rewrite};
 use super::text::{Toks, tokenize};
 use super::types::{
-    Action, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS,
-    MAX_REASONING_LINES, MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo, Side,
+    Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES,
+    MAX_TEXT_CHARS, PLAN_VERSION, Plan, PlannerInfo, Side,
 };
 
 use crate::object::catalogue::{self, Category};

@@ -8,10 +8,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::PlanError;
+use super::action::Action;
 use super::types::{
-    Action, BodyPart, Ignored, Interpretation, MAX_ACTIONS, MAX_REASONING_LINE_CHARS,
-    MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, OLDEST_PLAN_VERSION, PLAN_VERSION,
-    Plan, PlannerInfo,
+    BodyPart, Ignored, Interpretation, MAX_ACTIONS, MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES,
+    MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, OLDEST_PLAN_VERSION, PLAN_VERSION, Plan, PlannerInfo,
 };
 use crate::object::catalogue::{self, CATEGORIES};
 

@@ -11,6 +11,7 @@
 //! `kind` (what each event does), `choice` (the object and first-contact parts), `script` (the
 //! steps, written by each event's action family), and `builtin`, which runs them in order.
 
+mod action;
 pub(crate) mod activity;
 pub(crate) mod builtin;
 pub(crate) mod choice;
@@ -34,6 +35,7 @@ pub use meaning::{Nearest, VerbMeanings};
 pub fn describe_step(action: &Action) -> String {
     script::rewrite(std::slice::from_ref(action))
 }
+pub use action::{Action, JUMP_OVER_MAX_HEIGHT_M};
 pub use error::PlanError;
 pub use llm::{ChatMessage, MAX_RESPONSE_BYTES, Role, build_llm_prompt, parse_llm_response};
 pub use score::{
@@ -41,7 +43,7 @@ pub use score::{
     parse_eval_jsonl, scores_of,
 };
 pub use types::{
-    Action, Axis, BodyPart, Direction, Hands, Ignored, Interpretation, JUMP_OVER_MAX_HEIGHT_M,
-    MAX_ACTIONS, MAX_NOTES, MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES, MAX_REWRITTEN_CHARS,
-    MAX_TEXT_CHARS, Movement, OLDEST_PLAN_VERSION, PLAN_VERSION, Pace, Plan, PlannerInfo, Side,
+    Axis, BodyPart, Direction, Hands, Ignored, Interpretation, MAX_ACTIONS, MAX_NOTES,
+    MAX_REASONING_LINE_CHARS, MAX_REASONING_LINES, MAX_REWRITTEN_CHARS, MAX_TEXT_CHARS, Movement,
+    OLDEST_PLAN_VERSION, PLAN_VERSION, Pace, Plan, PlannerInfo, Side,
 };

@@ -1,12 +1,13 @@
 //! The action script: the steps each event adds, with the state they leave (held, seated, worn),
 //! and the object-free rewrite of the finished script.
 
+use super::action::Action;
 use super::choice::hands_for;
 use super::kind::K;
 use super::lexicon::V;
 use super::params::PartSpec;
 use super::parse::Event;
-use super::types::{Action, Direction, Hands, Movement, Pace, Side};
+use super::types::{Direction, Hands, Movement, Pace, Side};
 
 use crate::object::catalogue::Category;
 
