@@ -597,6 +597,12 @@ fn a_walk_with_the_object_on_the_head_or_a_shoulder_puts_it_there_first() {
             ..
         }
     ));
+    // "balanced on her head" after the object of "with" is the state the walk keeps: put there
+    // first, then carried.
+    let plan =
+        plan_builtin("the woman walks forward with the tiny box balanced on her head").unwrap();
+    let kinds: Vec<&str> = plan.actions.iter().map(|a| a.kind()).collect();
+    assert_eq!(kinds, ["approach", "balance_on_head", "carry"]);
     // In a hand it stays a carry.
     let plan =
         plan_builtin("a person walks to the door with the backpack in the left hand").unwrap();

@@ -357,6 +357,10 @@ pub(crate) fn posture(v: V) -> bool {
     )
 }
 
+/// Past participles not spelt in -ed that describe how a thing is held ("with the bag slung
+/// over her shoulder").
+const PAST_PARTICIPLES: &[&str] = &["held", "slung", "hung", "kept", "stuck"];
+
 /// Builds the events of every clause.
 pub(crate) fn find_events(
     t: &Toks,
@@ -377,7 +381,19 @@ pub(crate) fn find_events(
             let span_start = if k == 0 { c.start } else { vi };
             let span_end = vs.get(k + 1).copied().unwrap_or(c.end);
             let negated = verb_negated(t, vi, span_start.min(vi), verbs);
-            let participle = k > 0 && t.get(vi).is_some_and(|x| x.ing);
+            // "walks with the box balanced on her head": a past participle right after the
+            // object of "with" is a state the walk keeps, as an -ing participle is.
+            let kept_state = t.get(vi).is_some_and(|x| {
+                x.surface.ends_with("ed") || PAST_PARTICIPLES.contains(&x.surface.as_str())
+            }) && mentions.iter().any(|m| {
+                let before = if lexicon::DETERMINERS.contains(&t.wb(m.start, 1)) {
+                    t.wb(m.start, 2)
+                } else {
+                    t.wb(m.start, 1)
+                };
+                m.end == vi && before == "with"
+            });
+            let participle = k > 0 && (t.get(vi).is_some_and(|x| x.ing) || kept_state);
             let (target, target_prep, pronoun) =
                 find_target(t, v, vi, span_start, span_end, mentions);
             let particles = particles_after(
