@@ -9,6 +9,7 @@ use std::sync::OnceLock;
 
 use super::lexicon::{ADJ_SKIP, DETERMINERS, PREPOSITIONS, object_words};
 use super::meaning::{MIN_SIMILARITY, VerbMeanings, in_verb_slot, is_stand_in};
+use super::params::number_word;
 use super::text::{Meant, Tok, base_form_candidates};
 
 /// Verbs whose object names the action ("does a jig", "takes a walk", "practises yoga").
@@ -22,11 +23,12 @@ const LIGHT_VERBS: &[&str] = &[
 /// it", "tries lifting").
 const NEED_DETERMINER: &[&str] = &["make", "take", "give", "have", "attempt", "try", "complete"];
 
-/// Words between a light verb and its noun: "goes for a jog", "breaks into a dance", "does a
-/// couple of squats", "does some quick stretches".
+/// Words between a light verb and its noun besides determiners, numbers and the lexicon's
+/// describing words ([`ADJ_SKIP`]): "goes for a jog", "breaks into a dance", "does a couple of
+/// squats", "does a sort of cartwheel".
 const BETWEEN: &[&str] = &[
-    "for", "into", "couple", "of", "few", "sort", "kind", "several", "series", "set", "round",
-    "bit", "lot", "little", "good", "nice", "gentle", "happy", "funny", "silly", "deep", "proper",
+    "for", "into", "couple", "of", "sort", "kind", "several", "series", "set", "round", "bit",
+    "lot", "good", "nice", "gentle", "happy", "funny", "silly", "deep", "proper",
 ];
 
 /// Nouns the parser reads together with their light verb ("takes three steps back" is a walk of
@@ -65,7 +67,7 @@ fn parse_activities(text: &'static str) -> HashMap<String, (&'static str, f32)> 
 /// a verb that can stand in, else the nearest known verb by meaning, with its similarity.
 /// `None` for an object noun or a word neither table holds.
 fn action_named_by(lemma: &str, surface: &str, meanings: &dyn VerbMeanings) -> Option<Meant> {
-    if object_words().contains(&lemma) || PARSER_NOUNS.contains(&lemma) {
+    if object_words().binary_search(&lemma).is_ok() || PARSER_NOUNS.contains(&lemma) {
         return None;
     }
     if super::lexicon::verb(lemma).is_some() {
@@ -224,15 +226,13 @@ fn noun_after(toks: &[Tok], i: usize) -> Option<usize> {
         }
         let w = t.w.as_str();
         let skip = t.num.is_some()
+            || number_word(w).is_some()
             || DETERMINERS.contains(&w)
             || BETWEEN.contains(&w)
-            || ADJ_SKIP.contains(&w)
-            || matches!(
-                w,
-                "one" | "two" | "three" | "four" | "five" | "ten" | "twenty"
-            );
+            || ADJ_SKIP.contains(&w);
         if !skip {
-            return Some(j);
+            // "goes to the box": a preposition ends the phrase; nothing there names an action.
+            return (!PREPOSITIONS.contains(&w)).then_some(j);
         }
         skipped += 1;
         if skipped > MAX_BETWEEN {
