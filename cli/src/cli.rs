@@ -201,7 +201,7 @@ pub fn eval_motion(args: EvalMotionArgs) -> anyhow::Result<()> {
         }
         None => eval::motion_suite()?,
     };
-    let rig = Rig::new(&body.skeleton)?;
+    let rig = Rig::for_body(&body)?;
     let report = eval::evaluate_motion(&rig, Some(&body), &cases, args.seed)?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
@@ -310,7 +310,7 @@ pub fn motion(args: MotionArgs) -> anyhow::Result<()> {
         None => ObjectSpec::body_only(),
     };
     let body = BodyModel::from_bytes(DEFAULT_BODY).context("the built-in body asset")?;
-    let rig = Rig::new(&body.skeleton)?;
+    let rig = Rig::for_body(&body)?;
     let motion = synthesize(&plan, &rig, &spec, args.seed)?;
     if let Some(out) = &args.out {
         use interdreamer_core::sequence::{Generator, Sequence};

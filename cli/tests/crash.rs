@@ -23,7 +23,7 @@ const BODY: &[u8] = include_bytes!(concat!(
 /// Valid sequence documents, one per seed, so that every share is a different body.
 fn sequence_json(seed: u64) -> String {
     let body = BodyModel::from_bytes(BODY).unwrap();
-    let rig = Rig::new(&body.skeleton).unwrap();
+    let rig = Rig::for_body(&body).unwrap();
     let prompt = "a person kicks the ball";
     let plan = plan_builtin(prompt).unwrap();
     let spec = ObjectSpec::from_category(by_id(plan.object_id()).unwrap());

@@ -133,7 +133,7 @@ async fn a_share_with_a_prompt_over_the_text_limit_is_refused_by_name() {
         "/../static/assets/body.bin"
     )))
     .unwrap();
-    let rig = interdreamer_core::motion::Rig::new(&body.skeleton).unwrap();
+    let rig = interdreamer_core::motion::Rig::for_body(&body).unwrap();
     let plan = interdreamer_core::plan::plan_builtin("a person kicks the ball").unwrap();
     let spec = interdreamer_core::motion::ObjectSpec::from_category(
         interdreamer_core::object::by_id(plan.object_id()).unwrap(),

@@ -21,7 +21,7 @@ const BODY: &[u8] = include_bytes!(concat!(
 
 fn sequence_json(prompt: &str, seed: u64) -> String {
     let body = BodyModel::from_bytes(BODY).unwrap();
-    let rig = Rig::new(&body.skeleton).unwrap();
+    let rig = Rig::for_body(&body).unwrap();
     let plan = plan_builtin(prompt).unwrap();
     let spec = ObjectSpec::from_category(by_id(plan.object_id()).unwrap());
     let motion = synthesize(&plan, &rig, &spec, seed).unwrap();

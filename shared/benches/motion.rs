@@ -20,7 +20,7 @@ fn plan(object: &str, actions: Vec<Action>) -> Plan {
 
 fn bench(c: &mut Criterion) {
     let body = BodyModel::from_bytes(ASSET).expect("body asset");
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let walk = |d: f32| Action::Walk {
         direction: Direction::Forward,
         pace: None,

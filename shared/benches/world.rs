@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
     .expect("object");
     let plan = plan_builtin("a person picks up the small box and carries it forward 1 metre")
         .expect("plan");
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let motion = synthesize(
         &plan,
         &rig,

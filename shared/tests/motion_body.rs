@@ -14,7 +14,7 @@ const ASSET: &[u8] = include_bytes!(concat!(
 
 fn rig() -> Rig {
     let body = BodyModel::from_bytes(ASSET).expect("body asset");
-    Rig::new(&body.skeleton).expect("rig")
+    Rig::for_body(&body).expect("rig")
 }
 
 fn body_plan(actions: Vec<Action>) -> Plan {

@@ -41,7 +41,7 @@ fn walk(distance: f32) -> Action {
 #[test]
 fn suite_meets_the_issue_thresholds_for_several_seeds() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let cases = motion_suite().expect("suite parses");
     assert!(cases.len() >= 40, "{} cases", cases.len());
     assert!(cases.iter().filter(|c| c.actions.len() > 1).count() >= 10);
@@ -85,7 +85,7 @@ fn suite_meets_the_issue_thresholds_for_several_seeds() {
 #[test]
 fn same_seed_same_motion_other_seed_other_motion() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let p = plan(
         "boxsmall",
         vec![
@@ -121,7 +121,7 @@ fn same_seed_same_motion_other_seed_other_motion() {
 #[test]
 fn steps_tile_the_motion_and_contacts_and_object_path_fit_it() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     for case in motion_suite().expect("suite") {
         let m = synthesize(&case.plan(), &rig, &spec(&case.object), 3).expect("synthesises");
         assert_eq!(m.steps.len(), case.actions.len(), "{}", case.name);
@@ -186,7 +186,7 @@ fn steps_tile_the_motion_and_contacts_and_object_path_fit_it() {
 #[test]
 fn sitting_puts_the_pelvis_on_the_seat_and_the_contact_on_the_pelvis() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let p = plan("stool", vec![walk(1.5), Action::SitOn { duration_s: None }]);
     let m = synthesize(&p, &rig, &spec("stool"), 5).expect("synthesises");
     let last = rig
@@ -206,7 +206,7 @@ fn sitting_puts_the_pelvis_on_the_seat_and_the_contact_on_the_pelvis() {
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let empty = plan("boxsmall", Vec::new());
     assert!(matches!(
         synthesize(&empty, &rig, &spec("boxsmall"), 1),
@@ -273,7 +273,7 @@ fn sliding(frames: usize, step: f32, height: f32) -> HumanMotion {
 #[test]
 fn metrics_catch_skating_sinking_limits_and_failed_steps() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let m = motion_metrics(&rig, Some(&body), &sliding(30, 0.04, 0.0));
     assert!(m.foot_skating_ratio > 0.99, "{m:?}");
     let m = motion_metrics(&rig, Some(&body), &sliding(30, 0.0, 0.0));
@@ -333,7 +333,7 @@ fn every_planner_prompt_becomes_clean_motion() {
         .expect("the planner development set beside the project")
         + &std::fs::read_to_string(extra).expect("the extra planner prompts");
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let mut prompts = 0;
     for line in text.lines().filter(|l| !l.trim().is_empty()) {
         let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
@@ -363,7 +363,7 @@ fn every_planner_prompt_becomes_clean_motion() {
 #[test]
 fn wrists_never_snap_when_a_held_object_turns_past_their_twist_limit() {
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let pick = |hands| Action::PickUp {
         hands,
         duration_s: None,
@@ -463,7 +463,7 @@ fn walking_past_an_object_in_any_direction_keeps_clear_of_it() {
     // "A person walks 2.5 m backward past the box without touching it": the script never
     // touches the object, so the synthesiser places it, and it must not be in the way.
     let body = body();
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     for id in ["boxlarge", "largetable", "whitechair", "yogamat"] {
         let object = spec(id);
         for direction in [

@@ -17,7 +17,7 @@ const PROMPT: &str = "a person picks up the small box with both hands and carrie
 
 fn sequence(seed: u64) -> (Sequence, interdreamer_core::motion::HumanMotion) {
     let body = BodyModel::from_bytes(ASSET).expect("body");
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let plan = plan_builtin(PROMPT).expect("plans");
     let spec = ObjectSpec::from_category(by_id(plan.object_id()).expect("category"));
     let motion = synthesize(&plan, &rig, &spec, seed).expect("synthesises");

@@ -33,7 +33,7 @@ fn case(text: &str) -> Case {
     let object = ObjectModel::builtin(plan.object_id(), &std::fs::read(path).expect("asset"))
         .expect("decodes");
     let spec = ObjectSpec::from_model(&object);
-    let rig = Rig::new(&body.skeleton).expect("rig");
+    let rig = Rig::for_body(&body).expect("rig");
     let motion = synthesize(&plan, &rig, &spec, 1).expect("synthesises");
     Case {
         body,
@@ -184,7 +184,7 @@ fn a_jump_over_a_low_object_clears_it_and_leaves_it_where_it_was() {
             "{text}"
         );
         assert!(c.plan.body_parts.is_empty(), "{text}: nothing touches it");
-        let rig = Rig::new(&c.body.skeleton).expect("rig");
+        let rig = Rig::for_body(&c.body).expect("rig");
         let checks = check_steps(&rig, &c.plan, &c.spec, &c.motion);
         assert!(checks[0].passed, "{text}: {}", checks[0].detail);
         assert!(
@@ -235,7 +235,7 @@ fn a_jump_over_a_low_object_clears_it_and_leaves_it_where_it_was() {
 fn a_jump_check_fails_on_a_walk_up_that_does_not_jump() {
     let c = case("a person jumps over the small box");
     let walk = case("a person walks up to the small box");
-    let rig = Rig::new(&c.body.skeleton).expect("rig");
+    let rig = Rig::for_body(&c.body).expect("rig");
     // The jump's step checked on a motion that only walks up to the box.
     let checks = check_steps(&rig, &c.plan, &walk.spec, &walk.motion);
     assert!(!checks[0].passed, "{}", checks[0].detail);

@@ -107,12 +107,14 @@ impl Builder<'_> {
                         + lft * (side * 0.09),
                     fingers: fwd,
                     palm: Vec3::NEG_Y,
+                    spin: false,
                 }
             } else {
                 Grip {
                     point: bottom + Vec3::Y * 1.0 - fwd * (depth + 0.01) + lft * (side * 0.09),
                     fingers: Vec3::Y,
                     palm: fwd,
+                    spin: false,
                 }
             });
         }

@@ -582,6 +582,7 @@ impl Builder<'_> {
                         point: h.grip,
                         fingers: h.fingers,
                         palm: h.palm,
+                        spin: false,
                     },
                     &w,
                 )

@@ -466,6 +466,7 @@ impl Builder<'_> {
             point: bottom_in_object + Vec3::Y * size.y,
             fingers: Vec3::Z,
             palm: Vec3::NEG_Y,
+            spin: false,
         };
         let rel = self.held_rel();
         let other = 1 - one;
@@ -504,6 +505,7 @@ impl Builder<'_> {
                     grip: top_world - Vec3::Y * hand_dip,
                     fingers: world_from_body.transform_vector(Vec3::Z),
                     palm: Vec3::NEG_Y,
+                    spin: false,
                 };
                 if c == 0 {
                     f.hands[other] = HandTarget {

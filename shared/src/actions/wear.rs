@@ -149,6 +149,7 @@ impl Builder<'_> {
             point: w.transform_point(top),
             fingers: w.transform_vector(Vec3::Z),
             palm: Vec3::NEG_Y,
+            spin: false,
         };
         let mut gw = [None, None];
         gw[s] = Some(g);

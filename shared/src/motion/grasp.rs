@@ -28,6 +28,10 @@ pub(crate) struct Grip {
     pub point: Vec3,
     pub fingers: Vec3,
     pub palm: Vec3,
+    /// A palm pressed flat on a face, free to turn about its normal ([`HandTarget::spin`]).
+    ///
+    /// [`HandTarget::spin`]: super::targets::HandTarget::spin
+    pub spin: bool,
 }
 
 impl Grip {
@@ -37,6 +41,7 @@ impl Grip {
             point: world_from_object.transform_point(self.point),
             fingers: world_from_object.transform_vector(self.fingers),
             palm: world_from_object.transform_vector(self.palm),
+            spin: self.spin,
         }
     }
 
@@ -47,6 +52,7 @@ impl Grip {
             point: object_from_world.transform_point(grip_in_world.point),
             fingers: object_from_world.transform_vector(grip_in_world.fingers),
             palm: object_from_world.transform_vector(grip_in_world.palm),
+            spin: grip_in_world.spin,
         }
     }
 }
@@ -180,6 +186,7 @@ pub(crate) fn grips(
                     point,
                     fingers: (fwd - 0.3 * Vec3::Y).normalize(),
                     palm: -lft * side,
+                    spin: false,
                 };
                 *slot = Some(Grip::from_world(&grip, world_from_object));
             }
@@ -192,6 +199,7 @@ pub(crate) fn grips(
                 point: bottom + Vec3::Y * size.y,
                 fingers: (fwd * 0.3 - lft * side).normalize(),
                 palm: Vec3::NEG_Y,
+                spin: false,
             };
             out[s] = Some(Grip::from_world(&grip, world_from_object));
         }
@@ -207,6 +215,7 @@ pub(crate) fn grips(
                     point: bottom + Vec3::Y * size.y + lft * (side * 0.2),
                     fingers: fwd,
                     palm: Vec3::NEG_Y,
+                    spin: false,
                 };
                 *slot = Some(Grip::from_world(&grip, world_from_object));
             }
@@ -226,6 +235,7 @@ pub(crate) fn grips(
                     point: pole_bottom + Vec3::Y * h - fwd * 0.03 + lft * (side * 0.03),
                     fingers: (lft * -side).normalize(),
                     palm: fwd,
+                    spin: false,
                 };
                 *slot = Some(Grip::from_world(&grip, world_from_object));
             }

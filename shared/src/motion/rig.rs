@@ -5,7 +5,10 @@ use glam::{Quat, Vec3};
 
 use super::MotionError;
 use crate::body::limits::{self, JointLimit};
-use crate::body::{JOINT_COUNT, Skeleton};
+use crate::body::{BodyMesh, BodyModel, JOINT_COUNT, Skeleton};
+
+/// The most the palm is rolled about the fingers to meet a surface flat ([`Rig::fit_grips_to_hands`]).
+const MAX_PALM_ROLL_DEG: i32 = 20;
 
 /// SMPL joint indices the synthesiser uses.
 pub(crate) mod joint {
@@ -53,8 +56,12 @@ pub struct Rig {
     pub leg_lengths: [(f32, f32); 2],
     /// Per side: shoulder-elbow and elbow-wrist lengths.
     pub arm_lengths: [(f32, f32); 2],
-    /// Per side: the palm's grip point relative to the wrist, in the rest hand frame.
+    /// Per side: the palm's grip point relative to the wrist, in the rest hand frame: where the
+    /// hand meets a flat surface it holds.
     pub grip_from_wrist: [Vec3; 2],
+    /// Per side: the way the palm faces, in the rest hand frame (the fingers run along ±X): what
+    /// a grip turns to face the surface it holds.
+    pub palm_normal: [Vec3; 2],
     /// Rest bone axis of each joint (for limits).
     pub bone_axes: [Vec3; JOINT_COUNT],
     /// Joint limits.
@@ -123,9 +130,58 @@ impl Rig {
             leg_lengths,
             arm_lengths,
             grip_from_wrist,
+            palm_normal: [Vec3::NEG_Y; 2],
             bone_axes: limits::bone_axes(skeleton),
             limits: limits::joint_limits(),
         })
+    }
+
+    /// [`Self::new`] on `body`'s skeleton, with each hand's grip measured on its contact mesh
+    /// ([`Self::fit_grips_to_hands`]).
+    pub fn for_body(body: &BodyModel) -> Result<Self, MotionError> {
+        let mut rig = Self::new(&body.skeleton)?;
+        rig.fit_grips_to_hands(&body.contact);
+        Ok(rig)
+    }
+
+    /// Puts each hand's grip where its mesh meets a flat surface: the palm rolled about the
+    /// fingers (at most [`MAX_PALM_ROLL_DEG`]) to the plane that the hand's palm-side vertices
+    /// lie closest behind, and the grip point on that plane. A grip on the palm's centre plane
+    /// left the thumb, which hangs below the palm, 2 cm inside every box held by its sides.
+    pub fn fit_grips_to_hands(&mut self, contact: &BodyMesh) {
+        let labels = contact.part_labels();
+        for s in 0..2 {
+            let wrist = self.rest(joint::WRIST[s]);
+            let hand: Vec<Vec3> = contact
+                .rest_positions()
+                .iter()
+                .zip(labels)
+                .filter(|(_, l)| matches!(usize::from(**l), j if j == joint::WRIST[s] || j == joint::HAND[s]))
+                .map(|(p, _)| *p - wrist)
+                .collect();
+            if hand.is_empty() {
+                continue;
+            }
+            let support = |n: Vec3| {
+                hand.iter()
+                    .map(|p| p.dot(n))
+                    .fold(f32::NEG_INFINITY, f32::max)
+            };
+            let mut best = (support(Vec3::NEG_Y), Vec3::NEG_Y);
+            for step in -MAX_PALM_ROLL_DEG..=MAX_PALM_ROLL_DEG {
+                let roll = (step as f32).to_radians();
+                let normal = Vec3::new(0.0, -libm::cosf(roll), libm::sinf(roll));
+                let depth = support(normal);
+                if depth < best.0 - 1e-5 {
+                    best = (depth, normal);
+                }
+            }
+            let (depth, normal) = best;
+            // Below the palm's centre line, which the grip point keeps along the fingers.
+            let along = Vec3::new(self.grip_from_wrist[s].x, 0.0, 0.0);
+            self.grip_from_wrist[s] = along + normal * depth;
+            self.palm_normal[s] = normal;
+        }
     }
 
     /// Rest position of joint `i` (body frame).

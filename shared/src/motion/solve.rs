@@ -102,14 +102,21 @@ fn continuous_twist(rig: &Rig, i: usize, local: Quat, prev_twist_deg: &mut Optio
     (swing * Quat::from_axis_angle(axis, twist.to_radians())).normalize()
 }
 
+/// How much a spinning palm's fingers keep to their scripted direction against the forearm's
+/// ([`HandTarget::spin`]): it steadies them when the forearm meets the surface head-on.
+const SPIN_FINGERS_PRIOR: f32 = 0.3;
+
 /// The last stretch of an arm's reach (metres) over which the wrist target eases in.
 const ARM_SOFT_REACH_M: f32 = 0.04;
 
 /// `target` eased towards `root` as it nears the chain's full `reach` ("soft IK"): the distance
 /// follows `reach - soft * exp(-(d - (reach - soft)) / soft)` past `reach - soft`, so the elbow
 /// straightens smoothly instead of snapping over the last centimetre (the law of cosines has an
-/// unbounded rate at full extension). The hand falls short by at most about 1.5 cm at full reach.
-fn soften_reach(root: Vec3, target: Vec3, reach: f32) -> Vec3 {
+/// unbounded rate at full extension). The shortfall is taken across `palm` (the way the palm
+/// faces, into what it holds), so a hand that falls short slides along the surface it holds
+/// instead of sinking into it; only a target whose distance along `palm` alone is out of reach
+/// comes in along that line.
+fn soften_reach(root: Vec3, target: Vec3, reach: f32, palm: Vec3) -> Vec3 {
     let to_target = target - root;
     let d = to_target.length();
     let knee = reach - ARM_SOFT_REACH_M;
@@ -117,7 +124,16 @@ fn soften_reach(root: Vec3, target: Vec3, reach: f32) -> Vec3 {
         return target;
     }
     let eased = knee + ARM_SOFT_REACH_M * (1.0 - libm::expf(-(d - knee) / ARM_SOFT_REACH_M));
-    root + to_target * (eased / d)
+    let normal = palm.normalize_or_zero();
+    let along = to_target.dot(normal);
+    let across = to_target - normal * along;
+    let across_len = across.length();
+    if along.abs() < eased && across_len > 1e-6 {
+        let kept = libm::sqrtf(eased * eased - along * along);
+        root + normal * along + across * (kept / across_len)
+    } else {
+        root + to_target * (eased / d)
+    }
 }
 
 /// Solves one frame, carrying `continuity` from the frame before.
@@ -284,27 +300,44 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
         let free_wrist_local = Quat::IDENTITY;
 
         let (shoulder_world, elbow_local, wrist_local) = if w > 0.0 {
-            let hand_rot =
-                super::rig::frame_rotation(Vec3::X * out, Vec3::NEG_Y, h.fingers, h.palm)
-                    .unwrap_or(chest);
             let (upper_len, lower_len) = rig.arm_lengths[s];
-            let wrist_target = soften_reach(
-                pos[shoulder],
-                h.grip - hand_rot * rig.grip_from_wrist[s],
-                upper_len + lower_len,
-            );
             // Elbows point down and out, a little back.
             let pole = chest * Vec3::new(out * 0.6, -1.0, -0.5);
-            let ik = two_bone_ik(
-                rest[shoulder],
-                rest[elbow],
-                rest[wrist],
-                elbow_axis,
-                0.05,
-                pos[shoulder],
-                wrist_target,
-                pole,
-            );
+            let reach = |fingers: Vec3| {
+                let hand_rot =
+                    super::rig::frame_rotation(Vec3::X * out, rig.palm_normal[s], fingers, h.palm)
+                        .unwrap_or(chest);
+                let wrist_target = soften_reach(
+                    pos[shoulder],
+                    h.grip - hand_rot * rig.grip_from_wrist[s],
+                    upper_len + lower_len,
+                    h.palm,
+                );
+                let ik = two_bone_ik(
+                    rest[shoulder],
+                    rest[elbow],
+                    rest[wrist],
+                    elbow_axis,
+                    0.05,
+                    pos[shoulder],
+                    wrist_target,
+                    pole,
+                );
+                (hand_rot, ik)
+            };
+            let (mut hand_rot, mut ik) = reach(h.fingers);
+            if h.spin {
+                // A palm pressed flat may turn about its normal: the fingers take the direction
+                // on the surface nearest the forearm's, which the wrist can reach. Fingers up on
+                // a low face bent the wrist past its limit and drove them into the object.
+                let forearm = ik.lower_world * (rest[wrist] - rest[elbow]);
+                let palm = h.palm.normalize_or_zero();
+                let on_surface = |v: Vec3| v - palm * v.dot(palm);
+                let fingers = (on_surface(forearm.normalize_or_zero())
+                    + SPIN_FINGERS_PRIOR * on_surface(h.fingers))
+                .normalize_or(h.fingers);
+                (hand_rot, ik) = reach(fingers);
+            }
             let elbow_local_ik = ik.upper_world.conjugate() * ik.lower_world;
             // The forearm at full weight, as the limits will leave it, and the wrist rotation that
             // turns it to the hand target. The wrist then blends in its own frame: blending world

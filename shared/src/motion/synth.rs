@@ -325,6 +325,7 @@ impl<'a> Builder<'a> {
                         grip: w.point,
                         fingers: w.fingers,
                         palm: w.palm,
+                        spin: w.spin,
                     };
                 }
             }

@@ -25,6 +25,9 @@ pub(crate) struct HandTarget {
     pub grip: Vec3,
     pub fingers: Vec3,
     pub palm: Vec3,
+    /// Whether the palm, pressed flat on a surface, may turn about its normal: the solver then
+    /// points the fingers where the wrist reaches them best (`fingers` only steadies the choice).
+    pub spin: bool,
 }
 
 impl HandTarget {
@@ -34,6 +37,7 @@ impl HandTarget {
         grip: Vec3::ZERO,
         fingers: Vec3::NEG_Y,
         palm: Vec3::X,
+        spin: false,
     };
 }
 

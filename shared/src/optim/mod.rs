@@ -469,6 +469,18 @@ impl<'a> Refiner<'a> {
         }
     }
 
+    /// Where a candidate vertex at `point_in_object` is anchored when it comes into contact:
+    /// where it is, when within the contact radius outside the object; `None` when it is farther
+    /// out, or inside, where the penetration term pushes it out (a vertex anchored inside was
+    /// held there for the whole hold, and a weak contact pull to the surface left pressing hands
+    /// 2 to 3 cm deep).
+    fn contact_anchor(&self, point_in_object: Vec3) -> Option<Vec3> {
+        let distance = self.object.signed_distance(point_in_object);
+        (0.0..self.config.contact_radius_m)
+            .contains(&distance)
+            .then_some(point_in_object)
+    }
+
     /// Refines one frame.
     pub fn refine(&mut self, target: &FrameTarget<'_>) -> Result<RefinedFrame, OptimError> {
         let n = self.body.contact.vertex_count();
@@ -501,8 +513,7 @@ impl<'a> Refiner<'a> {
             .map(|(i, _)| i)
             .collect();
         // Contact vertices: the kept ones at their anchors, and new ones (candidates within the
-        // contact radius of the predicted object, or inside it: a grasp may sink into the
-        // surface) at their preliminary place on it.
+        // contact radius outside the predicted object) where they are.
         let mut contact: Vec<(u32, Vec3)> = Vec::new();
         let mut closing: Vec<u32> = Vec::new();
         for &v in target.contact_candidates {
@@ -523,8 +534,8 @@ impl<'a> Refiner<'a> {
                 contact.push((v, at));
             } else {
                 let p_in_object = object_from_world.transform_point(self.skinned[v as usize]);
-                if self.object.signed_distance(p_in_object) < self.config.contact_radius_m {
-                    contact.push((v, p_in_object));
+                if let Some(at) = self.contact_anchor(p_in_object) {
+                    contact.push((v, at));
                 }
             }
         }
@@ -671,13 +682,12 @@ impl<'a> Refiner<'a> {
                 }
                 let p = self.body.contact.skin_vertex(&joints, v as usize)?;
                 let p_in_object = object_from_world.transform_point(p);
-                (self.object.signed_distance(p_in_object) < self.config.contact_radius_m).then_some(
-                    ContactAnchor {
+                self.contact_anchor(p_in_object)
+                    .map(|anchor_in_object| ContactAnchor {
                         vertex: v,
-                        anchor_in_object: p_in_object,
+                        anchor_in_object,
                         closing: false,
-                    },
-                )
+                    })
             })
             .collect();
         let joint_offsets: [Vec3; FIT_JOINTS.len()] = std::array::from_fn(|k| {

@@ -204,7 +204,7 @@ pub fn retrieve_initial_pose(
         None => None,
     };
     if let Some(r) = &retrieval {
-        crate::retrieval::apply(&mut motion, r);
+        crate::retrieval::apply(&mut motion, r, object);
     }
     Ok(Prepared {
         motion,
@@ -221,7 +221,7 @@ pub fn synthesize_motion(
     object: Option<&ObjectModel>,
     seed: u64,
 ) -> Result<HumanMotion, PipelineError> {
-    let rig = Rig::new(&body.skeleton)?;
+    let rig = Rig::for_body(&body)?;
     let spec = match object {
         Some(object) => ObjectSpec::from_model(object),
         None => ObjectSpec::body_only(),
@@ -307,7 +307,7 @@ pub fn quality(
     metrics: &InteractionMetrics,
 ) -> crate::metrics::Quality {
     let Some(object) = object else {
-        let checks = Rig::new(&body.skeleton).map_or_else(
+        let checks = Rig::for_body(&body).map_or_else(
             |_| Vec::new(),
             |rig| {
                 crate::metrics::check_steps(&rig, plan, &ObjectSpec::body_only(), &generated.motion)

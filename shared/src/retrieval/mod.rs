@@ -240,7 +240,7 @@ pub fn choose(fitted: &[Fitted], rng: &mut Rng) -> usize {
 /// Moves the object's rest pose and its path up to first contact by the retrieval's correction (the retrieved pose
 /// times the inverse of the placement at first contact), so that it rests where the retrieval put
 /// it, at the height the motion gave each frame, and is at the retrieved pose at first contact.
-pub fn apply(motion: &mut HumanMotion, retrieved: &Retrieved) {
+pub fn apply(motion: &mut HumanMotion, retrieved: &Retrieved, object: &ObjectModel) {
     let Some(at_contact) = motion
         .intended_world_from_object
         .get(retrieved.frame)
@@ -249,21 +249,32 @@ pub fn apply(motion: &mut HumanMotion, retrieved: &Retrieved) {
         return;
     };
     let correction = retrieved.world_from_object.mul(&at_contact.inverse());
-    let rest = correction.mul(&motion.world_from_object_rest);
-    motion.world_from_object_rest = RigidTransform {
-        rotation: rest.rotation.normalize(),
-        translation: rest.translation,
+    // Moved by the correction, and lifted out of the floor: where the placement at first contact
+    // is not the rest pose (a box tipped by the reaching hand), the correction took the resting
+    // box 5 mm into the floor.
+    let hull = object.mesh.positions();
+    let moved = |pose: &RigidTransform| {
+        let moved = correction.mul(pose);
+        let mut out = RigidTransform {
+            rotation: moved.rotation.normalize(),
+            translation: moved.translation,
+        };
+        let lowest = hull
+            .iter()
+            .map(|p| out.transform_point(*p).y)
+            .fold(f32::INFINITY, f32::min);
+        if lowest.is_finite() && lowest < 0.0 {
+            out.translation.y -= lowest;
+        }
+        out
     };
+    motion.world_from_object_rest = moved(&motion.world_from_object_rest);
     for pose in motion
         .intended_world_from_object
         .iter_mut()
         .take(retrieved.frame + 1)
     {
-        let moved = correction.mul(pose);
-        *pose = RigidTransform {
-            rotation: moved.rotation.normalize(),
-            translation: moved.translation,
-        };
+        *pose = moved(pose);
     }
 }
 

@@ -230,11 +230,17 @@ fn contact_distances(
     (past, future)
 }
 
+/// Contact distances (metres) this close are ties in [`kept_apart`]'s nearest-first order.
+const TIE_M: f32 = 1e-3;
+
 /// `candidates` (distance, vertex id), nearest first (ties by id), each kept when it is
 /// [`CONTACT_SPACING`] from those kept before it at the positions `now`, at most
 /// [`MAX_CONTACT_VERTICES`].
 fn kept_apart(mut candidates: Vec<(f32, usize)>, now: &[Vec3]) -> Vec<usize> {
-    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // Distances within [`TIE_M`] of each other are equally near and go by index, so that the
+    // order does not hang on rounding (a palm flat on a face puts many vertices at one distance).
+    let bin = |d: f32| libm::floorf(d / TIE_M);
+    candidates.sort_by(|a, b| bin(a.0).total_cmp(&bin(b.0)).then(a.1.cmp(&b.1)));
     let mut kept: Vec<usize> = Vec::new();
     for (_, i) in candidates {
         let Some(p) = now.get(i) else { continue };

@@ -50,6 +50,7 @@ fn hand(grip: Vec3, fingers: Vec3, palm: Vec3) -> HandTarget {
         grip,
         fingers: fingers.normalize_or(Vec3::Y),
         palm: palm.normalize_or(Vec3::Z),
+        spin: false,
     }
 }
 
@@ -64,6 +65,7 @@ fn blend_hand(from: HandTarget, to: HandTarget, w: f32) -> HandTarget {
         grip: from.grip.lerp(to.grip, w),
         fingers: from.fingers.lerp(to.fingers, w).normalize_or(to.fingers),
         palm: from.palm.lerp(to.palm, w).normalize_or(to.palm),
+        spin: to.spin,
     }
 }
 

@@ -335,6 +335,7 @@ impl Builder<'_> {
                     grip: point,
                     fingers: g.fingers,
                     palm: g.palm,
+                    spin: g.spin,
                 };
             }
         }
@@ -479,6 +480,7 @@ impl Builder<'_> {
                 point,
                 fingers: (Vec3::Y + lft * side * 0.3).normalize(),
                 palm: fwd,
+                spin: true,
             };
             out[s] = Some(Grip::from_world(&g, w));
         }
