@@ -102,7 +102,16 @@ pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
 const MIN_FEET_AHEAD_M: f32 = 0.40;
 /// Room (metres) between a seat's front edge and the pelvis of a person who turns round there to
 /// sit: the knees and hips sweep this far as the body turns.
-const TURN_CLEARANCE_M: f32 = 0.35;
+const TURN_CLEARANCE_M: f32 = 0.42;
+
+/// How far ahead of the seat's centre (metres) the pelvis sits at least.
+const SEATED_PERCH_M: f32 = 0.03;
+/// The least distance (metres) between the seated pelvis and the seat's front edge.
+const SEATED_EDGE_MARGIN_M: f32 = 0.04;
+/// How far below the hip-knee line the back of the thigh reaches (metres).
+const THIGH_UNDERSIDE_M: f32 = 0.075;
+/// How far the back of the thigh may press into a seat's edge (metres; flesh gives).
+const THIGH_SINK_M: f32 = 0.01;
 
 /// The least room (metres) between a seat's front edge and the feet of a person sitting on it.
 const SEATED_FEET_CLEARANCE_M: f32 = 0.12;
@@ -131,6 +140,30 @@ impl Builder<'_> {
         (top, Vec3::new(front.x, 0.0, front.z).normalize_or(Vec3::Z))
     }
 
+    /// How far ahead of the seat's centre (metres) the pelvis sits on a seat `seat_y` high whose
+    /// front edge is `front_half_m` ahead of its centre: far enough forward that the thighs,
+    /// sloping down to knees at their standing height, clear the front edge (a seat above the
+    /// knees is sat on near its edge); at least [`SEATED_PERCH_M`], and never past
+    /// [`SEATED_EDGE_MARGIN_M`] from the edge.
+    fn seated_perch(&self, seat_y: f32, front_half_m: f32) -> f32 {
+        let rig = self.rig;
+        let hip_below_pelvis = rig.rest(joint::PELVIS).y - rig.rest(joint::HIP[0]).y;
+        let hip_y = seat_y + SEATED_PELVIS_M - hip_below_pelvis;
+        let knee_y = rig.rest(joint::KNEE[0]).y;
+        let thigh = rig.leg_lengths[0].0;
+        let drop = (hip_y - knee_y).clamp(0.0, 0.9 * thigh);
+        let slope = drop / libm::sqrtf(thigh * thigh - drop * drop);
+        // How far ahead of the hip the thigh's underside stays above the seat.
+        let clear = if slope > 1e-3 {
+            (hip_y - THIGH_UNDERSIDE_M - seat_y + THIGH_SINK_M).max(0.0) / slope
+        } else {
+            f32::INFINITY
+        };
+        (front_half_m - clear)
+            .max(SEATED_PERCH_M)
+            .min((front_half_m - SEATED_EDGE_MARGIN_M).max(SEATED_PERCH_M))
+    }
+
     pub(crate) fn sit_on(&mut self, duration_s: Option<f32>) {
         if matches!(
             self.posture,
@@ -155,10 +188,11 @@ impl Builder<'_> {
             self.walk_to(spot, libm::atan2f(front.x, front.z));
         }
         // Turned round clear of the seat, step back to where the feet stay while sitting: a
-        // thigh's length in front of the seat's centre, so that the thighs rest level on it.
+        // thigh's length in front of where the pelvis sits.
         let (top, front) = self.seat();
         let half = grasp::half_extent(self.object, &self.cur.world_from_object, front);
-        let seated_ahead = (self.rig.leg_lengths[0].0 + 0.03).max(half + SEATED_FEET_CLEARANCE_M);
+        let perch = self.seated_perch(top.y, half);
+        let seated_ahead = (perch + self.rig.leg_lengths[0].0).max(half + SEATED_FEET_CLEARANCE_M);
         let ahead = (self.ground() - Vec3::new(top.x, 0.0, top.z)).dot(front);
         if ahead - seated_ahead > 0.03 {
             self.walk_distance(Direction::Backward, ahead - seated_ahead, None);
@@ -167,7 +201,7 @@ impl Builder<'_> {
         let n = self.frames_for(duration_s, 1.7, 0.8);
         let stand_pelvis = self.cur.pelvis;
         let seat_pelvis =
-            Vec3::new(top.x, top.y + SEATED_PELVIS_M, top.z) + forward(self.cur.heading) * 0.03;
+            Vec3::new(top.x, top.y + SEATED_PELVIS_M, top.z) + forward(self.cur.heading) * perch;
         let touch = (n as f32 * 0.8) as usize;
         let down = move |x: f32, s: &FrameTargets| -> FrameTargets {
             let mut f = *s;

@@ -30,6 +30,17 @@ pub(crate) fn paced_distance_m(pace: Option<Pace>) -> Option<f32> {
     }
 }
 
+/// How close (metres) the pelvis passes to an object's footprint before a walk goes around it:
+/// half the body's width, with the swinging hands.
+const BODY_CLEARANCE_M: f32 = 0.3;
+
+/// The most waypoints a walk takes to get round the object.
+const MAX_DETOURS: usize = 2;
+
+/// How much farther out than [`BODY_CLEARANCE_M`] a detour's waypoint lies (metres): the
+/// straight legs to and from it cut the corner.
+const DETOUR_MARGIN_M: f32 = 0.15;
+
 impl Builder<'_> {
     /// Ground position of the pelvis now.
     pub(crate) fn ground(&self) -> Vec3 {
@@ -251,6 +262,68 @@ impl Builder<'_> {
     /// Walks so the pelvis ends over `target` (ground point), then faces `final_heading`.
     pub(crate) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
         self.stand();
+        // Around the object, not through it, when it stands in the way.
+        for _ in 0..MAX_DETOURS {
+            let Some(waypoint) = self.detour(target) else {
+                break;
+            };
+            let d = waypoint - self.ground();
+            self.walk_straight_to(waypoint, libm::atan2f(d.x, d.z));
+        }
+        self.walk_straight_to(target, final_heading);
+    }
+
+    /// The point beside the object to walk to first when the straight way from here to `target`
+    /// passes through its footprint (grown by [`BODY_CLEARANCE_M`]), on the side that makes the
+    /// shorter way; `None` when the way is clear, or the object is held or not in the scene.
+    fn detour(&self, target: Vec3) -> Option<Vec3> {
+        if !self.placed || self.hold.is_some() {
+            return None;
+        }
+        let here = self.ground();
+        let w = &self.cur.world_from_object;
+        let centre = grasp::world_bottom_centre(self.object, w);
+        let centre = Vec3::new(centre.x, 0.0, centre.z);
+        let half = 0.5 * self.object.size();
+        let object_from_world = w.inverse();
+        // How far a ground point is outside the footprint (negative inside), metres.
+        let outside = |p: Vec3| {
+            let q = object_from_world.transform_point(Vec3::new(p.x, w.translation.y, p.z));
+            let c =
+                object_from_world.transform_point(Vec3::new(centre.x, w.translation.y, centre.z));
+            let d = glam::Vec2::new((q.x - c.x).abs() - half.x, (q.z - c.z).abs() - half.z);
+            if d.x > 0.0 || d.y > 0.0 {
+                d.max(glam::Vec2::ZERO).length()
+            } else {
+                d.x.max(d.y)
+            }
+        };
+        let way = Vec3::new(target.x - here.x, 0.0, target.z - here.z);
+        let length = way.length();
+        if length < 0.3 {
+            return None;
+        }
+        let samples = (length / 0.05).ceil() as usize;
+        let blocked = (1..samples).any(|k| {
+            let p = here + way * (k as f32 / samples as f32);
+            outside(p) < BODY_CLEARANCE_M && outside(p) < outside(here).min(outside(target))
+        });
+        if !blocked {
+            return None;
+        }
+        let dir = way / length;
+        let across = Vec3::new(-dir.z, 0.0, dir.x);
+        let reach = grasp::half_extent(self.object, w, across) + BODY_CLEARANCE_M + DETOUR_MARGIN_M;
+        [1.0f32, -1.0]
+            .into_iter()
+            .map(|side| centre + across * (side * reach))
+            .map(|p| (p.distance(here) + p.distance(target), p))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p)
+    }
+
+    /// Walks straight to `target` and turns to `final_heading` (see [`Self::walk_to`]).
+    fn walk_straight_to(&mut self, target: Vec3, final_heading: f32) {
         let here = self.ground();
         let delta = Vec3::new(target.x - here.x, 0.0, target.z - here.z);
         let dist = delta.length();
