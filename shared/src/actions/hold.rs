@@ -290,6 +290,9 @@ pub(crate) fn synthesize(builder: &mut Builder, action: &Action) {
     }
 }
 
+/// How far in front of the body's centre line (metres) an object's back passes the face.
+const FACE_CLEARANCE_M: f32 = 0.16;
+
 impl Builder<'_> {
     /// Reaches down to the object, grips it, and (when `lift`) lifts it into the carry pose.
     pub(crate) fn pick_up(&mut self, hands: Hands, duration_s: Option<f32>) {
@@ -450,13 +453,30 @@ impl Builder<'_> {
         };
         let up = self.rel_at(0.0, grip_y, ahead);
         let (n1, n3) = (n * 35 / 100, n * 35 / 100);
-        self.move_held(n1, up, smooth);
+        // An object that ends above the head passes it in front of the face, its bottom just
+        // over the top of the head, and comes down the same way: lifted straight from the chest,
+        // the small box went 11 cm through the head.
+        let past_face = (grip_y - gh >= head_top + 0.02)
+            .then(|| self.rel_at(0.0, head_top + 0.02 + gh, FACE_CLEARANCE_M + depth));
+        match past_face {
+            Some(front) => {
+                self.move_held(n1 / 2, front, smooth);
+                self.move_held(n1 - n1 / 2, up, smooth);
+            }
+            None => self.move_held(n1, up, smooth),
+        }
         self.animate(n.saturating_sub(n1 + n3).max(2), |_, _, s| {
             let mut f = *s;
             f.shrug = [1.0, 1.0];
             f
         });
-        self.move_held(n3, carry, smooth);
+        match past_face {
+            Some(front) => {
+                self.move_held(n3 / 2, front, smooth);
+                self.move_held(n3 - n3 / 2, carry, smooth);
+            }
+            None => self.move_held(n3, carry, smooth),
+        }
     }
 
     pub(crate) fn hand_over(&mut self, from: usize, to: usize, duration_s: Option<f32>) {

@@ -7,6 +7,10 @@ use super::MotionError;
 use crate::body::limits::{self, JointLimit};
 use crate::body::{BodyMesh, BodyModel, JOINT_COUNT, Skeleton};
 
+/// How far the fingers curl about the hand joint while gripping (radians, about the rest
+/// frame's Z, towards the palm).
+pub(crate) const GRIP_CURL_RAD: f32 = 0.35;
+
 /// The most the palm is rolled about the fingers to meet a surface flat ([`Rig::fit_grips_to_hands`]).
 const MAX_PALM_ROLL_DEG: i32 = 20;
 
@@ -156,7 +160,10 @@ impl Rig {
                 .rest_positions()
                 .iter()
                 .zip(labels)
-                .filter(|(_, l)| matches!(usize::from(**l), j if j == joint::WRIST[s] || j == joint::HAND[s]))
+                .filter(|(_, l)| {
+                    let j = usize::from(**l);
+                    j == joint::WRIST[s] || j == joint::HAND[s]
+                })
                 .map(|(p, _)| *p - wrist)
                 .collect();
             if hand.is_empty() {

@@ -397,7 +397,7 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
         // A light finger curl while gripping.
         set_local(
             hand,
-            Quat::from_axis_angle(Vec3::Z, -out * 0.35 * w),
+            Quat::from_axis_angle(Vec3::Z, -out * super::rig::GRIP_CURL_RAD * w),
             rig,
             &mut local,
             &mut world,
