@@ -426,6 +426,48 @@ fn an_untouched_object_falls_and_then_rests() {
     assert_eq!(refiner.untouched_step(last, before), last, "and stays");
 }
 
+/// Floating counts the frames an object neither touched nor on the floor does not fall, judged
+/// over free frames only: a box hanging still in mid-air floats in every frame between its first
+/// and last, and a box that falls and lands floats in none (the frame before it lands, whose
+/// second difference takes in the floor's push, included).
+#[test]
+fn floating_counts_an_object_hanging_in_the_air_but_not_one_that_falls_and_lands() {
+    let (body, object, _, _, _) = hand_and_box();
+    let refiner = Refiner::new(&body, &object, OptimConfig::default());
+    // Far from the body at rest, so nothing touches it.
+    let away = Vec3::new(4.0, 0.0, 0.0);
+    let frames = 40;
+    let poses = vec![Pose::rest(); frames];
+    let hanging = vec![RigidTransform::new(Quat::IDENTITY, away + Vec3::Y * 1.0); frames];
+    let m = interdreamer_core::metrics::interaction::interaction_metrics(
+        &body,
+        &object,
+        &poses,
+        &hanging,
+        &[],
+    )
+    .expect("metrics");
+    assert_eq!(m.floating_frames, frames - 2);
+    let released = RigidTransform::new(Quat::IDENTITY, away + Vec3::Y * 0.6);
+    let (mut before, mut last) = (released, released);
+    let mut falling = vec![released];
+    for _ in 1..frames {
+        let next = refiner.untouched_step(last, before);
+        (before, last) = (last, next);
+        falling.push(last);
+    }
+    assert!(lowest_y(&object, &last).abs() < 1e-3, "it lands");
+    let m = interdreamer_core::metrics::interaction::interaction_metrics(
+        &body,
+        &object,
+        &poses,
+        &falling,
+        &[],
+    )
+    .expect("metrics");
+    assert_eq!(m.floating_frames, 0);
+}
+
 /// `object` upright with its lowest point on the floor.
 fn resting_on_floor(object: &ObjectModel) -> RigidTransform {
     RigidTransform::new(

@@ -7,7 +7,8 @@
 //! - **object-floor penetration**: the deepest object mesh vertex below the floor (y = 0);
 //! - **floating**: frames in which the object touches neither the body (no contact-mesh vertex
 //!   within [`SUPPORT_RADIUS_M`]) nor the floor (lowest vertex above [`SUPPORT_RADIUS_M`]) and is
-//!   not falling (vertical acceleration above −g/2);
+//!   not falling (vertical acceleration above −g/2, over it and its two neighbouring frames, all
+//!   free of both: at a release or a landing the difference takes in the hand's or floor's push);
 //! - per sequence, the worst of them: the worst [`HOLD_WINDOW_FRAMES`]-frame window of hold
 //!   contact distance, the worst frame's Pene., the deepest contact-mesh vertex inside the object
 //!   (an object through the head shows here) and how far a holding part's grip slides over the
@@ -274,17 +275,17 @@ pub fn interaction_metrics(
         metrics.penetration_pct = penetration_sum / frames as f32;
     }
     let dt2 = 1.0 / (FPS * FPS) as f32;
-    for f in 0..frames {
-        let (lowest, _) = heights[f];
-        if touched[f] || lowest <= SUPPORT_RADIUS_M {
+    // Free: touching neither the body nor the floor. A free frame floats when it does not fall,
+    // judged over it and its free neighbours only: at a release, a landing or the sequence's
+    // ends the second difference takes in the hand's or the floor's push (a tossed box "floated"
+    // in the frame before it landed, at +107 m/s²).
+    let free = |f: usize| !touched[f] && heights[f].0 > SUPPORT_RADIUS_M;
+    for f in 1..frames.saturating_sub(1) {
+        if !(free(f - 1) && free(f) && free(f + 1)) {
             continue;
         }
         let y = |k: usize| heights[k].1;
-        let accel = if f > 0 && f + 1 < frames {
-            (y(f + 1) - 2.0 * y(f) + y(f - 1)) / dt2
-        } else {
-            0.0
-        };
+        let accel = (y(f + 1) - 2.0 * y(f) + y(f - 1)) / dt2;
         if accel > -0.5 * GRAVITY {
             metrics.floating_frames += 1;
         }

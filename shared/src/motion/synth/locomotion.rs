@@ -34,12 +34,14 @@ pub(crate) fn paced_distance_m(pace: Option<Pace>) -> Option<f32> {
 /// half the body's width, with the swinging hands.
 const BODY_CLEARANCE_M: f32 = 0.3;
 
-/// The most waypoints a walk takes to get round the object.
-const MAX_DETOURS: usize = 2;
-
-/// How much farther out than [`BODY_CLEARANCE_M`] a detour's waypoint lies (metres): the
-/// straight legs to and from it cut the corner.
+/// How much farther out than [`BODY_CLEARANCE_M`] a detour's waypoint lies (metres).
 const DETOUR_MARGIN_M: f32 = 0.15;
+
+/// How many points round the object a detour chooses its waypoint from.
+const DETOUR_RING_POINTS: usize = 16;
+
+/// Objects lower than this (metres, a mat) are walked over, not round.
+const STEP_OVER_M: f32 = 0.05;
 
 impl Builder<'_> {
     /// Ground position of the pelvis now.
@@ -233,6 +235,15 @@ impl Builder<'_> {
                 _ => 1.0,
             },
         };
+        // Walking on past the object (put down ahead, kicked ahead) goes round it.
+        if direction == Direction::Forward && duration_s.is_none() {
+            let heading = self.cur.heading;
+            let target = self.ground() + forward(heading) * distance;
+            if self.detour(target).is_some() {
+                self.walk_to(target, heading);
+                return;
+            }
+        }
         self.walk_distance(direction, distance, duration_s);
     }
 
@@ -263,10 +274,7 @@ impl Builder<'_> {
     pub(crate) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
         self.stand();
         // Around the object, not through it, when it stands in the way.
-        for _ in 0..MAX_DETOURS {
-            let Some(waypoint) = self.detour(target) else {
-                break;
-            };
+        if let Some(waypoint) = self.detour(target) {
             let d = waypoint - self.ground();
             self.walk_straight_to(waypoint, libm::atan2f(d.x, d.z));
         }
@@ -274,10 +282,12 @@ impl Builder<'_> {
     }
 
     /// The point beside the object to walk to first when the straight way from here to `target`
-    /// passes through its footprint (grown by [`BODY_CLEARANCE_M`]), on the side that makes the
-    /// shorter way; `None` when the way is clear, or the object is held or not in the scene.
-    fn detour(&self, target: Vec3) -> Option<Vec3> {
-        if !self.placed || self.hold.is_some() {
+    /// passes through its footprint (grown by [`BODY_CLEARANCE_M`]): of the points on a ring
+    /// round it, the one whose two straight legs are clear and shortest together; `None` when the
+    /// way is clear, no ring point clears it, or the object is held, flat on the floor or not in
+    /// the scene.
+    pub(crate) fn detour(&self, target: Vec3) -> Option<Vec3> {
+        if !self.placed || self.hold.is_some() || self.object.size().y < STEP_OVER_M {
             return None;
         }
         let here = self.ground();
@@ -286,37 +296,41 @@ impl Builder<'_> {
         let centre = Vec3::new(centre.x, 0.0, centre.z);
         let half = 0.5 * self.object.size();
         let object_from_world = w.inverse();
+        let centre_in_object =
+            object_from_world.transform_point(centre + Vec3::Y * w.translation.y);
         // How far a ground point is outside the footprint (negative inside), metres.
         let outside = |p: Vec3| {
             let q = object_from_world.transform_point(Vec3::new(p.x, w.translation.y, p.z));
-            let c =
-                object_from_world.transform_point(Vec3::new(centre.x, w.translation.y, centre.z));
-            let d = glam::Vec2::new((q.x - c.x).abs() - half.x, (q.z - c.z).abs() - half.z);
+            let d = glam::Vec2::new(
+                (q.x - centre_in_object.x).abs() - half.x,
+                (q.z - centre_in_object.z).abs() - half.z,
+            );
             if d.x > 0.0 || d.y > 0.0 {
                 d.max(glam::Vec2::ZERO).length()
             } else {
                 d.x.max(d.y)
             }
         };
-        let way = Vec3::new(target.x - here.x, 0.0, target.z - here.z);
-        let length = way.length();
-        if length < 0.3 {
+        // Whether the straight way from `a` to `b` comes closer to the footprint than the
+        // clearance, and 5 cm closer than either end (a walk may start or end beside the object).
+        let blocked = |a: Vec3, b: Vec3| {
+            let samples = (a.distance(b) / 0.05).ceil() as usize;
+            let ends = outside(a).min(outside(b));
+            (1..samples).any(|k| {
+                let d = outside(a.lerp(b, k as f32 / samples as f32));
+                d < BODY_CLEARANCE_M && d < ends - 0.05
+            })
+        };
+        if here.distance(target) < 0.3 || !blocked(here, target) {
             return None;
         }
-        let samples = (length / 0.05).ceil() as usize;
-        let blocked = (1..samples).any(|k| {
-            let p = here + way * (k as f32 / samples as f32);
-            outside(p) < BODY_CLEARANCE_M && outside(p) < outside(here).min(outside(target))
-        });
-        if !blocked {
-            return None;
-        }
-        let dir = way / length;
-        let across = Vec3::new(-dir.z, 0.0, dir.x);
-        let reach = grasp::half_extent(self.object, w, across) + BODY_CLEARANCE_M + DETOUR_MARGIN_M;
-        [1.0f32, -1.0]
-            .into_iter()
-            .map(|side| centre + across * (side * reach))
+        let radius = glam::Vec2::new(half.x, half.z).length() + BODY_CLEARANCE_M + DETOUR_MARGIN_M;
+        (0..DETOUR_RING_POINTS)
+            .map(|k| {
+                let a = core::f32::consts::TAU * k as f32 / DETOUR_RING_POINTS as f32;
+                centre + Vec3::new(libm::cosf(a), 0.0, libm::sinf(a)) * radius
+            })
+            .filter(|&p| !blocked(here, p) && !blocked(p, target))
             .map(|p| (p.distance(here) + p.distance(target), p))
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, p)| p)
