@@ -46,6 +46,9 @@ pub const GRASP_VERTICES: usize = 8;
 pub const GRASP_REACH_M: f32 = 0.12;
 /// How far a closing grasp's anchors move onto the surface per frame (metres).
 pub const GRASP_CLOSE_STEP_M: f32 = 0.04;
+/// How deep inside the object (metres) a contact vertex may be anchored: a grip's fingertips
+/// press a little into what they hold.
+pub const GRASP_SINK_M: f32 = 0.01;
 /// A holding part touches when its nearest vertex is this close to the surface (metres).
 pub const GRASP_TOUCH_M: f32 = 0.005;
 /// Number of optimisation variables.
@@ -470,13 +473,13 @@ impl<'a> Refiner<'a> {
     }
 
     /// Where a candidate vertex at `point_in_object` is anchored when it comes into contact:
-    /// where it is, when within the contact radius outside the object; `None` when it is farther
-    /// out, or inside, where the penetration term pushes it out (a vertex anchored inside was
-    /// held there for the whole hold, and a weak contact pull to the surface left pressing hands
-    /// 2 to 3 cm deep).
+    /// where it is, when within the contact radius outside the object or at most
+    /// [`GRASP_SINK_M`] inside it (fingertips pressing in); `None` when it is farther out, or
+    /// deeper, where the penetration term pushes it out (a vertex anchored deep inside was held
+    /// there for the whole hold).
     fn contact_anchor(&self, point_in_object: Vec3) -> Option<Vec3> {
         let distance = self.object.signed_distance(point_in_object);
-        (0.0..self.config.contact_radius_m)
+        (-GRASP_SINK_M..self.config.contact_radius_m)
             .contains(&distance)
             .then_some(point_in_object)
     }
