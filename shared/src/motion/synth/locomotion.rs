@@ -274,19 +274,19 @@ impl Builder<'_> {
     pub(crate) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
         self.stand();
         // Around the object, not through it, when it stands in the way.
-        if let Some(waypoint) = self.detour(target) {
+        for waypoint in self.detour(target).unwrap_or_default() {
             let d = waypoint - self.ground();
             self.walk_straight_to(waypoint, libm::atan2f(d.x, d.z));
         }
         self.walk_straight_to(target, final_heading);
     }
 
-    /// The point beside the object to walk to first when the straight way from here to `target`
-    /// passes through its footprint (grown by [`BODY_CLEARANCE_M`]): of the points on a ring
-    /// round it, the one whose two straight legs are clear and shortest together; `None` when the
-    /// way is clear, no ring point clears it, or the object is held, flat on the floor or not in
+    /// The points beside the object to walk through first when the straight way from here to
+    /// `target` passes through its footprint (grown by [`BODY_CLEARANCE_M`]): one or two points on
+    /// a ring round it, whose straight legs are all clear and shortest together; `None` when the
+    /// way is clear, no such points clear it, or the object is held, flat on the floor or not in
     /// the scene.
-    pub(crate) fn detour(&self, target: Vec3) -> Option<Vec3> {
+    pub(crate) fn detour(&self, target: Vec3) -> Option<Vec<Vec3>> {
         if !self.placed || self.hold.is_some() || self.object.size().y < STEP_OVER_M {
             return None;
         }
@@ -325,15 +325,53 @@ impl Builder<'_> {
             return None;
         }
         let radius = glam::Vec2::new(half.x, half.z).length() + BODY_CLEARANCE_M + DETOUR_MARGIN_M;
-        (0..DETOUR_RING_POINTS)
+        let ring: Vec<Vec3> = (0..DETOUR_RING_POINTS)
             .map(|k| {
                 let a = core::f32::consts::TAU * k as f32 / DETOUR_RING_POINTS as f32;
                 centre + Vec3::new(libm::cosf(a), 0.0, libm::sinf(a)) * radius
             })
-            .filter(|&p| !blocked(here, p) && !blocked(p, target))
-            .map(|p| (p.distance(here) + p.distance(target), p))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, p)| p)
+            .collect();
+        let shortest = |ways: Vec<Vec<Vec3>>| {
+            ways.into_iter()
+                .map(|w| {
+                    let mut length = 0.0;
+                    let mut from = here;
+                    for &p in w.iter().chain(core::iter::once(&target)) {
+                        length += from.distance(p);
+                        from = p;
+                    }
+                    (length, w)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, w)| w)
+        };
+        // One waypoint when one clears both legs, else two (from in front of the object to
+        // beyond it).
+        let one: Vec<Vec<Vec3>> = ring
+            .iter()
+            .filter(|&&p| !blocked(here, p) && !blocked(p, target))
+            .map(|&p| vec![p])
+            .collect();
+        if !one.is_empty() {
+            return shortest(one);
+        }
+        let first: Vec<Vec3> = ring
+            .iter()
+            .copied()
+            .filter(|&p| !blocked(here, p))
+            .collect();
+        let last: Vec<Vec3> = ring
+            .iter()
+            .copied()
+            .filter(|&p| !blocked(p, target))
+            .collect();
+        let two: Vec<Vec<Vec3>> = first
+            .iter()
+            .flat_map(|&p| last.iter().map(move |&q| (p, q)))
+            .filter(|&(p, q)| !blocked(p, q))
+            .map(|(p, q)| vec![p, q])
+            .collect();
+        shortest(two)
     }
 
     /// Walks straight to `target` and turns to `final_heading` (see [`Self::walk_to`]).
