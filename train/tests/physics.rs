@@ -23,7 +23,7 @@ fn plan(object: &str, actions: Vec<Action>) -> Plan {
 
 fn motion_for(body: &BodyModel, object: &ObjectModel, actions: &str, seed: u64) -> HumanMotion {
     let actions: Vec<Action> = serde_json::from_str(actions).unwrap();
-    let rig = Rig::for_body(&body).unwrap();
+    let rig = Rig::new(&body.skeleton).unwrap();
     synthesize(
         &plan(&object.id, actions),
         &rig,

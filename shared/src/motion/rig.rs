@@ -66,6 +66,13 @@ pub struct Rig {
     /// Per side: the way the palm faces, in the rest hand frame (the fingers run along ±X): what
     /// a grip turns to face the surface it holds.
     pub palm_normal: [Vec3; 2],
+    /// Whether the grips were measured on the hands' mesh ([`Self::for_body`]): then a hand that
+    /// falls short of its grip slides along the surface it holds, and a pressing palm may turn
+    /// about its normal. A rig of the skeleton alone keeps the skeleton's grips, which the
+    /// physics simulation of the training data grips with (a simulated hand grips within 2 cm
+    /// of the surface: sliding short, the hands missed a table's edge and let a pushed ball roll
+    /// over them).
+    pub surface_grips: bool,
     /// Rest bone axis of each joint (for limits).
     pub bone_axes: [Vec3; JOINT_COUNT],
     /// Joint limits.
@@ -135,6 +142,7 @@ impl Rig {
             arm_lengths,
             grip_from_wrist,
             palm_normal: [Vec3::NEG_Y; 2],
+            surface_grips: false,
             bone_axes: limits::bone_axes(skeleton),
             limits: limits::joint_limits(),
         })
@@ -145,6 +153,7 @@ impl Rig {
     pub fn for_body(body: &BodyModel) -> Result<Self, MotionError> {
         let mut rig = Self::new(&body.skeleton)?;
         rig.fit_grips_to_hands(&body.contact);
+        rig.surface_grips = true;
         Ok(rig)
     }
 

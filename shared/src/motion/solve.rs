@@ -113,10 +113,10 @@ const ARM_SOFT_REACH_M: f32 = 0.04;
 /// follows `reach - soft * exp(-(d - (reach - soft)) / soft)` past `reach - soft`, so the elbow
 /// straightens smoothly instead of snapping over the last centimetre (the law of cosines has an
 /// unbounded rate at full extension). The shortfall is taken across `palm` (the way the palm
-/// faces, into what it holds), so a hand that falls short slides along the surface it holds
-/// instead of sinking into it; only a target whose distance along `palm` alone is out of reach
-/// comes in along that line.
-fn soften_reach(root: Vec3, target: Vec3, reach: f32, palm: Vec3) -> Vec3 {
+/// faces, into what it holds; `None` for a rig without [`Rig::surface_grips`]), so a hand that
+/// falls short slides along the surface it holds instead of sinking into it; without `palm`, or
+/// when the distance along it alone is out of reach, it comes in along the line to the shoulder.
+fn soften_reach(root: Vec3, target: Vec3, reach: f32, palm: Option<Vec3>) -> Vec3 {
     let to_target = target - root;
     let d = to_target.length();
     let knee = reach - ARM_SOFT_REACH_M;
@@ -124,16 +124,19 @@ fn soften_reach(root: Vec3, target: Vec3, reach: f32, palm: Vec3) -> Vec3 {
         return target;
     }
     let eased = knee + ARM_SOFT_REACH_M * (1.0 - libm::expf(-(d - knee) / ARM_SOFT_REACH_M));
+    let on_line = root + to_target * (eased / d);
+    let Some(palm) = palm else {
+        return on_line;
+    };
     let normal = palm.normalize_or_zero();
     let along = to_target.dot(normal);
     let across = to_target - normal * along;
     let across_len = across.length();
-    if along.abs() < eased && across_len > 1e-6 {
-        let kept = libm::sqrtf(eased * eased - along * along);
-        root + normal * along + across * (kept / across_len)
-    } else {
-        root + to_target * (eased / d)
+    if along.abs() >= eased || across_len <= 1e-6 {
+        return on_line;
     }
+    let kept = libm::sqrtf(eased * eased - along * along);
+    root + normal * along + across * (kept / across_len)
 }
 
 /// Solves one frame, carrying `continuity` from the frame before.
@@ -311,7 +314,7 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
                     pos[shoulder],
                     h.grip - hand_rot * rig.grip_from_wrist[s],
                     upper_len + lower_len,
-                    h.palm,
+                    rig.surface_grips.then_some(h.palm),
                 );
                 let ik = two_bone_ik(
                     rest[shoulder],
@@ -326,7 +329,7 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
                 (hand_rot, ik)
             };
             let (mut hand_rot, mut ik) = reach(h.fingers);
-            if h.spin {
+            if h.spin && rig.surface_grips {
                 // A palm pressed flat may turn about its normal: the fingers take the direction
                 // on the surface nearest the forearm's, which the wrist can reach. Fingers up on
                 // a low face bent the wrist past its limit and drove them into the object.

@@ -221,7 +221,7 @@ pub fn synthesize_motion(
     object: Option<&ObjectModel>,
     seed: u64,
 ) -> Result<HumanMotion, PipelineError> {
-    let rig = Rig::for_body(&body)?;
+    let rig = Rig::for_body(body)?;
     let spec = match object {
         Some(object) => ObjectSpec::from_model(object),
         None => ObjectSpec::body_only(),
@@ -307,7 +307,7 @@ pub fn quality(
     metrics: &InteractionMetrics,
 ) -> crate::metrics::Quality {
     let Some(object) = object else {
-        let checks = Rig::for_body(&body).map_or_else(
+        let checks = Rig::for_body(body).map_or_else(
             |_| Vec::new(),
             |rig| {
                 crate::metrics::check_steps(&rig, plan, &ObjectSpec::body_only(), &generated.motion)

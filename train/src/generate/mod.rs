@@ -427,7 +427,8 @@ fn one(
 pub fn generate(assets: &Path, cfg: &GenConfig) -> anyhow::Result<usize> {
     let started = Instant::now();
     let body = crate::assets::load_body(assets)?;
-    let rig = Rig::for_body(&body).context("building the rig")?;
+    // The skeleton's grips, which the simulated hands grip with (`Rig::surface_grips`).
+    let rig = Rig::new(&body.skeleton).context("building the rig")?;
     let colliders = BodyColliders::new(&body)?;
     let mut objects = Vec::with_capacity(CATEGORIES.len());
     for c in CATEGORIES.iter() {
