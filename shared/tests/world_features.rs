@@ -41,7 +41,7 @@ fn object(id: &str) -> ObjectModel {
 fn carry(body: &BodyModel) -> HumanMotion {
     let plan = plan_builtin("a person picks up the small box and carries it forward 1 metre")
         .expect("plans");
-    let rig = Rig::for_body(&body).expect("rig");
+    let rig = Rig::for_body(body).expect("rig");
     let spec = ObjectSpec::from_category(by_id("boxsmall").expect("category"));
     synthesize(&plan, &rig, &spec, 7).expect("synthesises")
 }
