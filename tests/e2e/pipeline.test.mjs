@@ -26,6 +26,11 @@ const LONG = 'walk to the box, pick it up with both hands, carry it six steps to
 const LONGER = 'walk to the box, pick it up with both hands, carry it six steps to the left, put it down, '
   + 'sit on it, stand up, walk forward four steps, turn around, walk back four steps, pick up the box, '
   + 'carry it forward five steps, put it down, sit on it, stand up, walk backward three steps and turn around';
+// LONGER and as much again: long enough (about 3,700 frames) that the cancel test can press
+// Cancel while it runs on a fast machine.
+const LONGEST = `${LONGER}, then pick up the box, carry it six steps to the right, put it down, sit on it, `
+  + 'stand up, walk forward four steps, turn around, walk back four steps, pick up the box, '
+  + 'carry it forward five steps, put it down, sit on it and stand up';
 // The benchmark's prompts (cli/src/generate.rs, BENCH_PROMPTS).
 const BENCH = [
   ['6s', 'A person picks up the small box with both hands and puts it down.'],
@@ -256,10 +261,11 @@ test('generation never freezes the page, shows its progress, and can be cancelle
     await waitForFrame(page);
     // Load the object and models once, so that the run below is all pipeline work.
     await generate(page, LONGER);
-    await page.fill('#prompt-text', LONGER);
+    await page.fill('#prompt-text', LONGEST);
     await page.fill('#seed', '2');
-    // The interaction stage of this prompt takes about two seconds here (in the worker), and the
-    // checks below take about 300 ms before they press Cancel. The main thread runs 4x slower
+    // The interaction stage of this prompt takes about three seconds here (in the worker), and
+    // the checks below take about 300 ms before they press Cancel (LONGER alone, two seconds
+    // before the refiner's iterations fell by a quarter, ended first). The main thread runs 4x slower
     // (CDP throttles the page, not its worker): it must still draw while the worker generates.
     const cdp = await context.newCDPSession(page);
     await cdp.send('Emulation.setCPUThrottlingRate', { rate: 4 });
