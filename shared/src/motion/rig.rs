@@ -7,10 +7,6 @@ use super::MotionError;
 use crate::body::limits::{self, JointLimit};
 use crate::body::{BodyMesh, BodyModel, JOINT_COUNT, Skeleton};
 
-/// How far the fingers curl about the hand joint while gripping (radians, about the rest
-/// frame's Z, towards the palm).
-pub(crate) const GRIP_CURL_RAD: f32 = 0.35;
-
 /// The most the palm is rolled about the fingers to meet a surface flat ([`Rig::fit_grips_to_hands`]).
 const MAX_PALM_ROLL_DEG: i32 = 20;
 
@@ -153,7 +149,6 @@ impl Rig {
     pub fn for_body(body: &BodyModel) -> Result<Self, MotionError> {
         let mut rig = Self::new(&body.skeleton)?;
         rig.fit_grips_to_hands(&body.contact);
-        rig.surface_grips = true;
         Ok(rig)
     }
 
@@ -161,7 +156,9 @@ impl Rig {
     /// fingers (at most [`MAX_PALM_ROLL_DEG`]) to the plane that the hand's palm-side vertices
     /// lie closest behind, and the grip point on that plane. A grip on the palm's centre plane
     /// left the thumb, which hangs below the palm, 2 cm inside every box held by its sides.
+    /// Sets [`Self::surface_grips`].
     pub fn fit_grips_to_hands(&mut self, contact: &BodyMesh) {
+        self.surface_grips = true;
         let labels = contact.part_labels();
         for s in 0..2 {
             let wrist = self.rest(joint::WRIST[s]);

@@ -102,6 +102,9 @@ fn continuous_twist(rig: &Rig, i: usize, local: Quat, prev_twist_deg: &mut Optio
     (swing * Quat::from_axis_angle(axis, twist.to_radians())).normalize()
 }
 
+/// How far the fingers curl about the hand joint while gripping (radians, towards the palm).
+const GRIP_CURL_RAD: f32 = 0.35;
+
 /// How much a spinning palm's fingers keep to their scripted direction against the forearm's
 /// ([`HandTarget::spin`]): it steadies them when the forearm meets the surface head-on.
 const SPIN_FINGERS_PRIOR: f32 = 0.3;
@@ -400,7 +403,7 @@ fn solve_next(rig: &Rig, t: &FrameTargets, continuity: &mut Continuity) -> Pose 
         // A light finger curl while gripping.
         set_local(
             hand,
-            Quat::from_axis_angle(Vec3::Z, -out * super::rig::GRIP_CURL_RAD * w),
+            Quat::from_axis_angle(Vec3::Z, -out * GRIP_CURL_RAD * w),
             rig,
             &mut local,
             &mut world,

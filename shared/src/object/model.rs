@@ -9,7 +9,7 @@ use thiserror::Error;
 use super::asset::{AssetError, decode_asset};
 use super::catalogue::{CATEGORIES, ObjectClass, index_of};
 use crate::geometry::{
-    GeometryError, GridSdf, MeshSdf, PointProjection, SurfaceSample, TriMesh,
+    GeometryError, GridSdf, MeshSdf, PointProjection, RigidTransform, SurfaceSample, TriMesh,
     stratified_surface_samples,
 };
 use crate::rng::Rng;
@@ -152,6 +152,23 @@ impl ObjectModel {
         match self.grid().signed_distance(point_in_object) {
             Some(d) => d,
             None => self.sdf.signed_distance(point_in_object),
+        }
+    }
+
+    /// The object at `world_from_object` lifted so that no mesh vertex is below the floor
+    /// (y = 0); returns the lift (0 when none was needed).
+    pub fn lift_out_of_floor(&self, world_from_object: &mut RigidTransform) -> f32 {
+        let lowest = self
+            .mesh
+            .positions()
+            .iter()
+            .map(|p| world_from_object.transform_point(*p).y)
+            .fold(f32::INFINITY, f32::min);
+        if lowest.is_finite() && lowest < 0.0 {
+            world_from_object.translation.y -= lowest;
+            -lowest
+        } else {
+            0.0
         }
     }
 

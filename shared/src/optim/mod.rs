@@ -446,17 +446,7 @@ impl<'a> Refiner<'a> {
 
     /// The object lifted so that no hull vertex is below the floor (y = 0); returns the lift.
     pub fn lift_out_of_floor(&self, world_from_object: &mut RigidTransform) -> f32 {
-        let lowest = self
-            .hull_in_object
-            .iter()
-            .map(|p| world_from_object.transform_point(*p).y)
-            .fold(f32::INFINITY, f32::min);
-        if lowest.is_finite() && lowest < 0.0 {
-            world_from_object.translation.y -= lowest;
-            -lowest
-        } else {
-            0.0
-        }
+        self.object.lift_out_of_floor(world_from_object)
     }
 
     /// `point_in_object` moved towards its closest surface point by at most

@@ -252,20 +252,13 @@ pub fn apply(motion: &mut HumanMotion, retrieved: &Retrieved, object: &ObjectMod
     // Moved by the correction, and lifted out of the floor: where the placement at first contact
     // is not the rest pose (a box tipped by the reaching hand), the correction took the resting
     // box 5 mm into the floor.
-    let hull = object.mesh.positions();
     let moved = |pose: &RigidTransform| {
         let moved = correction.mul(pose);
         let mut out = RigidTransform {
             rotation: moved.rotation.normalize(),
             translation: moved.translation,
         };
-        let lowest = hull
-            .iter()
-            .map(|p| out.transform_point(*p).y)
-            .fold(f32::INFINITY, f32::min);
-        if lowest.is_finite() && lowest < 0.0 {
-            out.translation.y -= lowest;
-        }
+        object.lift_out_of_floor(&mut out);
         out
     };
     motion.world_from_object_rest = moved(&motion.world_from_object_rest);
@@ -546,16 +539,7 @@ impl<'a> Fitter<'a> {
         let x = self.descend(self.intended, pairs, &free, false);
         let mut x = self.descend(x, pairs, &free, true);
         // The object never goes below the floor.
-        let lowest = self
-            .object
-            .mesh
-            .positions()
-            .iter()
-            .map(|p| x.transform_point(*p).y)
-            .fold(f32::INFINITY, f32::min);
-        if lowest.is_finite() && lowest < 0.0 {
-            x.translation.y -= lowest;
-        }
+        self.object.lift_out_of_floor(&mut x);
         let e = self.evaluate(&x, pairs, None, true);
         Fitted {
             world_from_object: x,

@@ -239,8 +239,8 @@ impl Builder<'_> {
         if direction == Direction::Forward && duration_s.is_none() {
             let heading = self.cur.heading;
             let target = self.ground() + forward(heading) * distance;
-            if self.detour(target).is_some() {
-                self.walk_to(target, heading);
+            if let Some(waypoints) = self.detour(target) {
+                self.walk_via(&waypoints, target, heading);
                 return;
             }
         }
@@ -274,7 +274,14 @@ impl Builder<'_> {
     pub(crate) fn walk_to(&mut self, target: Vec3, final_heading: f32) {
         self.stand();
         // Around the object, not through it, when it stands in the way.
-        for waypoint in self.detour(target).unwrap_or_default() {
+        let waypoints = self.detour(target).unwrap_or_default();
+        self.walk_via(&waypoints, target, final_heading);
+    }
+
+    /// Walks straight through each of `waypoints`, then to `target`, and turns to
+    /// `final_heading`.
+    fn walk_via(&mut self, waypoints: &[Vec3], target: Vec3, final_heading: f32) {
+        for &waypoint in waypoints {
             let d = waypoint - self.ground();
             self.walk_straight_to(waypoint, libm::atan2f(d.x, d.z));
         }
@@ -295,15 +302,14 @@ impl Builder<'_> {
         let centre = grasp::world_bottom_centre(self.object, w);
         let centre = Vec3::new(centre.x, 0.0, centre.z);
         let half = 0.5 * self.object.size();
+        let (low, high) = (self.object.min_in_object, self.object.max_in_object);
         let object_from_world = w.inverse();
-        let centre_in_object =
-            object_from_world.transform_point(centre + Vec3::Y * w.translation.y);
         // How far a ground point is outside the footprint (negative inside), metres.
         let outside = |p: Vec3| {
             let q = object_from_world.transform_point(Vec3::new(p.x, w.translation.y, p.z));
             let d = glam::Vec2::new(
-                (q.x - centre_in_object.x).abs() - half.x,
-                (q.z - centre_in_object.z).abs() - half.z,
+                (low.x - q.x).max(q.x - high.x),
+                (low.z - q.z).max(q.z - high.z),
             );
             if d.x > 0.0 || d.y > 0.0 {
                 d.max(glam::Vec2::ZERO).length()
